@@ -1,0 +1,28 @@
+title: "Feeding control for fish growth tracking"
+author: "The fishlib authors, after Aljehani, N'Doye and Laleg-Kirati"
+copyright: "2026"
+only_build_toc_files: true
+exclude_patterns: [_build, .venv, .pytest_cache, .hypothesis, "**.ipynb_checkpoints", README.md, tests, benchmarks, data, tools]
+
+execute:
+  # CI executes everything: the cache would not notice changes to fishlib.
+  execute_notebooks: force
+  timeout: 600
+  allow_errors: false
+
+parse:
+  myst_enable_extensions: [dollarmath, amsmath, colon_fence, deflist]
+
+bibtex_bibfiles:
+  - book/references.bib
+
+sphinx:
+  config:
+    bibtex_reference_style: author_year
+    nb_execution_show_tb: true
+    suppress_warnings: ["mystnb.unknown_mime_type"]
+    html_show_copyright: false
+
+html:
+  use_repository_button: false
+  home_page_in_navbar: true

@@ -1,0 +1,58 @@
+"""The controller contract shared by every feeding controller.
+
+A controller is configured by its constructor, prepared once per scenario by
+``setup(scenario, params)``, and asked for one :class:`Decision` a day by
+``make_step(obs)`` (the do-mpc lifecycle: configure -> setup -> make_step).
+``fishlib.simulate`` drives any controller through these two calls only.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:  # pragma: no cover
+    from ..params import Params
+    from ..scenarios import Scenario
+
+
+@dataclass(frozen=True)
+class Observation:
+    """What a controller measures on the morning of a day."""
+
+    day: int            #: day of the season, 1-based
+    index: int          #: 0-based index into the scenario's daily arrays
+    weight_g: float     #: mean weight of the fish alive, g
+    biomass_g: float    #: total biomass, g
+    alive: int          #: fish alive
+    T: float            #: today's temperature without control, degC
+    DO: float           #: today's dissolved oxygen without control, mg/L
+    UIA: float          #: today's unionized ammonia without control, mg/L
+    reference_g: float  #: today's reference weight, g
+
+
+@dataclass(frozen=True)
+class Decision:
+    """A day's decision: the feeding rate and, for MPC2, the water quality it sets."""
+
+    f: float
+    T: float | None = None
+    DO: float | None = None
+    UIA: float | None = None
+    status: str = "ok"          #: solver status ("ok" for controllers without a solver)
+    solve_time_s: float = 0.0   #: wall time of the decision's solve
+
+
+class Controller:
+    """Base class: subclasses override ``make_step`` and, if they need it, ``setup``."""
+
+    name = "controller"
+
+    def setup(self, scenario: "Scenario", params: "Params") -> None:
+        self.scenario = scenario
+        self.params = params
+
+    def make_step(self, obs: Observation) -> Decision:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}()"

@@ -1,0 +1,96 @@
+"""Controllers without a model: constant feeding, bang-bang and PID (paper Sec. 3.1-3.2)."""
+from __future__ import annotations
+
+import math
+
+from .base import Controller, Decision, Observation
+
+F_MIN, F_MAX = 0.1, 1.0
+
+
+def _check_f(name: str, f: float, lo: float = 0.0, hi: float = 1.0) -> float:
+    if not (isinstance(f, (int, float)) and math.isfinite(f) and lo <= f <= hi):
+        raise ValueError(f"{name} must be in [{lo}, {hi}], got {f!r}")
+    return float(f)
+
+
+class Constant(Controller):
+    """Feed a constant relative ration ``f`` in [0, 1] every day."""
+
+    name = "Constant"
+
+    def __init__(self, f: float = 1.0):
+        self.f = _check_f("f", f)
+
+    def make_step(self, obs: Observation) -> Decision:
+        return Decision(f=self.f)
+
+    def __repr__(self) -> str:
+        return f"Constant(f={self.f})"
+
+
+class BangBang(Controller):
+    """f = f_on if w_ref - w > 0 else f_off (paper Eq. 4: 1 and 0.1)."""
+
+    name = "Bang-bang"
+
+    def __init__(self, f_on: float = F_MAX, f_off: float = F_MIN):
+        self.f_on = _check_f("f_on", f_on)
+        self.f_off = _check_f("f_off", f_off)
+
+    def make_step(self, obs: Observation) -> Decision:
+        return Decision(f=self.f_on if obs.reference_g - obs.weight_g > 0 else self.f_off)
+
+
+ANTI_WINDUP = (None, "clamping")
+
+
+class PID(Controller):
+    """f = kp e + ki sum(e) dt + kd de/dt, e = w_ref - w in grams, saturated to [0.1, 1].
+
+    Discrete with dt = 1 day: the integral is the running sum of the daily errors and the
+    derivative the backward difference (zero on the first day). ``anti_windup=None`` is the
+    paper's loop, exactly as printed: the integral keeps growing while f is saturated, so it
+    stays at f = 1 long after the fish pass the reference. ``anti_windup="clamping"``
+    (conditional integration) freezes the integral on days when the unsaturated output is
+    beyond a limit and the error would push it further.
+    """
+
+    name = "PID"
+
+    def __init__(self, kp: float = 0.1, ki: float = 12.0, kd: float = 0.01, anti_windup: str | None = None,
+                 f_min: float = F_MIN, f_max: float = F_MAX):
+        for name, g in (("kp", kp), ("ki", ki), ("kd", kd)):
+            if not (isinstance(g, (int, float)) and math.isfinite(g) and g >= 0):
+                raise ValueError(f"{name} must be a finite gain >= 0, got {g!r}")
+        if anti_windup not in ANTI_WINDUP:
+            raise ValueError(f"anti_windup must be one of {ANTI_WINDUP}, got {anti_windup!r}")
+        self.kp, self.ki, self.kd = float(kp), float(ki), float(kd)
+        self.anti_windup = anti_windup
+        self.f_min = _check_f("f_min", f_min)
+        self.f_max = _check_f("f_max", f_max)
+        if self.f_min >= self.f_max:
+            raise ValueError(f"f_min must be < f_max, got {f_min} and {f_max}")
+        if anti_windup:
+            self.name = "PID (anti-windup)"
+
+    def setup(self, scenario, params) -> None:
+        super().setup(scenario, params)
+        self.integral = 0.0
+        self.prev_error = None
+
+    def make_step(self, obs: Observation) -> Decision:
+        e = obs.reference_g - obs.weight_g
+        de = 0.0 if self.prev_error is None else e - self.prev_error
+        self.prev_error = e
+        trial = self.integral + e
+        u = self.kp * e + self.ki * trial + self.kd * de
+        saturated_same_way = (u > self.f_max and e > 0) or (u < self.f_min and e < 0)
+        if self.anti_windup == "clamping" and saturated_same_way:
+            u = self.kp * e + self.ki * self.integral + self.kd * de
+        else:
+            self.integral = trial
+        return Decision(f=min(max(u, self.f_min), self.f_max))
+
+    def __repr__(self) -> str:
+        return f"PID(kp={self.kp}, ki={self.ki}, kd={self.kd}, anti_windup={self.anti_windup!r})"

@@ -1,0 +1,62 @@
+"""Measured data shipped in the repository's ``data/`` folder (see data/README.md)."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+DATA_DIR = Path(__file__).resolve().parent.parent / "data"
+GROWTH_FILE = "tilapia_growth_dampin2012.csv"
+POND_FILE = "tilapia_pond_conditions_dampin2012.csv"
+PARAMS_FILE = "bioenergetic_parameters_tilapia.csv"
+SEASON_DAYS = 336
+
+
+def _read(path: Path, columns: list[str]) -> pd.DataFrame:
+    if not path.is_file():
+        raise FileNotFoundError(f"data file not found: {path}")
+    try:
+        df = pd.read_csv(path)
+    except Exception as exc:  # pandas raises several types for garbage
+        raise ValueError(f"data file {path} is not a readable CSV: {exc}") from exc
+    missing = [c for c in columns if c not in df.columns]
+    if missing:
+        raise ValueError(f"data file {path} lacks the columns {missing}; it has {list(df.columns)}")
+    return df
+
+
+def load_growth(path: str | Path | None = None) -> pd.DataFrame:
+    """The 4-weekly measured mean weights (Dampin et al. 2012): day, mean_weight_g, std_weight_g."""
+    path = Path(path) if path is not None else DATA_DIR / GROWTH_FILE
+    df = _read(path, ["day", "mean_weight_g", "std_weight_g"])
+    values = df[["day", "mean_weight_g", "std_weight_g"]].to_numpy(dtype=float, na_value=np.nan)
+    if not np.isfinite(values).all():
+        raise ValueError(f"data file {path} has missing or non-numeric values")
+    if (np.diff(values[:, 0]) <= 0).any() or (values[:, 1] <= 0).any():
+        raise ValueError(f"data file {path} must have increasing days and positive weights")
+    return df
+
+
+def load_reference(path: str | Path | None = None, days: int = SEASON_DAYS) -> pd.DataFrame:
+    """Reference trajectory, one row per day 1..``days``: ``day``, ``weight_g``, ``std_g``.
+
+    Linear interpolation of the 4-weekly means and standard deviations; day 1 is 6.24 g.
+    """
+    g = load_growth(path)
+    day = np.arange(1, days + 1)
+    if day[-1] > g["day"].iloc[-1]:
+        raise ValueError(f"days must be <= {int(g['day'].iloc[-1])} (the last measurement), got {days}")
+    return pd.DataFrame(
+        {
+            "day": day,
+            "weight_g": np.interp(day, g["day"], g["mean_weight_g"]),
+            "std_g": np.interp(day, g["day"], g["std_weight_g"]),
+        }
+    )
+
+
+def load_pond_conditions(path: str | Path | None = None) -> pd.DataFrame:
+    """Measured pond water quality (mean and std per quantity), indexed by quantity."""
+    path = Path(path) if path is not None else DATA_DIR / POND_FILE
+    return _read(path, ["quantity", "mean", "std", "unit"]).set_index("quantity")

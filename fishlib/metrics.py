@@ -1,0 +1,26 @@
+"""Season metrics, computed from a trajectory only.
+
+* RMSE % = 100 sqrt(mean(((w - w_ref) / w_ref)**2)) over the season's mornings, the relative
+  tracking error the paper's MPC cost uses.
+* food (g) = sum over days of R f w: the ration of one average fish (R = 0.10 of body weight
+  at f = 1), as the paper's orders of magnitude imply (a few kg per fish and season).
+* deaths = fish stocked - fish alive at the end of the season.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+
+def rmse_pct(weight, reference) -> float:
+    w, r = np.asarray(weight, float), np.asarray(reference, float)
+    return float(100.0 * np.sqrt(np.mean(((w - r) / r) ** 2)))
+
+
+def food_g(f, weight, R: float) -> float:
+    return float(R * np.sum(np.asarray(f, float) * np.asarray(weight, float)))
+
+
+def tracking_cost(weight, reference, f, lam: float) -> float:
+    """The MPC1 stage cost summed over the season: sum ((w - w_ref)/w_ref)**2 + lam f**2."""
+    w, r, f = (np.asarray(x, float) for x in (weight, reference, f))
+    return float(np.sum(((w - r) / r) ** 2 + lam * f**2))

@@ -1,0 +1,164 @@
+"""Scenarios: the season, the stock, the daily water-quality profiles and the reference.
+
+``case(1|2|3, n_fish)`` builds the paper's Cases 1-3. The paper says only that temperature
+and oxygen are "controlled around the optimum" (T_opt = 29.7 degC, DO above 1 mg/L) and
+"within sub-optimal profiles"; :data:`CASE_WATER` holds our profiles, calibrated (see
+``fishlib.calibration`` and the assumptions chapter) so that bang-bang feeding at 10 fish
+keeps f = 1 until about day 135, as the paper reports.
+
+UIA in the Cases (all in mg/L, UIA_crit = 0.06):
+
+* Case 1: constant 0.04, below critical.
+* Case 2: 0.035 + 0.02 sin(2 pi d / 56), between 0.015 and 0.055.
+* Case 3: Case 2 plus a one-day spike on day 75 of height ``uia_for_mortality(18)`` =
+  0.653 mg/L. The printed model kills floor(p k1/100) fish: 1 of 10 and 4 of 25 need k1 in
+  [16, 20) %/day, i.e. UIA in [0.641, 0.667); k1 = 18 is the middle of that window.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .data import SEASON_DAYS, load_reference
+from .model import uia_for_mortality
+from .params import Params
+
+SPIKE_DAY = 75
+SPIKE_K1 = 18.0
+
+
+@dataclass(frozen=True)
+class WaterProfile:
+    """Daily temperature and oxygen: mean + amplitude * sin(2 pi (day - 1) / period)."""
+
+    T_mean: float = 29.7
+    T_amp: float = 0.0
+    T_period: float = 56.0
+    DO_mean: float = 5.0
+    DO_amp: float = 0.0
+    DO_period: float = 28.0
+
+    def temperature(self, day: np.ndarray) -> np.ndarray:
+        return self.T_mean + self.T_amp * np.sin(2 * np.pi * (day - 1) / self.T_period)
+
+    def oxygen(self, day: np.ndarray) -> np.ndarray:
+        return self.DO_mean + self.DO_amp * np.sin(2 * np.pi * (day - 1) / self.DO_period)
+
+
+#: Calibrated water of Cases 1-3 (see fishlib.calibration.calibrate_case_water).
+CASE_WATER = WaterProfile(T_mean=29.7, T_amp=4.32, T_period=56.0, DO_mean=2.0, DO_amp=0.5, DO_period=28.0)
+
+
+@dataclass(frozen=True, eq=False)
+class Scenario:
+    """One season: days 1..n, the stock, the daily water profiles and the reference weight."""
+
+    name: str
+    T: np.ndarray
+    DO: np.ndarray
+    UIA: np.ndarray
+    reference: np.ndarray
+    n_fish: int = 10
+    w0: float = 6.24
+    params: Params = field(default_factory=Params.for_cases)
+
+    def __post_init__(self) -> None:
+        if isinstance(self.n_fish, bool) or not isinstance(self.n_fish, (int, np.integer)) or self.n_fish < 1:
+            raise ValueError(f"n_fish must be a positive integer, got {self.n_fish!r}")
+        if not (isinstance(self.w0, (int, float)) and np.isfinite(self.w0) and self.w0 > 0):
+            raise ValueError(f"w0 must be a finite weight > 0 g, got {self.w0!r}")
+        ref = np.asarray(self.reference, dtype=float)
+        if ref.ndim != 1 or ref.size < 1:
+            raise ValueError("reference must be a 1-D array with one weight per day")
+        object.__setattr__(self, "reference", ref)
+        for name in ("T", "DO", "UIA", "reference"):
+            arr = np.asarray(getattr(self, name), dtype=float)
+            if arr.shape != ref.shape:
+                raise ValueError(f"{name} must have one value per day ({ref.size}), got shape {arr.shape}")
+            if not np.isfinite(arr).all():
+                raise ValueError(f"{name} must be finite on every day (found NaN or inf)")
+            if name != "T" and (arr < 0).any():
+                raise ValueError(f"{name} must be >= 0 on every day")
+            arr.setflags(write=False)
+            object.__setattr__(self, name, arr)
+        if (ref <= 0).any():
+            raise ValueError("reference must be > 0 g on every day")
+
+    @property
+    def n_days(self) -> int:
+        return int(self.reference.size)
+
+    @property
+    def days(self) -> np.ndarray:
+        return np.arange(1, self.n_days + 1)
+
+    def with_(self, **changes) -> "Scenario":
+        """A copy with some fields changed (validated again)."""
+        kw = dict(name=self.name, T=self.T, DO=self.DO, UIA=self.UIA, reference=self.reference,
+                  n_fish=self.n_fish, w0=self.w0, params=self.params)
+        kw.update(changes)
+        return Scenario(**kw)
+
+
+def case_uia(number: int, days: np.ndarray, spike_day: int = SPIKE_DAY, spike_height: float | None = None,
+             level: float | None = None) -> np.ndarray:
+    """UIA profile (mg/L) of Case ``number``; ``level`` shifts the Case 1 constant / Case 2-3 mean."""
+    if number not in (1, 2, 3):
+        raise ValueError(f"number must be 1, 2 or 3, got {number!r}")
+    if number == 1:
+        uia = np.full(days.shape, 0.04 if level is None else float(level))
+    else:
+        mean = 0.035 if level is None else float(level)
+        uia = mean + 0.02 * np.sin(2 * np.pi * (days - 1) / 56.0)
+    if number == 3:
+        if not (days[0] <= spike_day <= days[-1]):
+            raise ValueError(f"spike_day must be in [{days[0]}, {days[-1]}], got {spike_day!r}")
+        height = uia_for_mortality(SPIKE_K1) if spike_height is None else float(spike_height)
+        uia = uia.copy()
+        uia[spike_day - days[0]] = height
+    if (uia < 0).any():
+        raise ValueError("the UIA level makes the profile negative; use level >= 0.02")
+    return uia
+
+
+def case(number: int, n_fish: int = 10, water: WaterProfile = CASE_WATER, params: Params | None = None,
+         **uia_options) -> Scenario:
+    """The paper's Case 1, 2 or 3 with ``n_fish`` fish (T_opt = 29.7 degC).
+
+    ``uia_options`` go to :func:`case_uia` (``spike_day``, ``spike_height``, ``level``).
+    """
+    ref = load_reference()
+    days = ref["day"].to_numpy()
+    return Scenario(
+        name=f"Case {number}",
+        T=water.temperature(days),
+        DO=water.oxygen(days),
+        UIA=case_uia(number, days, **uia_options),
+        reference=ref["weight_g"].to_numpy(),
+        n_fish=n_fish,
+        w0=6.24,
+        params=Params.for_cases() if params is None else params,
+    )
+
+
+def sensitivity_inputs(n_days: int = SEASON_DAYS, period: float = 84.0, params: Params | None = None) -> dict:
+    """The five open-loop input sets of the sensitivity study (paper Table 1, Fig. 4).
+
+    Each varying input swings its factor between 0 and 1 with the given period (days):
+    f from 0 to 1; T from T_min to T_max (tau from exp(-kappa) to 1 twice a cycle);
+    DO from DO_min to DO_crit; UIA from UIA_crit to UIA_max. The others stay optimal
+    (f = 1, T = T_opt, DO = 5 mg/L, UIA = 0). Default parameters: T_opt = 33 degC as printed.
+    """
+    p = Params() if params is None else params
+    d = np.arange(n_days)
+    s = 0.5 * (1 - np.cos(2 * np.pi * d / period))  # 0 -> 1 -> 0
+    base = dict(f=np.ones(n_days), T=np.full(n_days, p.T_opt), DO=np.full(n_days, 5.0), UIA=np.zeros(n_days))
+    cases = {"Maximum case": dict(base)}
+    cases["Time-varying f"] = dict(base, f=s.copy())
+    half = np.sin(2 * np.pi * d / period)
+    cases["Time-varying T"] = dict(base, T=np.where(half >= 0, p.T_opt + half * (p.T_max - p.T_opt),
+                                                    p.T_opt + half * (p.T_opt - p.T_min)))
+    cases["Time-varying DO"] = dict(base, DO=p.DO_min + s * (p.DO_crit - p.DO_min))
+    cases["Time-varying UIA"] = dict(base, UIA=p.UIA_crit + s * (p.UIA_max - p.UIA_crit))
+    return cases

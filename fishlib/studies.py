@@ -1,0 +1,80 @@
+"""Open-loop studies of the model chapters: validation (paper Fig. 2) and sensitivity (Table 1)."""
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from .data import SEASON_DAYS
+from .model import simulate_open_loop
+from .params import Params
+from .scenarios import sensitivity_inputs
+
+POPULATIONS = (1, 5, 10, 50, 100)
+
+
+def validation_inputs(n_days: int = SEASON_DAYS) -> dict:
+    """Non-toxic time-varying inputs inside the paper's ranges, for the validation runs.
+
+    f between 0.6 and 1, T around the optimum 29.7 +/- 3 degC, DO between 1.5 and 3.5 mg/L,
+    UIA between 0 and 0.05 mg/L (below critical: no fish dies, as in the paper's Fig. 2b).
+    """
+    d = np.arange(n_days)
+    return dict(f=0.8 + 0.2 * np.sin(2 * np.pi * d / 60), T=29.7 + 3 * np.sin(2 * np.pi * d / 90),
+                DO=2.5 + np.sin(2 * np.pi * d / 30), UIA=0.025 + 0.025 * np.sin(2 * np.pi * d / 45))
+
+
+def validation_runs(populations=POPULATIONS, params: Params | None = None, w0: float = 6.24) -> pd.DataFrame:
+    """Tidy runs of the population model for each population, plus the individual model.
+
+    Columns: day (0 = stocking), model ("population" or "individual"), population,
+    mean_g, total_g, alive.
+    """
+    p = Params.for_cases() if params is None else params
+    u = validation_inputs()
+    frames = []
+    w, _ = simulate_open_loop(w0, **u, n_fish=1, params=p, individual=True)
+    frames.append(pd.DataFrame({"day": np.arange(w.size), "model": "individual", "population": 1, "mean_g": w,
+                                "total_g": w, "alive": 1}))
+    for n in populations:
+        w, alive = simulate_open_loop(w0, **u, n_fish=n, params=p)
+        frames.append(pd.DataFrame({"day": np.arange(w.size), "model": "population", "population": n,
+                                    "mean_g": w, "total_g": w * alive, "alive": alive}))
+    return pd.concat(frames, ignore_index=True)
+
+
+def validation_agreement(params: Params | None = None) -> pd.DataFrame:
+    """Largest relative gap between the p = 1 population model and the individual model.
+
+    Rows: with the printed mortality term (k1/100) xi on, and with it off (eta moved far
+    away so k1 = 0): the second must be zero to rounding, the first is the mortality term's
+    own effect over the season.
+    """
+    p = Params.for_cases() if params is None else params
+    rows = []
+    for label, q in (("mortality term on", p), ("mortality term off", p.replace(eta=30.0))):
+        runs = validation_runs((1,), q)
+        ind = runs.loc[runs.model == "individual", "mean_g"].to_numpy()
+        pop = runs.loc[runs.model == "population", "mean_g"].to_numpy()
+        rel = np.abs(pop - ind) / ind
+        rows.append({"reading": label, "max_rel_gap": float(rel.max()), "final_individual_g": float(ind[-1]),
+                     "final_population_g": float(pop[-1])})
+    return pd.DataFrame(rows)
+
+
+def sensitivity_runs(n_fish: int = 10, params: Params | None = None, w0: float = 6.24) -> dict:
+    """Open-loop seasons of the five sensitivity cases: name -> (inputs, mean weight, alive)."""
+    p = Params() if params is None else params
+    out = {}
+    for name, u in sensitivity_inputs(params=p).items():
+        w, alive = simulate_open_loop(w0, **u, n_fish=n_fish, params=p)
+        out[name] = (u, w, alive)
+    return out
+
+
+def sensitivity_table(n_fish: int = 10, params: Params | None = None) -> pd.DataFrame:
+    """Table 1: final total fish weight (g) and deaths among ``n_fish`` for the five cases."""
+    rows = []
+    for name, (_, w, alive) in sensitivity_runs(n_fish, params).items():
+        rows.append({"case": name, "n_fish": n_fish, "weight_g": float(w[-1] * alive[-1]),
+                     "deaths": n_fish - int(alive[-1])})
+    return pd.DataFrame(rows)

@@ -1,0 +1,98 @@
+import numpy as np
+import pytest
+
+import fishlib as fl
+from fishlib import model
+from fishlib.controllers import BangBang, Constant
+from fishlib.data import load_reference
+
+
+def test_reference_trajectory():
+    ref = load_reference()
+    assert list(ref.columns) == ["day", "weight_g", "std_g"]
+    assert ref["day"].tolist() == list(range(1, 337))
+    assert ref["weight_g"].iloc[0] == pytest.approx(5.57 + (24.46 - 5.57) / 28, abs=1e-12)
+    assert round(ref["weight_g"].iloc[0], 2) == 6.24
+    assert ref["weight_g"].iloc[-1] == pytest.approx(433.33)
+    assert ref.loc[ref.day == 28, "weight_g"].item() == pytest.approx(24.46)
+
+
+def test_missing_and_malformed_data_files(tmp_path):
+    with pytest.raises(FileNotFoundError, match="nope.csv"):
+        load_reference(tmp_path / "nope.csv")
+    bad = tmp_path / "bad.csv"
+    bad.write_text("week,day,weight\n0,0,5\n")
+    with pytest.raises(ValueError, match="bad.csv"):
+        load_reference(bad)
+    nan = tmp_path / "nan.csv"
+    nan.write_text("week,day,mean_weight_g,std_weight_g\n0,0,5,1\n4,28,,2\n")
+    with pytest.raises(ValueError, match="nan.csv"):
+        load_reference(nan)
+
+
+def test_case_spike_kills_1_of_10_and_4_of_25():
+    for n, dead in ((10, 1), (25, 4)):
+        r = fl.simulate(fl.case(3, n_fish=n), BangBang())
+        assert r.summary["deaths"] == dead
+        assert r.trajectory.loc[r.trajectory.day == 75, "deaths"].item() == dead
+    for c in (1, 2):
+        assert fl.simulate(fl.case(c), BangBang()).summary["deaths"] == 0
+    uia = fl.case(2).UIA
+    assert uia.max() < 0.06 and uia.min() > 0
+
+
+def test_scenario_validation():
+    sc = fl.case(1)
+    with pytest.raises(ValueError, match="n_fish"):
+        fl.case(1, n_fish=0)
+    with pytest.raises(ValueError, match="n_fish"):
+        fl.case(1, n_fish=2.5)
+    with pytest.raises(ValueError, match="number"):
+        fl.case(4)
+    with pytest.raises(ValueError, match="T must have one value per day"):
+        sc.with_(T=np.ones(10))
+    bad = sc.T.copy()
+    bad[3] = np.nan
+    with pytest.raises(ValueError, match="T must be finite"):
+        sc.with_(T=bad)
+    with pytest.raises(ValueError, match="w0"):
+        sc.with_(w0=-1.0)
+    with pytest.raises(ValueError, match="f must be in"):
+        Constant(1.2)
+
+
+def test_simulate_constant_matches_open_loop_and_metrics():
+    sc = fl.case(2, n_fish=10)
+    r = fl.simulate(sc, Constant(0.7))
+    t = r.trajectory
+    w, alive = model.simulate_open_loop(sc.w0, np.full(sc.n_days, 0.7), sc.T, sc.DO, sc.UIA, n_fish=10,
+                                        params=sc.params)
+    np.testing.assert_allclose(t["weight_g"], w[:-1], rtol=1e-12)
+    assert r.summary["final_weight_g"] == pytest.approx(w[-1], rel=1e-12)
+    assert r.summary["food_g"] == pytest.approx(0.10 * 0.7 * w[:-1].sum(), rel=1e-12)
+    rel = (w[:-1] - sc.reference) / sc.reference
+    assert r.summary["rmse_pct"] == pytest.approx(100 * np.sqrt(np.mean(rel**2)), rel=1e-12)
+    assert list(t.columns[:10]) == ["day", "weight_g", "reference_g", "biomass_g", "alive", "f", "T", "DO", "UIA",
+                                    "deaths"]
+
+
+def test_extinct_population_ends_cleanly():
+    sc = fl.case(1, n_fish=3).with_(UIA=np.full(336, 3.0))
+    r = fl.simulate(sc, Constant(1.0))
+    assert np.isfinite(r.trajectory["weight_g"]).all()
+    assert (r.trajectory["weight_g"] >= 0).all()
+    assert r.summary["deaths"] == 2  # floor(1 * k1 / 100) = 0: the last fish survives the printed model
+
+
+def test_same_inputs_identical_results():
+    a = fl.simulate(fl.case(3), BangBang()).trajectory
+    b = fl.simulate(fl.case(3), BangBang()).trajectory
+    assert a.equals(b)
+
+
+def test_calibrated_water_gives_switch_near_day_135():
+    from fishlib.calibration import calibrate_case_water, first_reduced_feeding_day
+    from fishlib.scenarios import CASE_WATER
+
+    assert first_reduced_feeding_day(CASE_WATER) == 135
+    assert calibrate_case_water().T_amp == pytest.approx(CASE_WATER.T_amp, abs=0.02)
