@@ -5,6 +5,10 @@ parts:
     chapters:
       - file: book/validation
       - file: book/sensitivity
+  - caption: Controllers
+    chapters:
+      - file: book/bangbang
+      - file: book/pid
   - caption: References
     chapters:
       - file: book/references

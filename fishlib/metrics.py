@@ -24,3 +24,18 @@ def tracking_cost(weight, reference, f, lam: float) -> float:
     """The MPC1 stage cost summed over the season: sum ((w - w_ref)/w_ref)**2 + lam f**2."""
     w, r, f = (np.asarray(x, float) for x in (weight, reference, f))
     return float(np.sum(((w - r) / r) ** 2 + lam * f**2))
+
+
+def full_ration_runs(f, days=None) -> list[tuple[int, int]]:
+    """Stretches of consecutive days at the full ration f = 1, as (first day, last day)."""
+    f = np.asarray(f, float)
+    days = np.arange(1, f.size + 1) if days is None else np.asarray(days)
+    full = np.concatenate([[False], f >= 1.0, [False]]).astype(int)
+    starts, ends = np.flatnonzero(np.diff(full) == 1), np.flatnonzero(np.diff(full) == -1) - 1
+    return [(int(days[a]), int(days[b])) for a, b in zip(starts, ends)]
+
+
+def longest_full_ration_run(f, days=None) -> tuple[int, int]:
+    """The longest stretch at f = 1 as (first day, last day); (0, -1) if there is none."""
+    runs = full_ration_runs(f, days)
+    return max(runs, key=lambda r: r[1] - r[0]) if runs else (0, -1)

@@ -47,3 +47,12 @@ def test_pid_bad_gains():
         PID(ki=-1)
     with pytest.raises(ValueError, match="anti_windup"):
         PID(anti_windup="magic")
+
+
+def test_clamped_integral_puts_output_at_the_limit():
+    c = PID(kp=0.1, ki=12, kd=0.0, anti_windup="clamping")
+    c.setup(fl.case(1), fl.Params.for_cases())
+    assert c.make_step(_obs(5.0, 6.0)).f == 1.0  # e = 1: u = 0.1 + 12 > 1
+    assert c.integral == pytest.approx((1.0 - 0.1) / 12)
+    assert c.make_step(_obs(60.0, 6.0, 2)).f == 0.1  # e = -54: pd alone is below the limit
+    assert c.integral == pytest.approx(0.0)  # clamped to zero, never past it

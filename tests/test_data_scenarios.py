@@ -96,3 +96,12 @@ def test_calibrated_water_gives_switch_near_day_135():
 
     assert first_reduced_feeding_day(CASE_WATER) == 135
     assert calibrate_case_water().T_amp == pytest.approx(CASE_WATER.T_amp, abs=0.02)
+
+
+def test_full_ration_runs():
+    from fishlib.metrics import full_ration_runs, longest_full_ration_run
+
+    f = [0.1, 1, 1, 0.5, 1, 1, 1, 1]
+    assert full_ration_runs(f) == [(2, 3), (5, 8)]
+    assert longest_full_ration_run(f) == (5, 8)
+    assert longest_full_ration_run([0.1, 0.2]) == (0, -1)

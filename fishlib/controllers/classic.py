@@ -52,8 +52,9 @@ class PID(Controller):
     derivative the backward difference (zero on the first day). ``anti_windup=None`` is the
     paper's loop, exactly as printed: the integral keeps growing while f is saturated, so it
     stays at f = 1 long after the fish pass the reference. ``anti_windup="clamping"``
-    (conditional integration) freezes the integral on days when the unsaturated output is
-    beyond a limit and the error would push it further.
+    clamps the integral, on days when the unsaturated output is beyond a limit, to the value
+    that puts the output exactly at that limit: the integral stores no more than the
+    saturated actuator can use, so the output leaves saturation as soon as the error turns.
     """
 
     name = "PID"
@@ -83,13 +84,16 @@ class PID(Controller):
         e = obs.reference_g - obs.weight_g
         de = 0.0 if self.prev_error is None else e - self.prev_error
         self.prev_error = e
-        trial = self.integral + e
-        u = self.kp * e + self.ki * trial + self.kd * de
-        saturated_same_way = (u > self.f_max and e > 0) or (u < self.f_min and e < 0)
-        if self.anti_windup == "clamping" and saturated_same_way:
-            u = self.kp * e + self.ki * self.integral + self.kd * de
-        else:
-            self.integral = trial
+        self.integral += e
+        pd_part = self.kp * e + self.kd * de
+        u = pd_part + self.ki * self.integral
+        if self.anti_windup == "clamping" and self.ki > 0:
+            # keep only the integral that puts the output at the limit it is pushed beyond
+            # (never past zero, so a large error cannot flip the integral's sign)
+            if u > self.f_max:
+                self.integral = min(self.integral, max((self.f_max - pd_part) / self.ki, 0.0))
+            elif u < self.f_min:
+                self.integral = max(self.integral, min((self.f_min - pd_part) / self.ki, 0.0))
         return Decision(f=min(max(u, self.f_min), self.f_max))
 
     def __repr__(self) -> str:
