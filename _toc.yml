@@ -9,6 +9,9 @@ parts:
     chapters:
       - file: book/bangbang
       - file: book/pid
+  - caption: Assumptions and deviations
+    chapters:
+      - file: book/assumptions
   - caption: References
     chapters:
       - file: book/references

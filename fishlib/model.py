@@ -126,6 +126,8 @@ def biomass_rate(xi, n_alive, f, T, DO, UIA, params: Params | None = None, ops=N
         nz = ops.fmax(n_alive, 1e-12)
         wbar = xi / nz
         growth = n_alive * (psi_v * wbar**p.m - k * wbar**p.n)
+    if p.mortality_term == "deaths":
+        return stocking + growth
     return stocking + growth - mortality(UIA, p, ops) / 100.0 * xi
 
 
@@ -165,6 +167,8 @@ def step_day(xi, n_alive, f, T, DO, UIA, params: Params | None = None, substeps=
     xi_new = step_biomass(xi, n_alive, f, T, DO, UIA, p, NUMPY, substeps)
     deaths = daily_deaths(n_alive, UIA, p)
     alive = n_alive - deaths
+    if p.mortality_term == "deaths":  # the dead take their share of the biomass with them
+        xi_new = xi_new * alive / np.maximum(n_alive, 1)
     xi_new = np.where(alive > 0, xi_new, 0.0)
     return xi_new, alive, deaths
 

@@ -16,6 +16,9 @@ in the book's "Assumptions and deviations" chapter):
   ``Params(T_opt=29.7)``.
 * ``rho = 1`` (photoperiod). The paper gives no value; the authors' earlier code made it
   depend on the calendar date the script runs, which is not reproducible.
+* ``mortality_term = "continuous"``: the printed biomass equation removes p (k1/100) xi_a =
+  (k1/100) xi every day, while whole fish die as floor(p k1/100); ``"deaths"`` removes only
+  the biomass of the fish that die.
 * ``growth = "printed"``: anabolism and catabolism act on total biomass (xi**m, xi**n) as the
   paper prints; ``"per_capita"`` sums them over individual fish instead.
 """
@@ -25,6 +28,7 @@ import math
 from dataclasses import dataclass, field, fields, replace
 
 GROWTH_FORMS = ("printed", "per_capita")
+MORTALITY_TERMS = ("continuous", "deaths")
 
 
 @dataclass(frozen=True)
@@ -52,10 +56,12 @@ class Params:
     eta: float = field(default=0.80, metadata={"unit": "mg/L", "doc": "mortality logistic: midpoint"})
     R: float = field(default=0.10, metadata={"unit": "1/day", "doc": "maximal daily ration, fraction of body weight"})
     growth: str = field(default="printed", metadata={"unit": "-", "doc": "'printed' (xi**m on total biomass) or 'per_capita'"})
+    mortality_term: str = field(default="continuous", metadata={
+        "unit": "-", "doc": "'continuous': biomass loses (k1/100) xi all day as printed; 'deaths': only dead fish remove biomass"})
 
     def __post_init__(self) -> None:
         for f in fields(self):
-            if f.name == "growth":
+            if f.name in ("growth", "mortality_term"):
                 continue
             value = getattr(self, f.name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
@@ -81,6 +87,8 @@ class Params:
             raise ValueError(f"Params needs UIA_crit < UIA_max, got UIA_crit={self.UIA_crit}, UIA_max={self.UIA_max}")
         if not (0 < self.R <= 1):
             raise ValueError(f"Params.R must be in (0, 1], got {self.R!r}")
+        if self.mortality_term not in MORTALITY_TERMS:
+            raise ValueError(f"Params.mortality_term must be one of {MORTALITY_TERMS}, got {self.mortality_term!r}")
         if self.growth not in GROWTH_FORMS:
             raise ValueError(f"Params.growth must be one of {GROWTH_FORMS}, got {self.growth!r}")
 

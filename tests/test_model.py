@@ -153,3 +153,14 @@ def test_extinction_ends_cleanly():
     w, alive = model.simulate_open_loop(6.24, np.ones(5), np.full(5, 29.7), np.full(5, 5.0), np.full(5, 3.0),
                                         n_fish=10, params=p)
     assert np.isfinite(w).all() and (w >= 0).all()
+
+
+def test_deaths_only_mortality_reading_keeps_mean_weight_through_a_death():
+    p = P.replace(mortality_term="deaths")
+    # without growth (f = 0, catabolism negligible over a day is not zero: compare with no-death day)
+    xi_spike, alive, deaths = model.step_day(1000.0, np.int64(10), 0.5, 29.7, 5.0, 0.6543, p)
+    xi_calm = model.step_biomass(1000.0, 10, 0.5, 29.7, 5.0, 0.6543, p)
+    assert deaths == 1 and alive == 9
+    assert xi_spike / alive == pytest.approx(xi_calm / 10, rel=1e-12)
+    with pytest.raises(ValueError, match="mortality_term"):
+        Params(mortality_term="sometimes")
