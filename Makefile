@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: book test unit nbval site bench lab clean
+.PHONY: book test unit nbval site chromium bench lab clean
 
 $(BIN)/python:
 	$(PY) -m venv $(VENV)
@@ -15,7 +15,9 @@ $(STAMP): requirements.txt pyproject.toml | $(BIN)/python
 	$(BIN)/python -m ipykernel install --sys-prefix --name python3 >/dev/null
 	touch $(STAMP)
 
+# A fresh html folder: pages dropped from the toc must not linger for the site check.
 book: $(STAMP)
+	rm -rf _build/html
 	$(BIN)/jupyter-book build . -W -n --keep-going
 	@echo "Book: _build/html/index.html"
 
@@ -25,7 +27,24 @@ unit: $(STAMP)
 nbval: $(STAMP)
 	$(BIN)/python -m pytest -q --nbval-lax -p no:randomly book/
 
-test: unit nbval book
+# Headless Chromium (Debian's package) for `make site`; the emoji font makes the status marks
+# readable in the screenshots. Installed once, as root (CI runs as root on a fresh machine).
+EMOJI_FONT := /usr/share/fonts/truetype/noto/NotoColorEmoji.ttf
+chromium:
+	@if ! command -v chromium >/dev/null || [ ! -e $(EMOJI_FONT) ]; then \
+	  SUDO=$$( [ "$$(id -u)" = 0 ] || echo sudo ); \
+	  $$SUDO apt-get update -qq && \
+	  DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq chromium fonts-noto-color-emoji >/dev/null; \
+	fi
+
+# Open every built page in headless Chromium (run after `make book`); screenshots go to
+# _build/screenshots/, findings to _build/site-check.json.
+site: $(STAMP) chromium
+	$(BIN)/python tools/check_site.py _build/html --toc _toc.yml \
+	  --screenshots _build/screenshots --json _build/site-check.json
+
+# chromium first, so the browser test in `unit` runs rather than skips on a fresh machine.
+test: chromium unit nbval book site
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/run_all.py

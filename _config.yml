@@ -22,6 +22,8 @@ sphinx:
     nb_execution_show_tb: true
     suppress_warnings: ["mystnb.unknown_mime_type"]
     html_show_copyright: false
+    html_context:
+      default_mode: auto
 
 html:
   use_repository_button: false

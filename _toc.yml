@@ -15,3 +15,6 @@ parts:
   - caption: References
     chapters:
       - file: book/references
+  - caption: Status
+    chapters:
+      - file: book/status
