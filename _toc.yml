@@ -9,6 +9,8 @@ parts:
     chapters:
       - file: book/bangbang
       - file: book/pid
+      - file: book/mpc1
+      - file: book/mpc2
   - caption: Assumptions and deviations
     chapters:
       - file: book/assumptions

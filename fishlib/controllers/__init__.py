@@ -1,5 +1,9 @@
 """Feeding controllers, all under one contract (see :mod:`fishlib.controllers.base`)."""
 from .base import Controller, Decision, Observation
 from .classic import PID, BangBang, Constant
+from .mpc import MPC1, MPC2
 
-__all__ = ["Controller", "Decision", "Observation", "Constant", "BangBang", "PID"]
+__all__ = ["Controller", "Decision", "Observation", "Constant", "BangBang", "PID", "MPC1", "MPC2"]
+from .qlearning import QLearning  # noqa: E402  (gymnasium is imported only when training)
+
+__all__ += ["QLearning"]

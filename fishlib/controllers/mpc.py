@@ -1,0 +1,396 @@
+"""Model predictive feeding control: MPC1 (feeding only) and MPC2 (feeding and water quality).
+
+Both controllers build their prediction from :func:`fishlib.model.step_biomass` with
+``ops=model.CASADI`` -- the plant's own equations, not a second copy -- as one CasADi NLP
+(``nlpsol``, SX graph via ``expand=True``) in ``setup()``. Each day only the NLP's
+parameters change (morning biomass, fish alive, reference and water over the horizon); the
+solve is warm-started from yesterday's plan shifted by one day, multipliers included.
+
+Solver: ``solver="sqpmethod"`` (default) is CasADi's SQP with the exact Hessian and the
+active-set QP solver qrqp; ``solver="ipopt"`` is IPOPT. Both reach the same optimum (tests
+check it); on these 5-20 variable problems IPOPT's fixed cost per call (~1.5 ms, of which
+function evaluations are ~0.3 ms) dominates, and the warm-started SQP needs 1-2 iterations,
+about 6x faster per solve (see benchmarks/bench_mpc.py). The SQP also lands exactly on
+active bounds (f = 0.1 or 1), where IPOPT stops ~1e-6 inside them.
+
+Readings of the paper we chose (paper Eqs. 8 and 9):
+
+* The integral cost is a sum over the ``N`` predicted days: predicted mornings
+  ``w_1..w_N`` against the reference of those mornings, feeding ``f_0..f_{N-1}``::
+
+      J = sum_{k=1..N} ((w_k - w_ref,k) / w_ref,k)**2 + lam sum_{k=0..N-1} f_k**2.
+
+  The reference is a time-varying parameter; past the season's last day it is padded with
+  the last reference value.
+* The prediction holds the number of fish at the measured value (it predicts no deaths);
+  the continuous mortality term of the biomass equation is part of the model, so it stays.
+* MPC1 knows the water: today's measured T, DO, UIA and, for later days of the horizon,
+  the scenario's profile (a perfect forecast of the uncontrolled water, spikes included).
+* The paper's weight bounds ``w0 <= w <= w_end`` (Eq. 8e) are left out: with f >= 0.1
+  the fish never shrink below w0 in these Cases, and a bound-constrained NLP is always
+  feasible. The ``Delta f`` of Eq. 8d is only defined, never used, in the paper; MPC1 has
+  no rate limit on f.
+* Solver failures never stop the loop: the controller falls back to its previous plan
+  shifted by one day (the plan's last value is held; before any successful solve the
+  fallback is ``f_max``, and for MPC2 the previous water setting) and records
+  ``Decision.status = "fallback:<solver return status or exception name>"``.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from types import SimpleNamespace
+
+import numpy as np
+
+from .. import model
+from .base import Controller, Decision, Observation
+
+#: Solver options; both solvers silenced through their options (never through output capture).
+SOLVER_OPTIONS = {
+    "ipopt": {
+        "expand": True,                      # SX graph: much faster function evaluations
+        "print_time": 0,
+        "ipopt.print_level": 0,
+        "ipopt.sb": "yes",
+        "ipopt.warm_start_init_point": "yes",
+        "ipopt.tol": 1e-8,
+    },
+    # CasADi's SQP with its active-set QP solver qrqp and the exact Hessian
+    "sqpmethod": {
+        "expand": True,
+        "print_time": 0,
+        "print_header": False,
+        "print_iteration": False,
+        "print_status": False,
+        "qpsol": "qrqp",
+        "qpsol_options": {"print_iter": False, "print_header": False, "print_info": False, "error_on_fail": False},
+        "convexify_strategy": "regularize",   # keeps the QP convex where the Hessian is not
+        "max_iter": 100,
+    },
+}
+SOLVERS = tuple(SOLVER_OPTIONS)
+
+
+def _check_number(name, value, lo=-math.inf, hi=math.inf, lo_open=False):
+    ok = isinstance(value, (int, float, np.floating, np.integer)) and not isinstance(value, bool)
+    ok = ok and math.isfinite(value) and (value > lo if lo_open else value >= lo) and value <= hi
+    if not ok:
+        left = "(" if lo_open else "["
+        raise ValueError(f"{name} must be a finite number in {left}{lo}, {hi}], got {value!r}")
+    return float(value)
+
+
+def _check_horizon(horizon):
+    if isinstance(horizon, bool) or not isinstance(horizon, (int, np.integer)) or not (1 <= horizon <= 60):
+        raise ValueError(f"horizon must be a positive integer in [1, 60] days, got {horizon!r}")
+    return int(horizon)
+
+
+def _check_pair(name, pair, lo=-math.inf, hi=math.inf):
+    if not (isinstance(pair, (tuple, list)) and len(pair) == 2):
+        raise ValueError(f"{name} must be a (low, high) pair, got {pair!r}")
+    a = _check_number(f"{name}[0]", pair[0], lo, hi)
+    b = _check_number(f"{name}[1]", pair[1], lo, hi)
+    if not a < b:
+        raise ValueError(f"{name} must have low < high, got {pair!r}")
+    return (a, b)
+
+
+def smooth_ops(eps: float):
+    """CasADi backend whose ``fmin``/``fmax`` are smooth (hyperbolic) approximations.
+
+    ``smax(a, b) = (a + b + sqrt((a - b)**2 + eps**2)) / 2`` differs from ``max`` by at most
+    ``eps / 2`` (at ``a = b``) and is infinitely differentiable; ``if_else`` (tau) is kept,
+    since tau is already C^3 at T_opt. Used inside the MPC prediction only, never the plant.
+    """
+    import casadi as ca
+
+    e2 = float(eps) ** 2
+
+    def smax(a, b):
+        return 0.5 * (a + b + ca.sqrt((a - b) ** 2 + e2))
+
+    def smin(a, b):
+        return 0.5 * (a + b - ca.sqrt((a - b) ** 2 + e2))
+
+    return SimpleNamespace(exp=ca.exp, fmin=smin, fmax=smax, where=ca.if_else, floor=ca.floor)
+
+
+@dataclass
+class SolveRecord:
+    """One daily solve: what IPOPT reported and how long it took."""
+
+    day: int
+    status: str          #: "ok" or "fallback:<reason>"
+    return_status: str   #: IPOPT's return status (or the exception's name)
+    iterations: int      #: IPOPT iterations (-1 when the solver raised)
+    solve_time_s: float
+
+
+class _MPC(Controller):
+    """Shared machinery: the NLP, the warm start, the fallback and the solve log."""
+
+    #: names of the inputs in the plan's columns
+    inputs: tuple = ("f",)
+
+    def __init__(self, horizon, solver, solver_options):
+        self.horizon = _check_horizon(horizon)
+        if solver not in SOLVERS:
+            raise ValueError(f"solver must be one of {SOLVERS}, got {solver!r}")
+        if solver_options is not None and not isinstance(solver_options, dict):
+            raise ValueError(f"solver_options must be a dict of CasADi/IPOPT options, got {solver_options!r}")
+        self.solver_name = solver
+        self.solver_options = dict(SOLVER_OPTIONS[solver], **(solver_options or {}))
+
+    # --- the NLP -----------------------------------------------------------------------
+    def _build(self):  # pragma: no cover - abstract
+        """Return (x, p, f, g, lbx, ubx, lbg, ubg) as CasADi SX / numpy arrays."""
+        raise NotImplementedError
+
+    def setup(self, scenario, params) -> None:
+        import casadi as ca
+
+        super().setup(scenario, params)
+        x, p, f, g, self._lbx, self._ubx, self._lbg, self._ubg = self._build()
+        nlp = {"x": x, "p": p, "f": f}
+        if g is not None:
+            nlp["g"] = g
+        self.solver = ca.nlpsol("mpc", self.solver_name, nlp, self.solver_options)
+        # a numeric copy of the cost, for tests and for the benchmark's comparisons
+        self.cost_function = ca.Function("cost", [x, p], [f])
+        nu = len(self.inputs)
+        self._plan = None                                   # (N, nu) last good plan
+        self._lam_x = np.zeros(self.horizon * nu)
+        self._lam_g = np.zeros(0 if g is None else g.numel())
+        self.solve_log: list[SolveRecord] = []
+
+    def _pad(self, arr, start, count):
+        """arr[start:start+count], padded with its last value past the season's end."""
+        idx = np.minimum(np.arange(start, start + count), arr.size - 1)
+        return np.asarray(arr, float)[idx]
+
+    def _fallback_plan(self, obs):  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def _solve(self, obs: Observation, pvec, x0):
+        """Solve once; return (plan (N, nu), status, return_status, iterations, seconds)."""
+        t0 = time.perf_counter()
+        try:
+            sol = self.solver(x0=x0, p=pvec, lbx=self._lbx, ubx=self._ubx, lbg=self._lbg, ubg=self._ubg,
+                              lam_x0=self._lam_x, lam_g0=self._lam_g)
+            stats = self.solver.stats()
+            ok, ret, it = bool(stats.get("success", False)), str(stats.get("return_status", "?")), \
+                int(stats.get("iter_count", -1))
+        except Exception as exc:  # a solver that raises must not stop the season
+            sol, ok, ret, it = None, False, type(exc).__name__, -1
+        dt = time.perf_counter() - t0
+        xs = None if sol is None else np.asarray(sol["x"], float).ravel()
+        if ok and np.all(np.isfinite(xs)):
+            self._lam_x = np.asarray(sol["lam_x"], float).ravel()
+            self._lam_g = np.asarray(sol["lam_g"], float).ravel()
+            plan = np.clip(xs, self._lbx, self._ubx).reshape(len(self.inputs), self.horizon).T
+            self._plan = plan
+            status = "ok"
+        else:
+            plan = self._fallback_plan(obs)
+            self._plan = plan
+            self._lam_x = np.zeros_like(self._lam_x)
+            self._lam_g = np.zeros_like(self._lam_g)
+            status = f"fallback:{ret}"
+        self.solve_log.append(SolveRecord(obs.day, status, ret, it, dt))
+        return plan, status, dt
+
+    def _shifted(self):
+        """Yesterday's plan shifted by one day, its last day held."""
+        return np.vstack([self._plan[1:], self._plan[-1:]])
+
+    def solve_stats(self):
+        """The solve log as a DataFrame (one row per day)."""
+        import pandas as pd
+
+        return pd.DataFrame([r.__dict__ for r in self.solve_log])
+
+
+class MPC1(_MPC):
+    """MPC of the feeding rate alone (paper Eq. 8), N = 6, lambda = 0.002.
+
+    Minimises ``sum_{k=1..N} ((w_k - w_ref,k)/w_ref,k)**2 + lam sum_{k=0..N-1} f_k**2``
+    over ``f_k in [f_min, f_max]`` (relative ration, -), subject to the fishlib population
+    model (biomass in g, one RK4 day per step, fish alive held at today's count). Water over
+    the horizon: today's observation, then the scenario's profile. See the module docstring.
+
+    ``solver_options`` are merged into ``SOLVER_OPTIONS[solver]`` (e.g.
+    ``{"max_iter": 0}``, or ``{"ipopt.max_iter": 0}`` with IPOPT, to force failures in tests).
+    """
+
+    name = "MPC1"
+    inputs = ("f",)
+
+    def __init__(self, horizon: int = 6, lam: float = 0.002, f_min: float = 0.1, f_max: float = 1.0,
+                 solver: str = "sqpmethod", solver_options: dict | None = None):
+        super().__init__(horizon, solver, solver_options)
+        self.lam = _check_number("lam", lam, 0.0)
+        self.f_min = _check_number("f_min", f_min, 0.0, 1.0)
+        self.f_max = _check_number("f_max", f_max, 0.0, 1.0)
+        if not self.f_min < self.f_max:
+            raise ValueError(f"f_min must be < f_max, got f_min={f_min}, f_max={f_max}")
+
+    def _build(self):
+        import casadi as ca
+
+        N, p = self.horizon, self.params
+        F = ca.SX.sym("f", N)
+        P = ca.SX.sym("p", 2 + 4 * N)        # xi0, n, T(N), DO(N), UIA(N), ref(N)
+        xi, n = P[0], P[1]
+        T, DO, UIA, ref = (P[2 + i * N: 2 + (i + 1) * N] for i in range(4))
+        J = self.lam * ca.sumsqr(F)
+        for k in range(N):
+            xi = model.step_biomass(xi, n, F[k], T[k], DO[k], UIA[k], p, ops=model.CASADI)
+            J += ((xi / n - ref[k]) / ref[k]) ** 2
+        return F, P, J, None, np.full(N, self.f_min), np.full(N, self.f_max), np.zeros(0), np.zeros(0)
+
+    def parameters(self, obs: Observation) -> np.ndarray:
+        """The NLP parameter vector of a morning: state, water forecast, reference."""
+        N, s, i = self.horizon, self.scenario, obs.index
+        T, DO, UIA = (self._pad(getattr(s, k), i, N) for k in ("T", "DO", "UIA"))
+        T[0], DO[0], UIA[0] = obs.T, obs.DO, obs.UIA
+        ref = self._pad(s.reference, i + 1, N)
+        return np.concatenate([[obs.biomass_g, obs.alive], T, DO, UIA, ref])
+
+    def _fallback_plan(self, obs):
+        if self._plan is None:
+            return np.full((self.horizon, 1), self.f_max)
+        return self._shifted()
+
+    def make_step(self, obs: Observation) -> Decision:
+        x0 = np.full(self.horizon, self.f_max) if self._plan is None else self._shifted()[:, 0]
+        plan, status, dt = self._solve(obs, self.parameters(obs), x0)
+        return Decision(f=float(plan[0, 0]), status=status, solve_time_s=dt)
+
+    def __repr__(self) -> str:
+        return f"MPC1(horizon={self.horizon}, lam={self.lam})"
+
+
+#: MPC2's default water targets, bounds and daily rate limits (our choices; the paper gives none).
+MPC2_TARGETS = {"T": 29.7, "DO": 5.0, "UIA": 0.03}
+MPC2_BOUNDS = {"f": (0.1, 1.0), "T": (24.0, 34.0), "DO": (1.0, 8.0), "UIA": (0.0, 0.06)}
+MPC2_RATES = {"f": None, "T": 1.0, "DO": 1.0, "UIA": 0.05}
+
+
+class MPC2(_MPC):
+    """MPC of feeding and water quality (paper Eq. 9), N = 5, lambdas (0.001, 0.2, 0.5, 0.5).
+
+    Decision variables per day: f (-), T (degC), DO (mg/L), UIA (mg/L). Cost::
+
+        sum_k ((w_k - w_ref,k)/w_ref,k)**2 + lam1 f**2 + lam2 (T - T_d)**2
+              + lam3 (DO - DO_d)**2 + lam4 ((UIA - UIA_d)/UIA_d)**2.
+
+    Our choices where the paper is silent (defaults in :data:`MPC2_TARGETS`,
+    :data:`MPC2_BOUNDS`, :data:`MPC2_RATES`):
+
+    * Targets T_d = 29.7 degC (the pond's mean, T_opt of the Cases), DO_d = 5 mg/L (well above
+      DO_crit = 1, a common aeration set point), UIA_d = 0.03 mg/L (half of UIA_crit = 0.06).
+    * Bounds T in [24, 34] degC (T_min to a warm pond), DO in [1, 8] mg/L (critical value to
+      near saturation at 30 degC), UIA in [0, 0.06] mg/L (never above critical), f in [0.1, 1].
+    * Rate limits |Delta u| per day: 1 degC, 1 mg/L, 0.05 mg/L; f unlimited (None).
+    * How the control relates to the scenario's water: MPC2 *sets* T, DO and UIA directly
+      (heating/cooling, aeration, water exchange), within the bounds and rate limits. The
+      first day's rate limits start from the day-1 uncontrolled water (clipped to the
+      bounds); the uncontrolled profile plays no further role. ``Decision`` carries T, DO,
+      UIA and ``simulate`` applies them to the plant.
+    * The prediction holds the number of fish; inside the bounds sigma = v = 1 (DO >= DO_crit,
+      UIA <= UIA_crit), so the water's effect on growth is through tau(T) and on the biomass
+      through the continuous mortality term k1(UIA).
+
+    ``smooth=eps`` replaces fmin/fmax in the *prediction* model by smooth approximations
+    (error <= eps/2 in sigma and v, see :func:`smooth_ops`); ``None`` uses the exact model.
+    """
+
+    name = "MPC2"
+    inputs = ("f", "T", "DO", "UIA")
+
+    def __init__(self, horizon: int = 5, lams=(0.001, 0.2, 0.5, 0.5), targets: dict | None = None,
+                 bounds: dict | None = None, rates: dict | None = None, smooth: float | None = None,
+                 solver: str = "sqpmethod", solver_options: dict | None = None):
+        super().__init__(horizon, solver, solver_options)
+        if not (isinstance(lams, (tuple, list)) and len(lams) == 4):
+            raise ValueError(f"lams must be 4 weights (lam1..lam4), got {lams!r}")
+        self.lams = tuple(_check_number(f"lams[{i}]", v, 0.0) for i, v in enumerate(lams))
+        for name, given in (("targets", targets), ("bounds", bounds), ("rates", rates)):
+            if given is not None and not (isinstance(given, dict) and set(given) <= set(self.inputs)):
+                raise ValueError(f"{name} must be a dict with keys among {self.inputs}, got {given!r}")
+        b = dict(MPC2_BOUNDS, **(bounds or {}))
+        self.bounds = {k: _check_pair(f"bounds['{k}']", b[k]) for k in self.inputs}
+        if not (0.0 <= self.bounds["f"][0] and self.bounds["f"][1] <= 1.0):
+            raise ValueError(f"bounds['f'] must lie in [0, 1], got {self.bounds['f']!r}")
+        if self.bounds["DO"][0] < 0 or self.bounds["UIA"][0] < 0:
+            raise ValueError("bounds['DO'] and bounds['UIA'] must be >= 0")
+        t = dict(MPC2_TARGETS, **(targets or {}))
+        self.targets = {}
+        for k in ("T", "DO", "UIA"):
+            lo, hi = self.bounds[k]
+            self.targets[k] = _check_number(f"targets['{k}']", t[k], lo, hi)
+        if self.targets["UIA"] <= 0:
+            raise ValueError(f"targets['UIA'] must be > 0 (the cost divides by it), got {self.targets['UIA']!r}")
+        r = dict(MPC2_RATES, **(rates or {}))
+        self.rates = {k: (None if r[k] is None else _check_number(f"rates['{k}']", r[k], 0.0, lo_open=True))
+                      for k in self.inputs}
+        self.smooth = None if smooth is None else _check_number("smooth", smooth, 0.0, 1.0, lo_open=True)
+        self._u_prev = None
+
+    def _build(self):
+        import casadi as ca
+
+        N, p = self.horizon, self.params
+        ops = model.CASADI if self.smooth is None else smooth_ops(self.smooth)
+        U = {k: ca.SX.sym(k, N) for k in self.inputs}
+        X = ca.vertcat(*(U[k] for k in self.inputs))
+        P = ca.SX.sym("p", 2 + N + 4)        # xi0, n, ref(N), u_prev (f, T, DO, UIA)
+        xi, n, ref, uprev = P[0], P[1], P[2:2 + N], P[2 + N:]
+        l1, l2, l3, l4 = self.lams
+        tg = self.targets
+        J = l1 * ca.sumsqr(U["f"]) + l2 * ca.sumsqr(U["T"] - tg["T"]) + l3 * ca.sumsqr(U["DO"] - tg["DO"]) \
+            + l4 * ca.sumsqr((U["UIA"] - tg["UIA"]) / tg["UIA"])
+        for k in range(N):
+            xi = model.step_biomass(xi, n, U["f"][k], U["T"][k], U["DO"][k], U["UIA"][k], p, ops=ops)
+            J += ((xi / n - ref[k]) / ref[k]) ** 2
+        # rate limits: u_0 - u_prev, u_k - u_{k-1}
+        g, lbg, ubg = [], [], []
+        for j, k in enumerate(self.inputs):
+            if self.rates[k] is None:
+                continue
+            g.append(U[k] - ca.vertcat(uprev[j], U[k][:-1]))
+            lbg += [-self.rates[k]] * N
+            ubg += [self.rates[k]] * N
+        G = ca.vertcat(*g) if g else None
+        lbx = np.concatenate([np.full(N, self.bounds[k][0]) for k in self.inputs])
+        ubx = np.concatenate([np.full(N, self.bounds[k][1]) for k in self.inputs])
+        return X, P, J, G, lbx, ubx, np.array(lbg, float), np.array(ubg, float)
+
+    def setup(self, scenario, params) -> None:
+        super().setup(scenario, params)
+        # rate limits of day 1 start from the uncontrolled day-1 water, clipped to the bounds
+        first = {"f": self.bounds["f"][1], "T": scenario.T[0], "DO": scenario.DO[0], "UIA": scenario.UIA[0]}
+        self._u_prev = np.array([np.clip(first[k], *self.bounds[k]) for k in self.inputs], float)
+
+    def parameters(self, obs: Observation) -> np.ndarray:
+        ref = self._pad(self.scenario.reference, obs.index + 1, self.horizon)
+        return np.concatenate([[obs.biomass_g, obs.alive], ref, self._u_prev])
+
+    def _fallback_plan(self, obs):
+        if self._plan is None:   # hold the previous setting: always within the rate limits
+            return np.tile(self._u_prev, (self.horizon, 1))
+        return self._shifted()
+
+    def make_step(self, obs: Observation) -> Decision:
+        x0 = np.tile(self._u_prev, (self.horizon, 1)) if self._plan is None else self._shifted()
+        plan, status, dt = self._solve(obs, self.parameters(obs), x0.T.ravel())
+        u = plan[0]
+        self._u_prev = u.copy()
+        return Decision(f=float(u[0]), T=float(u[1]), DO=float(u[2]), UIA=float(u[3]), status=status,
+                        solve_time_s=dt)
+
+    def __repr__(self) -> str:
+        return f"MPC2(horizon={self.horizon}, lams={self.lams})"
