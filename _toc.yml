@@ -10,7 +10,11 @@ parts:
       - file: book/bangbang
       - file: book/pid
       - file: book/mpc1
+      - file: book/qlearning
       - file: book/mpc2
+  - caption: Results
+    chapters:
+      - file: book/results
   - caption: Assumptions and deviations
     chapters:
       - file: book/assumptions

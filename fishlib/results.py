@@ -65,13 +65,24 @@ def run_table(controllers: dict[str, Callable[[], Controller]], runs: Iterable[t
     return pd.DataFrame(rows), results
 
 
-def performance_table(controllers: dict[str, Callable[[], Controller]] | None = None,
-                      progress: bool = True) -> pd.DataFrame:
+def performance_table(controllers: dict[str, Callable[[], Controller]] | None = None, qlearning: bool = True,
+                      seed: int = 0, progress: bool = True) -> pd.DataFrame:
     """The paper's Table 2: Cases 1-3 at 10 fish and Case 3 at 25 fish, every controller.
 
-    Columns: case, controller, deaths, n_fish, rmse_pct, food_g.
+    Columns: case, controller, deaths, n_fish, rmse_pct, food_g. With ``qlearning`` a
+    Q-learning agent is trained from ``seed`` for each run (it learns per scenario) and joins
+    the table like any other controller.
     """
-    return run_table(default_controllers() if controllers is None else controllers, progress=progress)[0]
+    table = run_table(default_controllers() if controllers is None else controllers, progress=progress)[0]
+    if qlearning:
+        from .controllers.qlearning import train_table
+
+        ql = train_table(TABLE2_RUNS, seed=seed, progress=progress)[0]
+        order = {k: i for i, k in enumerate(dict.fromkeys(table["case"] + table["n_fish"].astype(str)))}
+        table = pd.concat([table, ql], ignore_index=True)
+        table["_o"] = (table["case"] + table["n_fish"].astype(str)).map(order)
+        table = table.sort_values("_o", kind="stable").drop(columns="_o").reset_index(drop=True)
+    return table
 
 
 def mpc2_table(make=None, progress: bool = True) -> pd.DataFrame:
@@ -134,3 +145,11 @@ def deviations(ours: pd.DataFrame, table: int, metrics=None) -> pd.DataFrame:
             rows.append({**{k: r[k] for k in keys}, "metric": m, "ours": r[m], "paper": r[m + "_paper"],
                          "rel_dev": _dev(float(r[m]), float(r[m + "_paper"]))})
     return pd.DataFrame(rows)
+
+
+def styled(beside: pd.DataFrame):
+    """A pandas Styler of a :func:`beside_paper` table with the cells over 10 % highlighted."""
+    def mark(col):
+        return ["background-color: #ffd6d6" if isinstance(v, str) and v.endswith("*") else "" for v in col]
+
+    return beside.style.apply(mark).hide(axis="index")

@@ -4,6 +4,6 @@ from .classic import PID, BangBang, Constant
 from .mpc import MPC1, MPC2
 
 __all__ = ["Controller", "Decision", "Observation", "Constant", "BangBang", "PID", "MPC1", "MPC2"]
-from .qlearning import QLearning  # noqa: E402  (gymnasium is imported only when training)
+from .qlearning import QLearning  # noqa: E402  (imports gymnasium only when training)
 
 __all__ += ["QLearning"]

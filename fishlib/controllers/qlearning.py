@@ -1,0 +1,358 @@
+"""Model-free feeding: tabular Q-learning (paper Sec. 3.4, after Chahid et al. 2022).
+
+The agent learns from seasons of :mod:`fishlib.rl` only (it never reads the model's
+equations) and, once trained, is a controller under the common contract, so
+``fishlib.simulate`` runs it like any other.
+
+Readings we chose where the paper is silent:
+
+* **State.** The paper discretises "fish weight and population". We discretise the
+  relative tracking error e = (w - w_ref)/w_ref instead of w itself: e is the mean weight
+  measured against the day's reference, it is what the reward penalises, and one grid fits
+  the whole season (a weight grid would need cells from 6 g to 1.5 kg, most of them unused
+  on any given day). Added to it: the fraction of fish alive (3 bins, only Case 3 loses
+  fish) and the time of the season (``n_time`` equal blocks), because the same error calls
+  for different feeding when the water is cold or the fish are small.
+* **Grid.** ``grid="uniform"`` spaces the error cells evenly over ``[-error_range,
+  error_range]``; ``grid="variable"`` uses as many cells, spaced as ``error_range *
+  sign(u) |u|**power`` for u uniform in [-1, 1], so cells are finest near e = 0 where a
+  tracking trajectory lives (the paper's remark on Kushner's variable-resolution grids).
+  Errors outside the range fall into the end cells.
+* **Batch semantics.** Training runs ``n_envs`` seasons in lock-step sharing one Q-table.
+  On each day all TD targets are computed from the table as it was that morning; every
+  visited (s, a) then moves by ``alpha`` times the *mean* TD error of the seasons that
+  visited it (:func:`td_update`, summed with ``np.bincount``). This is order-free, hence
+  deterministic, and for one season it is the textbook update
+  Q <- Q + alpha [r + gamma max Q' - Q].
+* **Exploration.** epsilon decays linearly from ``eps_start`` to ``eps_end`` over the first
+  ``explore_fraction`` of the episodes. Season 0 of every round is greedy (epsilon = 0): it
+  measures the current policy (the learning curves) and still updates the table.
+* **Initial table** zero: every reward is negative, so untried actions look best and are
+  tried (optimism in the face of uncertainty).
+"""
+from __future__ import annotations
+
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+
+from .base import Controller, Decision, Observation
+
+GRIDS = ("uniform", "variable")
+#: Fractions of fish alive that separate the population cells: < 0.5, [0.5, 0.95), >= 0.95.
+POP_EDGES = (0.5, 0.95)
+
+
+def _check_int(name, value, lo):
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < lo:
+        raise ValueError(f"{name} must be an integer >= {lo}, got {value!r}")
+    return int(value)
+
+
+def _check_real(name, value, lo, hi, lo_open=False, hi_open=False):
+    ok = not isinstance(value, bool) and isinstance(value, (int, float, np.floating)) and math.isfinite(value)
+    if ok:
+        ok = (value > lo if lo_open else value >= lo) and (value < hi if hi_open else value <= hi)
+    if not ok:
+        lb, rb = "(" if lo_open else "[", ")" if hi_open else "]"
+        raise ValueError(f"{name} must be in {lb}{lo}, {hi}{rb}, got {value!r}")
+    return float(value)
+
+
+class Grid:
+    """The discretisation: (error cell, population cell, time cell) -> one state index.
+
+    ``error_edges`` are the interior edges of the error cells (``n_error - 1`` of them),
+    ``time_edges`` those of the time blocks, in 0-based day indices of a ``n_days`` season.
+    """
+
+    def __init__(self, n_error: int = 30, error_range: float = 0.8, kind: str = "variable", power: float = 2.0,
+                 n_time: int = 12, n_days: int = 336, pop_edges=POP_EDGES):
+        self.n_error = _check_int("n_error", n_error, 2)
+        self.error_range = _check_real("error_range", error_range, 0.0, 10.0, lo_open=True)
+        if kind not in GRIDS:
+            raise ValueError(f"grid must be one of {GRIDS}, got {kind!r}")
+        self.kind = kind
+        self.power = _check_real("power", power, 1.0, 10.0)
+        self.n_time = _check_int("n_time", n_time, 1)
+        self.n_days = _check_int("n_days", n_days, 1)
+        if self.n_time > self.n_days:
+            raise ValueError(f"n_time must be in [1, n_days={self.n_days}], got {n_time!r}")
+        pe = np.asarray(pop_edges, dtype=float)
+        if pe.ndim != 1 or (pe.size and (np.any(np.diff(pe) <= 0) or pe.min() <= 0 or pe.max() > 1)):
+            raise ValueError(f"pop_edges must be increasing fractions in (0, 1], got {pop_edges!r}")
+        self.pop_edges = pe
+        u = np.linspace(-1.0, 1.0, self.n_error + 1)
+        if kind == "variable":
+            u = np.sign(u) * np.abs(u) ** self.power
+        self.error_bounds = self.error_range * u        #: all n_error + 1 cell bounds
+        self.error_edges = self.error_bounds[1:-1]
+        self.time_edges = np.linspace(0, self.n_days, self.n_time + 1)[1:-1]
+        self.n_pop = pe.size + 1
+        self.shape = (self.n_error, self.n_pop, self.n_time)
+        self.n_states = int(np.prod(self.shape))
+
+    def time_cell(self, index):
+        return np.searchsorted(self.time_edges, index, side="right")
+
+    def index(self, error, alive_fraction, day_index):
+        """Flat state index (numpy arrays or scalars): error, fraction alive, 0-based day."""
+        ie = np.searchsorted(self.error_edges, error, side="right")
+        ip = np.searchsorted(self.pop_edges, alive_fraction, side="right")
+        it = np.searchsorted(self.time_edges, day_index, side="right")
+        return (ie * self.n_pop + ip) * self.n_time + it
+
+    def error_centres(self) -> np.ndarray:
+        b = self.error_bounds
+        return 0.5 * (b[1:] + b[:-1])
+
+    def config(self) -> dict:
+        return dict(n_error=self.n_error, error_range=self.error_range, kind=self.kind, power=self.power,
+                    n_time=self.n_time, n_days=self.n_days, pop_edges=self.pop_edges)
+
+
+def td_update(Q: np.ndarray, s, a, r, s_next, done, alpha: float, gamma: float) -> None:
+    """In place: Q[s,a] += alpha * (mean TD error of the batch entries at (s,a)).
+
+    ``Q`` has shape (n_states, n_actions); ``s, a, r, s_next, done`` are equal-length arrays
+    (one entry per season). TD error = r + gamma max_a' Q[s', a'] (0 if done) - Q[s, a], all
+    read from ``Q`` before the update: one update towards the batch's mean target, so the
+    result does not depend on the order of the seasons. With one entry per (s, a) it is
+    Watkins' update exactly.
+    """
+    n_a = Q.shape[1]
+    future = np.where(done, 0.0, Q[s_next].max(axis=1))
+    td = r + gamma * future - Q[s, a]
+    flat = s * n_a + a
+    sums = np.bincount(flat, weights=td, minlength=Q.size)
+    counts = np.bincount(flat, minlength=Q.size)
+    hit = np.flatnonzero(counts)
+    Q.reshape(-1)[hit] += alpha * (sums[hit] / counts[hit])
+
+
+class QLearning(Controller):
+    """Tabular Q-learning feeding controller; ``train`` it, then ``simulate`` it.
+
+    Parameters (defaults in brackets): ``feed_levels`` the actions [0.1, 0.2, ..., 1.0];
+    ``grid`` "uniform" | "variable" ["variable"], ``n_error`` error cells [30] over
+    ``+-error_range`` [0.8], ``power`` of the variable grid [2], ``n_time`` season blocks
+    [12, four weeks each]; ``alpha`` learning rate, decaying linearly to ``alpha_end`` over
+    the episodes [0.5 -> 0.005]; ``gamma`` discount per day [0.9]; ``lam`` feed penalty of
+    the reward [0.002, MPC1's]; ``eps_start``/``eps_end``/``explore_fraction`` the epsilon
+    schedule [1, 0.02, 0.7]; ``n_envs`` seasons per lock-step round [128]; ``shaping``
+    [True] adds the potential-based term gamma Phi(e') - Phi(e), Phi(e) = -e**2/(1-gamma),
+    to the reward the table learns from (not to the returns we report). Shaping with a
+    potential of the state leaves the optimal policy unchanged (Ng, Harada & Russell 1999);
+    on our coarse grid it removes the part of the reward that only says where in its cell a
+    season happens to be, which otherwise swamps the one-day effect of the feeding (without
+    it: greedy RMSE 35-50 % in Cases 1-3; with it about 20 %).
+
+    After ``train``: ``Q`` (n_states x n_actions), ``history`` (one row per round: episodes
+    so far, epsilon, mean return and RMSE % of the exploring seasons, return and RMSE % of
+    the greedy season, policy error = states whose greedy action changed in the round, the
+    paper's Fig. 6 g-i), ``train_time_s`` and ``env_steps``.
+    """
+
+    name = "Q-learning"
+
+    def __init__(self, feed_levels=None, grid: str = "variable", n_error: int = 30, error_range: float = 0.8,
+                 power: float = 2.0, n_time: int = 12, alpha: float = 0.5, alpha_end: float = 0.005, gamma: float = 0.9,
+                 lam: float | None = None,
+                 eps_start: float = 1.0, eps_end: float = 0.02, explore_fraction: float = 0.7, n_envs: int = 128,
+                 shaping: bool = True):
+        from ..rl import DEFAULT_LAM, DEFAULT_LEVELS, check_lam, check_levels
+
+        self.levels = check_levels(DEFAULT_LEVELS if feed_levels is None else feed_levels)
+        self.lam = check_lam(DEFAULT_LAM if lam is None else lam)
+        # Validate the grid now (bad arguments fail at construction); n_days is set by train.
+        self.grid_config = dict(n_error=n_error, error_range=error_range, kind=grid, power=power, n_time=n_time)
+        Grid(**self.grid_config, n_days=max(336, _check_int("n_time", n_time, 1)))
+        self.alpha = _check_real("alpha", alpha, 0.0, 1.0, lo_open=True)
+        self.alpha_end = _check_real("alpha_end", alpha_end, 0.0, self.alpha)
+        self.gamma = _check_real("gamma", gamma, 0.0, 1.0, hi_open=True)
+        self.eps_start = _check_real("eps_start", eps_start, 0.0, 1.0)
+        self.eps_end = _check_real("eps_end", eps_end, 0.0, 1.0)
+        if self.eps_end > self.eps_start:
+            raise ValueError(f"eps_end must be in [0, eps_start={eps_start}], got {eps_end!r}")
+        self.explore_fraction = _check_real("explore_fraction", explore_fraction, 0.0, 1.0, lo_open=True)
+        self.n_envs = _check_int("n_envs", n_envs, 1)
+        if not isinstance(shaping, bool):
+            raise ValueError(f"shaping must be True or False, got {shaping!r}")
+        self.shaping = shaping
+        self._phi_scale = 1.0 / (1.0 - self.gamma)
+        self.Q = None
+        self.grid = None
+        self.history = None
+        self.name = "Q-learning" if grid == "variable" else f"Q-learning ({grid} grid)"
+
+    # -- training -----------------------------------------------------------------------
+    def epsilon(self, episode: int, episodes: int) -> float:
+        """epsilon of a round starting at ``episode`` (0-based) of ``episodes``."""
+        frac = episode / (self.explore_fraction * episodes)
+        return max(self.eps_end, self.eps_start + (self.eps_end - self.eps_start) * frac)
+
+    def train(self, scenario, episodes: int = 4096, seed: int = 0, progress: bool = True, params=None) -> "QLearning":
+        """Learn a Q-table on ``scenario`` from ``episodes`` seasons; returns ``self``.
+
+        Episodes run in rounds of ``n_envs`` seasons in lock-step (the last round may be
+        smaller). Everything random comes from ``np.random.default_rng(seed)``: the same
+        seed gives the same table, bit for bit.
+        """
+        from tqdm.auto import tqdm
+
+        from ..rl import FishFeedingBatch
+        from ..scenarios import Scenario
+
+        if not isinstance(scenario, Scenario):
+            raise ValueError(f"scenario must be a fishlib Scenario, got {type(scenario).__name__}")
+        episodes = _check_int("episodes", episodes, 1)
+        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+            raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
+        grid = Grid(**self.grid_config, n_days=scenario.n_days)
+        n_a = self.levels.size
+        Q = np.zeros((grid.n_states, n_a))
+        rng = np.random.default_rng(seed)
+        n_fish = float(scenario.n_fish)
+        ref = scenario.reference
+        rows = []
+        t0 = time.perf_counter()
+        steps = 0
+        done_eps = 0
+        bar = tqdm(total=episodes, desc=f"Q-learning {scenario.name}", unit="episode", disable=not progress)
+        while done_eps < episodes:
+            B = min(self.n_envs, episodes - done_eps)
+            eps = self.epsilon(done_eps, episodes)
+            # The learning rate decays linearly to alpha_end so that the greedy policy settles.
+            alpha = self.alpha + (self.alpha_end - self.alpha) * done_eps / episodes
+            eps_row = np.full(B, eps)
+            eps_row[0] = 0.0  # season 0 of the round is greedy: the learning curve
+            greedy_before = Q.argmax(axis=1)
+            plant = FishFeedingBatch(scenario, B, self.levels, self.lam, params)
+            ret = np.zeros(B)
+            sq = np.zeros(B)
+            s = grid.index((plant.weight - ref[0]) / ref[0], plant.alive / n_fish, 0)
+            running = np.ones(B, dtype=bool)
+            n_days = scenario.n_days
+            for i in range(n_days):
+                e = (plant.weight - ref[i]) / ref[i]
+                sq += e * e
+                explore = rng.random(B) < eps_row
+                a = np.where(explore, rng.integers(0, n_a, size=B), Q[s].argmax(axis=1))
+                r, done = plant.step(a)
+                ret += r
+                steps += int(running.sum())
+                if i + 1 < n_days:
+                    e_next = (plant.weight - ref[i + 1]) / ref[i + 1]
+                    s_next = grid.index(e_next, plant.alive / n_fish, i + 1)
+                else:
+                    e_next = np.zeros(B)  # potential of the terminal state is 0
+                    s_next = s
+                r_learn = r
+                if self.shaping:
+                    # Potential-based shaping, Phi(e) = -e**2 / (1 - gamma) on the exact error;
+                    # Phi = 0 at a terminal state, as policy invariance needs.
+                    e_next = np.where(done, 0.0, e_next)
+                    r_learn = r + (e * e - self.gamma * e_next * e_next) * self._phi_scale
+                # Seasons whose fish died out earlier take no further part in learning.
+                idx = np.flatnonzero(running)
+                td_update(Q, s[idx], a[idx], r_learn[idx], s_next[idx], done[idx], alpha, self.gamma)
+                running &= ~done
+                s = s_next
+                if not running.any():
+                    break
+            changed = int(np.count_nonzero(Q.argmax(axis=1) != greedy_before))
+            rmse = 100.0 * np.sqrt(sq / n_days)
+            done_eps += B
+            rows.append(dict(episodes=done_eps, epsilon=eps, alpha=alpha, mean_return=float(ret.mean()),
+                             mean_rmse_pct=float(rmse.mean()), greedy_return=float(ret[0]),
+                             greedy_rmse_pct=float(rmse[0]), policy_error=changed))
+            bar.update(B)
+        bar.close()
+        import pandas as pd
+
+        self.Q, self.grid = Q, grid
+        self.history = pd.DataFrame(rows)
+        self.train_time_s = time.perf_counter() - t0
+        self.env_steps = steps
+        self.trained_on = scenario.name
+        return self
+
+    # -- the controller contract ----------------------------------------------------------
+    def _require_trained(self) -> None:
+        if self.Q is None:
+            raise ValueError("QLearning is not trained: call train(scenario, ...) or QLearning.load(path) first")
+
+    def setup(self, scenario, params) -> None:
+        self._require_trained()
+        super().setup(scenario, params)
+        self._n_fish = float(scenario.n_fish)
+
+    def state(self, obs: Observation) -> int:
+        e = (obs.weight_g - obs.reference_g) / obs.reference_g
+        return int(self.grid.index(e, obs.alive / self._n_fish, obs.index))
+
+    def make_step(self, obs: Observation) -> Decision:
+        return Decision(f=float(self.levels[int(self.Q[self.state(obs)].argmax())]))
+
+    # -- reading the table ----------------------------------------------------------------
+    def greedy_policy(self) -> np.ndarray:
+        """Greedy feeding level per state, shape (n_error, n_pop, n_time); NaN where unvisited."""
+        self._require_trained()
+        f = self.levels[self.Q.argmax(axis=1)]
+        f = np.where((self.Q != 0).any(axis=1), f, np.nan)
+        return f.reshape(self.grid.shape)
+
+    def save(self, path) -> Path:
+        """Write the Q-table and its configuration to a small ``.npz`` file."""
+        self._require_trained()
+        path = Path(path)
+        cfg = self.grid.config()
+        np.savez_compressed(path, Q=self.Q, levels=self.levels, lam=self.lam, alpha=self.alpha, gamma=self.gamma,
+                            pop_edges=cfg.pop("pop_edges"), grid=np.array(str(cfg.pop("kind"))),
+                            **{k: np.asarray(v) for k, v in cfg.items()})
+        return path if path.suffix == ".npz" else path.with_name(path.name + ".npz")
+
+    @classmethod
+    def load(cls, path) -> "QLearning":
+        """A trained controller from a file written by :meth:`save`."""
+        with np.load(path, allow_pickle=False) as z:
+            ql = cls(feed_levels=z["levels"], grid=str(z["grid"]), n_error=int(z["n_error"]),
+                     error_range=float(z["error_range"]), power=float(z["power"]), n_time=int(z["n_time"]),
+                     alpha=float(z["alpha"]), gamma=float(z["gamma"]), lam=float(z["lam"]))
+            ql.grid = Grid(**ql.grid_config, n_days=int(z["n_days"]), pop_edges=z["pop_edges"])
+            ql.Q = z["Q"].copy()
+        if ql.Q.shape != (ql.grid.n_states, ql.levels.size):
+            raise ValueError(f"{path}: Q-table shape {ql.Q.shape} does not match its grid")
+        return ql
+
+    def __repr__(self) -> str:
+        g = self.grid_config
+        return (f"QLearning(grid={g['kind']!r}, n_error={g['n_error']}, n_time={g['n_time']}, "
+                f"alpha={self.alpha}, gamma={self.gamma}, lam={self.lam}, n_envs={self.n_envs})")
+
+
+def train_table(runs=((1, 10), (2, 10), (3, 10), (3, 25)), episodes: int = 4096, seed: int = 0,
+                progress: bool = True, label: str = "Q-learning", **options):
+    """Train one agent per (case, fish) run from ``seed`` and simulate it there.
+
+    Returns ``(table, results, agents)`` shaped like :func:`fishlib.results.run_table`:
+    ``table`` has columns case, controller, deaths, n_fish, rmse_pct, food_g; ``results`` and
+    ``agents`` map (case name, label, fish) to the Result and the trained QLearning.
+    """
+    import pandas as pd
+
+    from ..results import summary_row
+    from ..scenarios import case
+    from ..simulate import simulate
+
+    rows, results, agents = [], {}, {}
+    for number, n_fish in runs:
+        sc = case(number, n_fish=n_fish)
+        ql = QLearning(**options).train(sc, episodes=episodes, seed=seed, progress=progress)
+        r = simulate(sc, ql)
+        key = (sc.name, label, n_fish)
+        results[key], agents[key] = r, ql
+        rows.append(summary_row(r, case=sc.name, controller=label))
+    return pd.DataFrame(rows), results, agents

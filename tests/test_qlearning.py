@@ -1,0 +1,171 @@
+"""Q-learning feeding: the Gymnasium environment, the update, reproducibility, the controller."""
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import fishlib as fl
+from fishlib import rl
+from fishlib.controllers import QLearning
+from fishlib.controllers.qlearning import Grid, td_update
+
+SMALL = dict(n_error=10, n_time=4, n_envs=32)  # a quick training configuration
+
+
+@pytest.fixture(scope="module")
+def trained():
+    sc = fl.case(1)
+    return sc, QLearning(**SMALL).train(sc, episodes=128, seed=3, progress=False)
+
+
+def test_env_checker_passes():
+    check_env(gym.make(rl.ENV_ID, case=3).unwrapped)
+
+
+def test_gymnasium_make_and_episode():
+    env = gym.make(rl.ENV_ID, case=2, n_fish=10)
+    obs, info = env.reset(seed=0)
+    assert obs.shape == (4,) and obs[0] == pytest.approx(6.24) and obs[1] == 10 and obs[2] == 1
+    n, terminated = 0, False
+    while not terminated:
+        obs, r, terminated, truncated, info = env.step(env.action_space.n - 1)
+        assert r <= 0 and not truncated and set(info) >= {"food_g", "deaths", "f"}
+        n += 1
+    assert n == 336
+
+
+def test_env_return_matches_simulate():
+    """The env and simulate are two loops over the same plant: same weights, food and reward."""
+    sc = fl.case(3)
+    env = rl.FishFeedingEnv(sc, lam=0.01)
+    env.reset(seed=0)
+    ret, food, deaths = 0.0, 0.0, 0
+    for _ in range(sc.n_days):
+        _, r, term, _, info = env.step(9)
+        ret, food, deaths = ret + r, food + info["food_g"], deaths + info["deaths"]
+    res = fl.simulate(sc, fl.controllers.Constant(1.0))
+    w = np.append(res.trajectory["weight_g"].to_numpy()[1:], res.summary["final_weight_g"])
+    ref = np.append(sc.reference[1:], sc.reference[-1])
+    expect = -np.sum(((w - ref) / ref) ** 2 + 0.01 * 1.0**2)
+    assert term and ret == pytest.approx(expect, rel=1e-12)
+    assert food == pytest.approx(res.summary["food_g"], rel=1e-12)
+    assert deaths == res.summary["deaths"] == 1
+
+
+def test_batch_plant_matches_env():
+    sc = fl.case(3)
+    rng = np.random.default_rng(1)
+    actions = rng.integers(0, 10, size=(sc.n_days, 3))
+    batch = rl.FishFeedingBatch(sc, 3)
+    rb = np.zeros(3)
+    for i in range(sc.n_days):
+        r, done = batch.step(actions[i])
+        rb += r
+    assert done.all()
+    for k in range(3):
+        env = rl.FishFeedingEnv(sc)
+        env.reset()
+        re = sum(env.step(int(a))[1] for a in actions[:, k])
+        assert re == pytest.approx(rb[k], rel=1e-12)
+        assert env._obs()[0] == pytest.approx(batch.weight[k], rel=1e-12)
+
+
+def test_chain_mdp_converges_to_optimal_policy():
+    """3-state chain, actions left/right; only reaching state 2 pays 1 (then the episode ends)."""
+    gamma = 0.9
+    Q = np.zeros((3, 2))
+    rng = np.random.default_rng(0)
+    for _ in range(3000):
+        s = rng.integers(0, 2, size=4)          # a small batch of transitions from 0 or 1
+        a = rng.integers(0, 2, size=4)
+        s_next = np.clip(s + np.where(a == 1, 1, -1), 0, 2)
+        r = (s_next == 2).astype(float)
+        td_update(Q, s, a, r, s_next, s_next == 2, 0.2, gamma)
+    # Known optimum: Q(1,R) = 1, Q(0,R) = gamma, Q(1,L) = gamma**2, Q(0,L) = gamma**2.
+    np.testing.assert_allclose(Q[:2], [[gamma**2, gamma], [gamma**2, 1.0]], atol=1e-6)
+    assert list(Q[:2].argmax(axis=1)) == [1, 1]
+
+
+def test_td_update_single_entry_is_watkins():
+    Q = np.array([[0.0, 1.0], [2.0, 3.0]])
+    td_update(Q, np.array([0]), np.array([1]), np.array([-1.0]), np.array([1]), np.array([False]), 0.5, 0.9)
+    assert Q[0, 1] == pytest.approx(1.0 + 0.5 * (-1.0 + 0.9 * 3.0 - 1.0))
+    assert Q[0, 0] == 0.0 and Q[1, 1] == 3.0
+
+
+def test_td_update_is_order_free():
+    rng = np.random.default_rng(2)
+    s, a = rng.integers(0, 3, 20), rng.integers(0, 2, 20)
+    r, sn, d = rng.normal(size=20), rng.integers(0, 3, 20), rng.random(20) < 0.2
+    Q1, Q2 = np.zeros((3, 2)), np.zeros((3, 2))
+    perm = rng.permutation(20)
+    td_update(Q1, s, a, r, sn, d, 0.3, 0.9)
+    td_update(Q2, s[perm], a[perm], r[perm], sn[perm], d[perm], 0.3, 0.9)
+    np.testing.assert_allclose(Q1, Q2, rtol=1e-14)
+
+
+def test_same_seed_same_table_and_results(trained):
+    sc, ql = trained
+    again = QLearning(**SMALL).train(sc, episodes=128, seed=3, progress=False)
+    other = QLearning(**SMALL).train(sc, episodes=128, seed=4, progress=False)
+    assert np.array_equal(ql.Q, again.Q)
+    assert not np.array_equal(ql.Q, other.Q)
+    assert ql.history.equals(again.history)
+    assert fl.simulate(sc, ql).trajectory.equals(fl.simulate(sc, again).trajectory)
+
+
+def test_history_columns(trained):
+    _, ql = trained
+    h = ql.history
+    assert list(h["episodes"]) == [32, 64, 96, 128]
+    assert (h["mean_return"] < 0).all() and (h["greedy_rmse_pct"] > 0).all() and (h["policy_error"] >= 0).all()
+
+
+@pytest.mark.parametrize("number,n_fish", [(1, 10), (2, 10), (3, 10), (3, 25)])
+def test_controller_runs_in_every_case(trained, number, n_fish):
+    _, ql = trained
+    res = fl.simulate(fl.case(number, n_fish=n_fish), ql)
+    t = res.trajectory
+    assert (t["weight_g"] >= 0).all() and t["f"].between(0.1, 1.0).all()
+    assert set(np.round(t["f"], 10)) <= set(np.round(ql.levels, 10))
+
+
+def test_save_load_roundtrip(trained, tmp_path):
+    sc, ql = trained
+    path = ql.save(tmp_path / "q.npz")
+    back = QLearning.load(path)
+    assert np.array_equal(back.Q, ql.Q) and back.grid.shape == ql.grid.shape
+    assert fl.simulate(sc, back).trajectory.equals(fl.simulate(sc, ql).trajectory)
+
+
+def test_variable_grid_is_finer_near_zero():
+    u, v = Grid(kind="uniform"), Grid(kind="variable")
+    assert u.error_edges.size == v.error_edges.size
+    wu, wv = np.diff(u.error_bounds), np.diff(v.error_bounds)
+    assert wv.min() < wu.min() and wv.max() > wu.max()
+    assert v.index(0.001, 1.0, 0) != v.index(0.02, 1.0, 0)
+
+
+@pytest.mark.parametrize("kwargs", [dict(alpha=0), dict(alpha=1.5), dict(gamma=1.0), dict(grid="fancy"),
+                                    dict(n_error=1), dict(feed_levels=[0.05, 0.5]), dict(feed_levels=[0.5, 0.2]),
+                                    dict(eps_start=0.1, eps_end=0.5), dict(n_envs=0), dict(lam=-1),
+                                    dict(shaping="yes"), dict(error_range=-0.1)])
+def test_bad_arguments_raise(kwargs):
+    with pytest.raises(ValueError):
+        QLearning(**kwargs)
+
+
+def test_bad_training_and_use_raise():
+    ql = QLearning(**SMALL)
+    with pytest.raises(ValueError, match="not trained"):
+        fl.simulate(fl.case(1), ql)
+    with pytest.raises(ValueError, match="episodes"):
+        ql.train(fl.case(1), episodes=0)
+    with pytest.raises(ValueError, match="seed"):
+        ql.train(fl.case(1), episodes=1, seed=-1)
+    with pytest.raises(ValueError, match="scenario"):
+        ql.train("Case 1", episodes=1)
+    env = rl.FishFeedingEnv(case=1)
+    env.reset()
+    with pytest.raises(ValueError, match="action"):
+        env.step(10)
