@@ -18,14 +18,14 @@ $(STAMP): requirements.txt pyproject.toml | $(BIN)/python
 # A fresh html folder: pages dropped from the toc must not linger for the site check.
 book: $(STAMP)
 	rm -rf _build/html
-	$(BIN)/jupyter-book build . -W -n --keep-going
+	FISHLIB_PROGRESS=off $(BIN)/jupyter-book build . -W -n --keep-going
 	@echo "Book: _build/html/index.html"
 
 unit: $(STAMP)
 	$(BIN)/python -m pytest -q tests
 
 nbval: $(STAMP)
-	$(BIN)/python -m pytest -q --nbval-lax -p no:randomly book/
+	FISHLIB_PROGRESS=off $(BIN)/python -m pytest -q --nbval-lax -p no:randomly book/
 
 # Headless Chromium (Debian's package) for `make site`; the emoji font makes the status marks
 # readable in the screenshots. Installed once, as root (CI runs as root on a fresh machine).

@@ -15,6 +15,9 @@ parts:
   - caption: Results
     chapters:
       - file: book/results
+  - caption: Explorer
+    chapters:
+      - file: book/explorer
   - caption: Assumptions and deviations
     chapters:
       - file: book/assumptions

@@ -54,7 +54,7 @@ def run_table(controllers: dict[str, Callable[[], Controller]], runs: Iterable[t
     ``results`` maps (case name, controller label, fish) to the :class:`Result`, so figures
     read the same seasons as the table.
     """
-    from tqdm.auto import tqdm
+    from .progress import tqdm
 
     jobs = [(c, n, label, make) for c, n in runs for label, make in controllers.items()]
     rows, results = [], {}

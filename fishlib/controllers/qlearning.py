@@ -200,7 +200,7 @@ class QLearning(Controller):
         smaller). Everything random comes from ``np.random.default_rng(seed)``: the same
         seed gives the same table, bit for bit.
         """
-        from tqdm.auto import tqdm
+        from ..progress import tqdm
 
         from ..rl import FishFeedingBatch
         from ..scenarios import Scenario
