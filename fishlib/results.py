@@ -152,4 +152,8 @@ def styled(beside: pd.DataFrame):
     def mark(col):
         return ["background-color: #ffd6d6" if isinstance(v, str) and v.endswith("*") else "" for v in col]
 
-    return beside.style.apply(mark).hide(axis="index")
+    import hashlib
+
+    # a content-derived id keeps the HTML identical from build to build (pandas draws a random one)
+    uid = hashlib.sha1(beside.to_csv().encode()).hexdigest()[:10]
+    return beside.style.set_uuid(uid).apply(mark).hide(axis="index")

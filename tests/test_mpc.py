@@ -228,3 +228,9 @@ def test_mpc1_validates(kwargs, word):
 def test_mpc2_validates(kwargs, word):
     with pytest.raises(ValueError, match=word):
         MPC2(**kwargs)
+
+
+def test_mpc1_one_fast_fish_solves_every_day():
+    r = fl.simulate(fl.case(3, n_fish=1), MPC1())
+    assert r.summary["failed_solves"] == 0
+    assert (r.trajectory["status"] == "ok").all()

@@ -230,6 +230,11 @@ class MPC1(_MPC):
 
     def __init__(self, horizon: int = 6, lam: float = 0.002, f_min: float = 0.1, f_max: float = 1.0,
                  solver: str = "sqpmethod", solver_options: dict | None = None):
+        if solver == "sqpmethod" and (solver_options is None or isinstance(solver_options, dict)):
+            # MPC1 has bounds only: eigenvalue reflection convexifies its QPs more reliably than
+            # regularisation (with one fast-growing fish, "regularize" hit max_iter on 9 days of
+            # 336; "eigen-reflect" on none, at the same optimum). MPC2's constraints need "regularize".
+            solver_options = {"convexify_strategy": "eigen-reflect", **(solver_options or {})}
         super().__init__(horizon, solver, solver_options)
         self.lam = _check_number("lam", lam, 0.0)
         self.f_min = _check_number("f_min", f_min, 0.0, 1.0)

@@ -1,0 +1,60 @@
+import numpy as np
+import pandas as pd
+import pytest
+
+import fishlib as fl
+from fishlib import results
+from fishlib.controllers import PID, BangBang
+
+
+@pytest.fixture(scope="module")
+def classic():
+    return results.run_table({"Bang-bang": BangBang, "PID": PID}, progress=False)
+
+
+def test_feeding_only_controllers_deaths_and_weights(classic):
+    table, res = classic
+    for (case, label, n), r in res.items():
+        assert (r.trajectory["weight_g"] >= 0).all()
+        expected = {("Case 3", 10): 1, ("Case 3", 25): 4}.get((case, n), 0)
+        assert r.summary["deaths"] == expected, (case, label, n)
+
+
+def test_tables_identical_twice(classic):
+    again, _ = results.run_table({"Bang-bang": BangBang, "PID": PID}, progress=False)
+    pd.testing.assert_frame_equal(classic[0], again)
+
+
+def test_beside_paper_values_and_flags(classic):
+    out = results.beside_paper(classic[0], table=2)
+    row = out[(out.case == "Case 1") & (out.controller == "Bang-bang")].iloc[0]
+    ours = classic[0].query("case == 'Case 1' and controller == 'Bang-bang'").iloc[0]
+    assert row["food_g (paper)"] == "3479.700"
+    dev = (ours.food_g - 3479.7) / 3479.7
+    assert row["food_g dev"] == f"{100 * dev:+.1f} %" + (" *" if abs(dev) > 0.10 else "")
+    assert row["deaths (paper)"] == "0/10"
+    flagged = out[out["rmse_pct dev"].str.endswith("*")]
+    numeric = results.deviations(classic[0], table=2)
+    big = numeric[(numeric.metric == "rmse_pct") & (numeric.rel_dev.abs() > 0.10)]
+    assert len(flagged) == len(big)
+
+
+def test_paper_table_is_data_not_results():
+    t2 = results.paper_table(2)
+    assert len(t2) == 16 and set(t2.controller) == {"Bang-bang", "PID", "MPC1", "Q-learning"}
+    assert results.paper_table(3)["food_g"].tolist() == [2487.9, 3311.4]
+    with pytest.raises(ValueError, match="table"):
+        results.paper_table(4)
+
+
+def test_sensitivity_table_against_open_loop():
+    from fishlib import studies
+
+    t = studies.sensitivity_table()
+    assert t.loc[t.case == "Time-varying UIA", "deaths"].item() == 9  # floor rule spares the last fish
+    assert (t.loc[t.case != "Time-varying UIA", "deaths"] == 0).all()
+    # f and DO swings move the anabolism by the same factor, so they give the same season
+    f = t.loc[t.case == "Time-varying f", "weight_g"].item()
+    do = t.loc[t.case == "Time-varying DO", "weight_g"].item()
+    assert f == pytest.approx(do, rel=1e-12)
+    assert t.loc[t.case == "Maximum case", "weight_g"].item() > f
