@@ -15,6 +15,7 @@ Run: ``.venv/bin/python benchmarks/bench_mpc.py`` (about a minute: SLSQP is the 
 """
 from __future__ import annotations
 
+import sys
 import time
 import warnings
 
@@ -175,8 +176,8 @@ def main():
     }
     for text, ok in checks.items():
         print(("PASS " if ok else "FAIL ") + text)
-    return checks
+    return 0 if all(checks.values()) else 1
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())
