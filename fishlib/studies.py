@@ -78,3 +78,24 @@ def sensitivity_table(n_fish: int = 10, params: Params | None = None) -> pd.Data
         rows.append({"case": name, "n_fish": n_fish, "weight_g": float(w[-1] * alive[-1]),
                      "deaths": n_fish - int(alive[-1])})
     return pd.DataFrame(rows)
+
+
+def controller_sweep(scenario, variants: dict, key: str = "variant", progress: bool = True):
+    """One closed-loop season per variant: ``variants`` maps a label to a controller factory.
+
+    Returns ``(table, results)``: one summary row per variant (deaths, n_fish, rmse_pct,
+    food_g, failed_solves, and the season's mean T, mean DO and highest UIA), and the
+    Results by label. Used by the MPC chapters' lambda and target sweeps.
+    """
+    from .progress import tqdm
+    from .results import summary_row
+    from .simulate import simulate
+
+    rows, results = [], {}
+    for label, make in tqdm(variants.items(), desc="sweep", disable=not progress, leave=False):
+        r = simulate(scenario, make())
+        t = r.trajectory
+        results[label] = r
+        rows.append(summary_row(r, **{key: label}, failed_solves=r.summary["failed_solves"], T_mean=t["T"].mean(),
+                                DO_mean=t["DO"].mean(), UIA_max=t["UIA"].max()))
+    return pd.DataFrame(rows), results

@@ -58,3 +58,16 @@ def test_sensitivity_table_against_open_loop():
     do = t.loc[t.case == "Time-varying DO", "weight_g"].item()
     assert f == pytest.approx(do, rel=1e-12)
     assert t.loc[t.case == "Maximum case", "weight_g"].item() > f
+
+
+def test_controller_sweep_matches_direct_simulation():
+    from fishlib.studies import controller_sweep
+
+    sc = fl.case(1)
+    table, res = controller_sweep(sc, {"f=0.5": lambda: fl.controllers.Constant(0.5), "bb": BangBang},
+                                  progress=False)
+    direct = fl.simulate(sc, BangBang()).summary
+    row = table.set_index("variant").loc["bb"]
+    assert row.food_g == direct["food_g"] and row.rmse_pct == direct["rmse_pct"]
+    assert row.T_mean == pytest.approx(sc.T.mean()) and row.UIA_max == pytest.approx(sc.UIA.max())
+    assert set(res) == {"f=0.5", "bb"}
