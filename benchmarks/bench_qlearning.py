@@ -52,11 +52,12 @@ def main() -> int:
     big, _ = batch_rate(sc, n_envs=1024, episodes=8192)
     dflt, ql = batch_rate(sc, n_envs=128, episodes=4096)
     res = fl.simulate(sc, ql)
+    bb = fl.simulate(sc, fl.controllers.BangBang())
     print(f"baseline (one Gymnasium env, Python loop): {base:12,.0f} env steps/s")
     print(f"lock-step batch, n_envs=1024:              {big:12,.0f} env steps/s  ratio {big / base:6.1f}x")
     print(f"lock-step batch, n_envs=128 (default):     {dflt:12,.0f} env steps/s  ratio {dflt / base:6.1f}x")
     print(f"default training, Case 1, 4096 episodes: {ql.train_time_s:.2f} s; greedy policy RMSE "
-          f"{res.summary['rmse_pct']:.3f} %")
+          f"{res.summary['rmse_pct']:.3f} % (bang-bang {bb.summary['rmse_pct']:.3f} %)")
     ok = big >= FLOOR
     print(f"floor {FLOOR:,} steps/s (n_envs=1024): {'met' if ok else 'NOT met'}")
     return 0 if ok else 1

@@ -7,7 +7,7 @@ from gymnasium.utils.env_checker import check_env
 import fishlib as fl
 from fishlib import rl
 from fishlib.controllers import QLearning
-from fishlib.controllers.qlearning import Grid, td_update
+from fishlib.controllers.qlearning import Grid, mean_reward, td_update
 
 SMALL = dict(n_error=10, n_time=4, n_envs=32)  # a quick training configuration
 
@@ -169,3 +169,24 @@ def test_bad_training_and_use_raise():
     env.reset()
     with pytest.raises(ValueError, match="action"):
         env.step(10)
+
+
+
+def test_mean_reward_is_the_env_return_per_day():
+    sc = fl.case(3)
+    env = rl.FishFeedingEnv(sc)
+    env.reset()
+    ret = sum(env.step(9)[1] for _ in range(sc.n_days))
+    res = fl.simulate(sc, fl.controllers.Constant(1.0))
+    assert mean_reward(res) == pytest.approx(ret / sc.n_days, rel=1e-12)
+
+
+def test_default_agent_is_no_worse_than_bang_bang_in_reward():
+    """Bang-bang is a policy on the sign of e, which the state holds: a trained default agent
+    must earn at least its reward (the paper's, no shaping) on the case it learned."""
+    sc = fl.case(1)
+    ql = QLearning().train(sc, episodes=2048, seed=0, progress=False)
+    assert set(ql.levels) >= {0.1, 1.0}
+    q, bb = fl.simulate(sc, ql), fl.simulate(sc, fl.controllers.BangBang())
+    assert mean_reward(q) >= mean_reward(bb) * (1 + 1e-3)  # rewards are negative
+    assert q.summary["rmse_pct"] <= bb.summary["rmse_pct"] + 0.05

@@ -11,8 +11,22 @@ Readings we chose where the paper is silent:
   measured against the day's reference, it is what the reward penalises, and one grid fits
   the whole season (a weight grid would need cells from 6 g to 1.5 kg, most of them unused
   on any given day). Added to it: the fraction of fish alive (3 bins, only Case 3 loses
-  fish) and the time of the season (``n_time`` equal blocks), because the same error calls
-  for different feeding when the water is cold or the fish are small.
+  fish) and, optionally, the time of the season (``n_time`` equal blocks; default 1, i.e.
+  no time feature, see below).
+* **Actions.** By default two levels, f in {0.1, 1} (bang-bang's). The value of one day's
+  feeding is small: under a bang-bang continuation, Q(f=1) - Q(f=0.9) is 0.004-0.009
+  (gamma 0.9, Case 1, days 40-110) against 0.03-0.08 for Q(f=1) - Q(f=0.1). With ten
+  levels the table must resolve the small gaps, and the noise of the aggregated cells
+  (many mornings of different e and water share one cell) drowns them: the greedy policy
+  fed 0.1-0.9 on days the fish were 10-30 % below the reference (RMSE 19-22 % against
+  bang-bang's 16-17 %). With two levels every action gets half the exploration and the
+  gap is ten times larger.
+* **Time blocks** (``n_time`` > 1) hurt in the measurements: a season crossing a block or
+  error-cell boundary compares two cells whose values are averages over different days
+  of the 56-day temperature cycle, and the greedy policy chose f = 0.1 at e = -0.28 on the
+  last day of a block because the other cell *looked* better. The policy the reward asks
+  for here (feed fully while below the reference) does not need the time, so the default
+  drops it.
 * **Grid.** ``grid="uniform"`` spaces the error cells evenly over ``[-error_range,
   error_range]``; ``grid="variable"`` uses as many cells, spaced as ``error_range *
   sign(u) |u|**power`` for u uniform in [-1, 1], so cells are finest near e = 0 where a
@@ -28,7 +42,8 @@ Readings we chose where the paper is silent:
   ``explore_fraction`` of the episodes. Season 0 of every round is greedy (epsilon = 0): it
   measures the current policy (the learning curves) and still updates the table.
 * **Initial table** zero: every reward is negative, so untried actions look best and are
-  tried (optimism in the face of uncertainty).
+  tried (optimism in the face of uncertainty). With shaping on, rewards can be positive and
+  this no longer holds, one more reason shaping is off by default.
 """
 from __future__ import annotations
 
@@ -41,6 +56,8 @@ import numpy as np
 from .base import Controller, Decision, Observation
 
 GRIDS = ("uniform", "variable")
+#: Default actions of the agent: bang-bang's two levels (the environment keeps its ten).
+DEFAULT_FEED_LEVELS = (0.1, 1.0)
 #: Fractions of fish alive that separate the population cells: < 0.5, [0.5, 0.95), >= 0.95.
 POP_EDGES = (0.5, 0.95)
 
@@ -69,7 +86,7 @@ class Grid:
     """
 
     def __init__(self, n_error: int = 30, error_range: float = 0.8, kind: str = "variable", power: float = 2.0,
-                 n_time: int = 12, n_days: int = 336, pop_edges=POP_EDGES):
+                 n_time: int = 1, n_days: int = 336, pop_edges=POP_EDGES):
         self.n_error = _check_int("n_error", n_error, 2)
         self.error_range = _check_real("error_range", error_range, 0.0, 10.0, lo_open=True)
         if kind not in GRIDS:
@@ -135,19 +152,20 @@ def td_update(Q: np.ndarray, s, a, r, s_next, done, alpha: float, gamma: float) 
 class QLearning(Controller):
     """Tabular Q-learning feeding controller; ``train`` it, then ``simulate`` it.
 
-    Parameters (defaults in brackets): ``feed_levels`` the actions [0.1, 0.2, ..., 1.0];
-    ``grid`` "uniform" | "variable" ["variable"], ``n_error`` error cells [30] over
-    ``+-error_range`` [0.8], ``power`` of the variable grid [2], ``n_time`` season blocks
-    [12, four weeks each]; ``alpha`` learning rate, decaying linearly to ``alpha_end`` over
-    the episodes [0.5 -> 0.005]; ``gamma`` discount per day [0.9]; ``lam`` feed penalty of
-    the reward [0.002, MPC1's]; ``eps_start``/``eps_end``/``explore_fraction`` the epsilon
-    schedule [1, 0.02, 0.7]; ``n_envs`` seasons per lock-step round [128]; ``shaping``
-    [True] adds the potential-based term gamma Phi(e') - Phi(e), Phi(e) = -e**2/(1-gamma),
-    to the reward the table learns from (not to the returns we report). Shaping with a
-    potential of the state leaves the optimal policy unchanged (Ng, Harada & Russell 1999);
-    on our coarse grid it removes the part of the reward that only says where in its cell a
-    season happens to be, which otherwise swamps the one-day effect of the feeding (without
-    it: greedy RMSE 35-50 % in Cases 1-3; with it about 20 %).
+    Parameters (defaults in brackets): ``feed_levels`` the actions [0.1, 1.0]; ``grid``
+    "uniform" | "variable" ["variable"], ``n_error`` error cells [30] over ``+-error_range``
+    [0.8], ``power`` of the variable grid [2], ``n_time`` season blocks [1, none];
+    ``alpha`` learning rate, decaying linearly to ``alpha_end`` over the episodes [0.5 ->
+    0.005]; ``gamma`` discount per day [0.9]; ``lam`` feed penalty of the reward [0.002,
+    MPC1's]; ``eps_start``/``eps_end``/``explore_fraction`` the epsilon schedule [1, 0.02,
+    0.7]; ``n_envs`` seasons per lock-step round [128]; ``shaping`` [False] adds the
+    potential-based term gamma Phi(e') - Phi(e), Phi(e) = -e**2/(1-gamma), to the reward the
+    table learns from (not to the returns we report). Shaping with a potential of the state
+    leaves the optimal policy of an MDP unchanged (Ng, Harada & Russell 1999), but our cells
+    alias many states, and there it is not neutral: with ten levels and twelve time blocks
+    it helped (greedy RMSE about 20 % instead of 23-27 % in Cases 1-3), with the default two
+    levels and no time blocks it costs a little (16.37/16.36/17.33 % instead of
+    16.35/16.33/17.33 %).
 
     After ``train``: ``Q`` (n_states x n_actions), ``history`` (one row per round: episodes
     so far, epsilon, mean return and RMSE % of the exploring seasons, return and RMSE % of
@@ -158,13 +176,13 @@ class QLearning(Controller):
     name = "Q-learning"
 
     def __init__(self, feed_levels=None, grid: str = "variable", n_error: int = 30, error_range: float = 0.8,
-                 power: float = 2.0, n_time: int = 12, alpha: float = 0.5, alpha_end: float = 0.005, gamma: float = 0.9,
+                 power: float = 2.0, n_time: int = 1, alpha: float = 0.5, alpha_end: float = 0.005, gamma: float = 0.9,
                  lam: float | None = None,
                  eps_start: float = 1.0, eps_end: float = 0.02, explore_fraction: float = 0.7, n_envs: int = 128,
-                 shaping: bool = True):
-        from ..rl import DEFAULT_LAM, DEFAULT_LEVELS, check_lam, check_levels
+                 shaping: bool = False):
+        from ..rl import DEFAULT_LAM, check_lam, check_levels
 
-        self.levels = check_levels(DEFAULT_LEVELS if feed_levels is None else feed_levels)
+        self.levels = check_levels(DEFAULT_FEED_LEVELS if feed_levels is None else feed_levels)
         self.lam = check_lam(DEFAULT_LAM if lam is None else lam)
         # Validate the grid now (bad arguments fail at construction); n_days is set by train.
         self.grid_config = dict(n_error=n_error, error_range=error_range, kind=grid, power=power, n_time=n_time)
@@ -331,6 +349,23 @@ class QLearning(Controller):
         g = self.grid_config
         return (f"QLearning(grid={g['kind']!r}, n_error={g['n_error']}, n_time={g['n_time']}, "
                 f"alpha={self.alpha}, gamma={self.gamma}, lam={self.lam}, n_envs={self.n_envs})")
+
+
+def mean_reward(result, lam: float | None = None) -> float:
+    """Mean per-day reward of a ``simulate`` Result, the paper's (no shaping), as the env pays it.
+
+    r_d = -[e_{d+1}**2 + lam f_d**2] with e of the next morning (after the last day: the
+    final weight against the last day's reference); ``lam`` defaults to ``rl.DEFAULT_LAM``.
+    This is the criterion Q-learning optimises, so any two controllers can be compared on it.
+    """
+    from ..rl import DEFAULT_LAM, check_lam
+
+    lam = check_lam(DEFAULT_LAM if lam is None else lam)
+    t, sc = result.trajectory, result.scenario
+    w = np.append(t["weight_g"].to_numpy()[1:], result.summary["final_weight_g"])
+    ref = np.append(sc.reference[1:], sc.reference[-1])
+    f = t["f"].to_numpy()
+    return float(-np.mean(((w - ref) / ref) ** 2 + lam * f * f))
 
 
 def train_table(runs=((1, 10), (2, 10), (3, 10), (3, 25)), episodes: int = 4096, seed: int = 0,
