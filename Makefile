@@ -15,8 +15,17 @@ $(STAMP): requirements.txt pyproject.toml | $(BIN)/python
 	$(BIN)/python -m ipykernel install --sys-prefix --name python3 >/dev/null
 	touch $(STAMP)
 
+# MathJax served with the book (from the npm registry), so equations render without a CDN.
+MATHJAX_VERSION := 3.2.2
+MATHJAX := .mathjax/mathjax/tex-mml-chtml.js
+$(MATHJAX):
+	rm -rf .mathjax && mkdir -p .mathjax/mathjax
+	npm install --silent --no-audit --no-fund --no-save --prefix .mathjax/npm mathjax@$(MATHJAX_VERSION)
+	cd .mathjax/npm/node_modules/mathjax/es5 && cp -r tex-mml-chtml.js input output ui a11y adaptors sre ../../../../mathjax/
+	rm -rf .mathjax/npm
+
 # A fresh html folder: pages dropped from the toc must not linger for the site check.
-book: $(STAMP)
+book: $(STAMP) $(MATHJAX)
 	rm -rf _build/html
 	FISHLIB_PROGRESS=off $(BIN)/jupyter-book build . -W -n --keep-going
 	@echo "Book: _build/html/index.html"

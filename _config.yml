@@ -2,7 +2,7 @@ title: "Feeding control for fish growth tracking"
 author: "The fishlib authors, after Aljehani, N'Doye and Laleg-Kirati"
 copyright: "2026"
 only_build_toc_files: true
-exclude_patterns: [_build, .venv, .pytest_cache, .hypothesis, "**.ipynb_checkpoints", README.md, tests, benchmarks, data, tools]
+exclude_patterns: [_build, .venv, .mathjax, .pytest_cache, .hypothesis, "**.ipynb_checkpoints", README.md, tests, benchmarks, data, tools]
 
 execute:
   # CI executes everything: the cache would not notice changes to fishlib.
@@ -24,6 +24,9 @@ sphinx:
     html_show_copyright: false
     html_context:
       default_mode: auto
+    # the local copy that `make book` installs (.mathjax/), not a CDN
+    html_static_path: [.mathjax]
+    mathjax_path: mathjax/tex-mml-chtml.js
 
 html:
   use_repository_button: false
