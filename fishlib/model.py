@@ -134,6 +134,7 @@ def biomass_rate(xi, n_alive, f, T, DO, UIA, params: Params | None = None, ops=N
 def daily_deaths(n_alive, UIA, params: Params | None = None):
     """Fish that die on a day: floor(p k1(UIA) / 100), our reading of the paper's INT(p k1)."""
     k1 = mortality(UIA, params)
+    # the 1e-9 keeps a product that is a whole number in exact arithmetic from flooring one lower
     deaths = np.floor(np.asarray(n_alive) * k1 / 100.0 + 1e-9)
     return np.minimum(deaths, n_alive).astype(np.asarray(n_alive).dtype, copy=False)
 
