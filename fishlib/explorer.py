@@ -29,12 +29,12 @@ import functools
 import hashlib
 import io
 import json
-import math
 import time
 from typing import Callable
 
 import numpy as np
 
+from .checks import check_int, check_real
 from .controllers import PID, BangBang, Controller
 from .data import SEASON_DAYS
 from .model import uia_for_mortality
@@ -95,20 +95,6 @@ def _registry() -> dict[str, Callable[[], Controller]]:
 CONTROLLERS: dict[str, Callable[[], Controller]] = _registry()
 
 
-def _check_real(name, value, lo, hi):
-    ok = isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
-    if not (ok and math.isfinite(value) and lo <= value <= hi):
-        raise ValueError(f"{name} must be a number in [{lo}, {hi}], got {value!r}")
-    return float(value)
-
-
-def _check_int(name, value, lo, hi):
-    ok = isinstance(value, (int, np.integer)) and not isinstance(value, bool)
-    if not (ok and lo <= value <= hi):
-        raise ValueError(f"{name} must be an integer in [{lo}, {hi}], got {value!r}")
-    return int(value)
-
-
 def scenario_for(uia_level: float = DEFAULTS["uia_level"], spike_day: int = DEFAULTS["spike_day"],
                  spike_height: float = DEFAULTS["spike_height"], n_fish: int = DEFAULTS["n_fish"]):
     """The scenario of a slider setting: Case 3 with a spike, Case 2 without (``spike_height = 0``).
@@ -117,10 +103,10 @@ def scenario_for(uia_level: float = DEFAULTS["uia_level"], spike_day: int = DEFA
     ``spike_height``: UIA on the spike day in mg/L, in :data:`SPIKE_HEIGHT_RANGE`;
     ``n_fish`` in :data:`N_FISH_RANGE`. ValueError names the argument out of range.
     """
-    level = _check_real("uia_level", uia_level, *UIA_LEVEL_RANGE)
-    day = _check_int("spike_day", spike_day, *SPIKE_DAY_RANGE)
-    height = _check_real("spike_height", spike_height, *SPIKE_HEIGHT_RANGE)
-    n = _check_int("n_fish", n_fish, *N_FISH_RANGE)
+    level = check_real("uia_level", uia_level, *UIA_LEVEL_RANGE)
+    day = check_int("spike_day", spike_day, *SPIKE_DAY_RANGE)
+    height = check_real("spike_height", spike_height, *SPIKE_HEIGHT_RANGE)
+    n = check_int("n_fish", n_fish, *N_FISH_RANGE)
     if height == 0.0:
         return case(2, n_fish=n, level=level)
     return case(3, n_fish=n, level=level, spike_day=day, spike_height=height)

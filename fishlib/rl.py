@@ -34,6 +34,7 @@ import numpy as np
 import gymnasium as gym
 from gymnasium import spaces
 
+from .checks import check_real
 from .model import step_day
 from .params import Params
 from .scenarios import Scenario, case as make_case
@@ -68,9 +69,7 @@ def check_levels(levels) -> np.ndarray:
 
 
 def check_lam(lam) -> float:
-    if isinstance(lam, bool) or not isinstance(lam, (int, float)) or not np.isfinite(lam) or lam < 0:
-        raise ValueError(f"lam must be a finite number >= 0, got {lam!r}")
-    return float(lam)
+    return check_real("lam", lam, 0.0)
 
 
 def _scenario(scenario, case, n_fish) -> Scenario:

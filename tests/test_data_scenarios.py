@@ -57,7 +57,7 @@ def test_scenario_validation():
         sc.with_(T=bad)
     with pytest.raises(ValueError, match="w0"):
         sc.with_(w0=-1.0)
-    with pytest.raises(ValueError, match="f must be in"):
+    with pytest.raises(ValueError, match=r"f must be a finite number in \[0.0, 1.0\]"):
         Constant(1.2)
 
 

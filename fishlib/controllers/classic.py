@@ -1,17 +1,14 @@
 """Controllers without a model: constant feeding, bang-bang and PID (paper Sec. 3.1-3.2)."""
 from __future__ import annotations
 
-import math
-
+from ..checks import check_real
 from .base import Controller, Decision, Observation
 
 F_MIN, F_MAX = 0.1, 1.0
 
 
-def _check_f(name: str, f: float, lo: float = 0.0, hi: float = 1.0) -> float:
-    if not (isinstance(f, (int, float)) and math.isfinite(f) and lo <= f <= hi):
-        raise ValueError(f"{name} must be in [{lo}, {hi}], got {f!r}")
-    return float(f)
+def _check_f(name: str, f: float) -> float:
+    return check_real(name, f, 0.0, 1.0)
 
 
 class Constant(Controller):
@@ -62,8 +59,7 @@ class PID(Controller):
     def __init__(self, kp: float = 0.1, ki: float = 12.0, kd: float = 0.01, anti_windup: str | None = None,
                  f_min: float = F_MIN, f_max: float = F_MAX):
         for name, g in (("kp", kp), ("ki", ki), ("kd", kd)):
-            if not (isinstance(g, (int, float)) and math.isfinite(g) and g >= 0):
-                raise ValueError(f"{name} must be a finite gain >= 0, got {g!r}")
+            check_real(name, g, 0.0)
         if anti_windup not in ANTI_WINDUP:
             raise ValueError(f"anti_windup must be one of {ANTI_WINDUP}, got {anti_windup!r}")
         self.kp, self.ki, self.kd = float(kp), float(ki), float(kd)

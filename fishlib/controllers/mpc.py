@@ -45,6 +45,7 @@ from types import SimpleNamespace
 import numpy as np
 
 from .. import model
+from ..checks import check_real
 from .base import Controller, Decision, Observation
 
 #: Solver options; both solvers silenced through their options (never through output capture).
@@ -73,15 +74,6 @@ SOLVER_OPTIONS = {
 SOLVERS = tuple(SOLVER_OPTIONS)
 
 
-def _check_number(name, value, lo=-math.inf, hi=math.inf, lo_open=False):
-    ok = isinstance(value, (int, float, np.floating, np.integer)) and not isinstance(value, bool)
-    ok = ok and math.isfinite(value) and (value > lo if lo_open else value >= lo) and value <= hi
-    if not ok:
-        left = "(" if lo_open else "["
-        raise ValueError(f"{name} must be a finite number in {left}{lo}, {hi}], got {value!r}")
-    return float(value)
-
-
 def _check_horizon(horizon):
     if isinstance(horizon, bool) or not isinstance(horizon, (int, np.integer)) or not (1 <= horizon <= 60):
         raise ValueError(f"horizon must be a positive integer in [1, 60] days, got {horizon!r}")
@@ -91,8 +83,8 @@ def _check_horizon(horizon):
 def _check_pair(name, pair, lo=-math.inf, hi=math.inf):
     if not (isinstance(pair, (tuple, list)) and len(pair) == 2):
         raise ValueError(f"{name} must be a (low, high) pair, got {pair!r}")
-    a = _check_number(f"{name}[0]", pair[0], lo, hi)
-    b = _check_number(f"{name}[1]", pair[1], lo, hi)
+    a = check_real(f"{name}[0]", pair[0], lo, hi)
+    b = check_real(f"{name}[1]", pair[1], lo, hi)
     if not a < b:
         raise ValueError(f"{name} must have low < high, got {pair!r}")
     return (a, b)
@@ -236,9 +228,9 @@ class MPC1(_MPC):
             # 336; "eigen-reflect" on none, at the same optimum). MPC2's constraints need "regularize".
             solver_options = {"convexify_strategy": "eigen-reflect", **(solver_options or {})}
         super().__init__(horizon, solver, solver_options)
-        self.lam = _check_number("lam", lam, 0.0)
-        self.f_min = _check_number("f_min", f_min, 0.0, 1.0)
-        self.f_max = _check_number("f_max", f_max, 0.0, 1.0)
+        self.lam = check_real("lam", lam, 0.0)
+        self.f_min = check_real("f_min", f_min, 0.0, 1.0)
+        self.f_max = check_real("f_max", f_max, 0.0, 1.0)
         if not self.f_min < self.f_max:
             raise ValueError(f"f_min must be < f_max, got f_min={f_min}, f_max={f_max}")
 
@@ -322,7 +314,7 @@ class MPC2(_MPC):
         super().__init__(horizon, solver, solver_options)
         if not (isinstance(lams, (tuple, list)) and len(lams) == 4):
             raise ValueError(f"lams must be 4 weights (lam1..lam4), got {lams!r}")
-        self.lams = tuple(_check_number(f"lams[{i}]", v, 0.0) for i, v in enumerate(lams))
+        self.lams = tuple(check_real(f"lams[{i}]", v, 0.0) for i, v in enumerate(lams))
         for name, given in (("targets", targets), ("bounds", bounds), ("rates", rates)):
             if given is not None and not (isinstance(given, dict) and set(given) <= set(self.inputs)):
                 raise ValueError(f"{name} must be a dict with keys among {self.inputs}, got {given!r}")
@@ -336,13 +328,13 @@ class MPC2(_MPC):
         self.targets = {}
         for k in ("T", "DO", "UIA"):
             lo, hi = self.bounds[k]
-            self.targets[k] = _check_number(f"targets['{k}']", t[k], lo, hi)
+            self.targets[k] = check_real(f"targets['{k}']", t[k], lo, hi)
         if self.targets["UIA"] <= 0:
             raise ValueError(f"targets['UIA'] must be > 0 (the cost divides by it), got {self.targets['UIA']!r}")
         r = dict(MPC2_RATES, **(rates or {}))
-        self.rates = {k: (None if r[k] is None else _check_number(f"rates['{k}']", r[k], 0.0, lo_open=True))
+        self.rates = {k: (None if r[k] is None else check_real(f"rates['{k}']", r[k], 0.0, lo_open=True))
                       for k in self.inputs}
-        self.smooth = None if smooth is None else _check_number("smooth", smooth, 0.0, 1.0, lo_open=True)
+        self.smooth = None if smooth is None else check_real("smooth", smooth, 0.0, 1.0, lo_open=True)
         self._u_prev = None
 
     def _build(self):

@@ -47,12 +47,12 @@ Readings we chose where the paper is silent:
 """
 from __future__ import annotations
 
-import math
 import time
 from pathlib import Path
 
 import numpy as np
 
+from ..checks import check_int, check_real
 from .base import Controller, Decision, Observation
 
 GRIDS = ("uniform", "variable")
@@ -60,22 +60,6 @@ GRIDS = ("uniform", "variable")
 DEFAULT_FEED_LEVELS = (0.1, 1.0)
 #: Fractions of fish alive that separate the population cells: < 0.5, [0.5, 0.95), >= 0.95.
 POP_EDGES = (0.5, 0.95)
-
-
-def _check_int(name, value, lo):
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < lo:
-        raise ValueError(f"{name} must be an integer >= {lo}, got {value!r}")
-    return int(value)
-
-
-def _check_real(name, value, lo, hi, lo_open=False, hi_open=False):
-    ok = not isinstance(value, bool) and isinstance(value, (int, float, np.floating)) and math.isfinite(value)
-    if ok:
-        ok = (value > lo if lo_open else value >= lo) and (value < hi if hi_open else value <= hi)
-    if not ok:
-        lb, rb = "(" if lo_open else "[", ")" if hi_open else "]"
-        raise ValueError(f"{name} must be in {lb}{lo}, {hi}{rb}, got {value!r}")
-    return float(value)
 
 
 class Grid:
@@ -87,14 +71,14 @@ class Grid:
 
     def __init__(self, n_error: int = 30, error_range: float = 0.8, kind: str = "variable", power: float = 2.0,
                  n_time: int = 1, n_days: int = 336, pop_edges=POP_EDGES):
-        self.n_error = _check_int("n_error", n_error, 2)
-        self.error_range = _check_real("error_range", error_range, 0.0, 10.0, lo_open=True)
+        self.n_error = check_int("n_error", n_error, 2)
+        self.error_range = check_real("error_range", error_range, 0.0, 10.0, lo_open=True)
         if kind not in GRIDS:
             raise ValueError(f"grid must be one of {GRIDS}, got {kind!r}")
         self.kind = kind
-        self.power = _check_real("power", power, 1.0, 10.0)
-        self.n_time = _check_int("n_time", n_time, 1)
-        self.n_days = _check_int("n_days", n_days, 1)
+        self.power = check_real("power", power, 1.0, 10.0)
+        self.n_time = check_int("n_time", n_time, 1)
+        self.n_days = check_int("n_days", n_days, 1)
         if self.n_time > self.n_days:
             raise ValueError(f"n_time must be in [1, n_days={self.n_days}], got {n_time!r}")
         pe = np.asarray(pop_edges, dtype=float)
@@ -186,16 +170,16 @@ class QLearning(Controller):
         self.lam = check_lam(DEFAULT_LAM if lam is None else lam)
         # Validate the grid now (bad arguments fail at construction); n_days is set by train.
         self.grid_config = dict(n_error=n_error, error_range=error_range, kind=grid, power=power, n_time=n_time)
-        Grid(**self.grid_config, n_days=max(336, _check_int("n_time", n_time, 1)))
-        self.alpha = _check_real("alpha", alpha, 0.0, 1.0, lo_open=True)
-        self.alpha_end = _check_real("alpha_end", alpha_end, 0.0, self.alpha)
-        self.gamma = _check_real("gamma", gamma, 0.0, 1.0, hi_open=True)
-        self.eps_start = _check_real("eps_start", eps_start, 0.0, 1.0)
-        self.eps_end = _check_real("eps_end", eps_end, 0.0, 1.0)
+        Grid(**self.grid_config, n_days=max(336, check_int("n_time", n_time, 1)))
+        self.alpha = check_real("alpha", alpha, 0.0, 1.0, lo_open=True)
+        self.alpha_end = check_real("alpha_end", alpha_end, 0.0, self.alpha)
+        self.gamma = check_real("gamma", gamma, 0.0, 1.0, hi_open=True)
+        self.eps_start = check_real("eps_start", eps_start, 0.0, 1.0)
+        self.eps_end = check_real("eps_end", eps_end, 0.0, 1.0)
         if self.eps_end > self.eps_start:
             raise ValueError(f"eps_end must be in [0, eps_start={eps_start}], got {eps_end!r}")
-        self.explore_fraction = _check_real("explore_fraction", explore_fraction, 0.0, 1.0, lo_open=True)
-        self.n_envs = _check_int("n_envs", n_envs, 1)
+        self.explore_fraction = check_real("explore_fraction", explore_fraction, 0.0, 1.0, lo_open=True)
+        self.n_envs = check_int("n_envs", n_envs, 1)
         if not isinstance(shaping, bool):
             raise ValueError(f"shaping must be True or False, got {shaping!r}")
         self.shaping = shaping
@@ -225,7 +209,7 @@ class QLearning(Controller):
 
         if not isinstance(scenario, Scenario):
             raise ValueError(f"scenario must be a fishlib Scenario, got {type(scenario).__name__}")
-        episodes = _check_int("episodes", episodes, 1)
+        episodes = check_int("episodes", episodes, 1)
         if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
             raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
         grid = Grid(**self.grid_config, n_days=scenario.n_days)
