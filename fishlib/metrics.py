@@ -20,10 +20,16 @@ def food_g(f, weight, R: float) -> float:
     return float(R * np.sum(np.asarray(f, float) * np.asarray(weight, float)))
 
 
+def stage_cost(weight, reference, f, lam: float):
+    """((w - w_ref)/w_ref)**2 + lam f**2, elementwise: the MPC1 stage cost, minus the paper's RL reward."""
+    e = (weight - reference) / reference
+    return e * e + lam * f * f
+
+
 def tracking_cost(weight, reference, f, lam: float) -> float:
-    """The MPC1 stage cost summed over the season: sum ((w - w_ref)/w_ref)**2 + lam f**2."""
+    """The MPC1 stage cost summed over the season."""
     w, r, f = (np.asarray(x, float) for x in (weight, reference, f))
-    return float(np.sum(((w - r) / r) ** 2 + lam * f**2))
+    return float(np.sum(stage_cost(w, r, f, lam)))
 
 
 def full_ration_runs(f, days=None) -> list[tuple[int, int]]:

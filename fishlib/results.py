@@ -78,10 +78,11 @@ def performance_table(controllers: dict[str, Callable[[], Controller]] | None = 
         from .controllers.qlearning import train_table
 
         ql = train_table(TABLE2_RUNS, seed=seed, progress=progress)[0]
-        order = {k: i for i, k in enumerate(dict.fromkeys(table["case"] + table["n_fish"].astype(str)))}
+        # Q-learning's row goes last within each run, as in the paper
+        run_index = {(f"Case {c}", n): i for i, (c, n) in enumerate(TABLE2_RUNS)}
         table = pd.concat([table, ql], ignore_index=True)
-        table["_o"] = (table["case"] + table["n_fish"].astype(str)).map(order)
-        table = table.sort_values("_o", kind="stable").drop(columns="_o").reset_index(drop=True)
+        key = [run_index[k] for k in zip(table["case"], table["n_fish"])]
+        table = table.iloc[np.argsort(key, kind="stable")].reset_index(drop=True)
     return table
 
 

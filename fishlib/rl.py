@@ -35,6 +35,7 @@ import gymnasium as gym
 from gymnasium import spaces
 
 from .checks import check_real
+from .metrics import stage_cost
 from .model import step_day
 from .params import Params
 from .scenarios import Scenario, case as make_case
@@ -52,8 +53,7 @@ DEFAULT_LAM = 0.002
 
 def reward(weight, reference, f, lam):
     """r = -[((w - w_ref)/w_ref)**2 + lam f**2]; numpy-vectorised. Weights in g."""
-    e = (weight - reference) / reference
-    return -(e * e + lam * f * f)
+    return -stage_cost(weight, reference, f, lam)
 
 
 def check_levels(levels) -> np.ndarray:

@@ -1,5 +1,4 @@
 """MPC1 / MPC2: optimality against brute force, closed-loop properties, failures survived."""
-import itertools
 
 import numpy as np
 import pytest

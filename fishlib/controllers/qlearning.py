@@ -342,14 +342,14 @@ def mean_reward(result, lam: float | None = None) -> float:
     final weight against the last day's reference); ``lam`` defaults to ``rl.DEFAULT_LAM``.
     This is the criterion Q-learning optimises, so any two controllers can be compared on it.
     """
-    from ..rl import DEFAULT_LAM, check_lam
+    from ..rl import DEFAULT_LAM, check_lam, reward
 
     lam = check_lam(DEFAULT_LAM if lam is None else lam)
     t, sc = result.trajectory, result.scenario
     w = np.append(t["weight_g"].to_numpy()[1:], result.summary["final_weight_g"])
     ref = np.append(sc.reference[1:], sc.reference[-1])
     f = t["f"].to_numpy()
-    return float(-np.mean(((w - ref) / ref) ** 2 + lam * f * f))
+    return float(np.mean(reward(w, ref, f, lam)))
 
 
 def train_table(runs=((1, 10), (2, 10), (3, 10), (3, 25)), episodes: int = 4096, seed: int = 0,
