@@ -63,3 +63,9 @@ lab: $(STAMP)
 
 clean:
 	rm -rf _build
+
+# Fit the growth model to the measured tilapia and write data/calibrated_parameters.csv
+# (estimates, intervals, covariance; fishlib.estimation). About a minute on 2 cores.
+.PHONY: calibrate
+calibrate: $(STAMP)
+	FISHLIB_PROGRESS=text $(BIN)/python -m fishlib.estimation

@@ -4,6 +4,7 @@ parts:
   - caption: The model
     chapters:
       - file: book/validation
+      - file: book/calibration
       - file: book/sensitivity
   - caption: Controllers
     chapters:

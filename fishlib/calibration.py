@@ -14,28 +14,67 @@ from dataclasses import replace
 import numpy as np
 
 from .controllers import BangBang
+from .params import Params
 from .scenarios import CASE_WATER, WaterProfile, case
 from .simulate import simulate
 
 
-def first_reduced_feeding_day(water: WaterProfile, n_fish: int = 10, case_number: int = 1) -> float:
-    """First day bang-bang feeds f < 1 (inf if it never does)."""
-    t = simulate(case(case_number, n_fish=n_fish, water=water), BangBang()).trajectory
+def first_reduced_feeding_day(water: WaterProfile, n_fish: int = 10, case_number: int = 1,
+                              params: Params | None = None) -> float:
+    """First day bang-bang feeds f < 1 (inf if it never does); ``params`` default: the Cases'."""
+    t = simulate(case(case_number, n_fish=n_fish, water=water, params=params), BangBang()).trajectory
     days = t.loc[t["f"] < 1.0, "day"]
     return float(days.min()) if len(days) else float("inf")
 
 
 def calibrate_case_water(target_day: int = 135, base: WaterProfile = CASE_WATER, lo: float = 0.0,
-                         hi: float = 8.0, tol: float = 0.01) -> WaterProfile:
-    """Smallest temperature swing A (bisection, to ``tol`` degC) whose switch day >= target_day."""
+                         hi: float = 8.0, tol: float = 0.01, params: Params | None = None) -> WaterProfile:
+    """Smallest temperature swing A (bisection, to ``tol`` degC) whose switch day >= target_day.
+
+    ``params`` are the fish the water is calibrated for (default: the Cases' printed model;
+    ``Params.calibrated()`` for the calibrated model).
+    """
     if not (1 <= target_day <= 336):
         raise ValueError(f"target_day must be in [1, 336], got {target_day!r}")
-    if first_reduced_feeding_day(replace(base, T_amp=hi)) < target_day:
+    if first_reduced_feeding_day(replace(base, T_amp=hi), params=params) < target_day:
         raise ValueError(f"no swing up to hi={hi} degC delays the switch to day {target_day}")
     while hi - lo > tol:
         mid = 0.5 * (lo + hi)
-        if first_reduced_feeding_day(replace(base, T_amp=mid)) >= target_day:
+        if first_reduced_feeding_day(replace(base, T_amp=mid), params=params) >= target_day:
             hi = mid
         else:
             lo = mid
     return replace(base, T_amp=float(np.round(hi, 2)))
+
+
+def full_ration_final_weight(water: WaterProfile, params: Params | None = None, case_number: int = 1) -> float:
+    """Weight (g) at the season's end of one fish fed f = 1 every day in the Case's water."""
+    sc = case(case_number, n_fish=1, water=water, params=params)
+    from .model import simulate_open_loop
+
+    w, _ = simulate_open_loop(sc.w0, np.ones(sc.n_days), sc.T, sc.DO, sc.UIA, n_fish=1, params=sc.params)
+    return float(w[-1])
+
+
+def calibrate_case_water_to_reference(params: Params, base: WaterProfile = CASE_WATER, lo: float = 0.0,
+                                      hi: float = 8.0, tol: float = 0.01) -> WaterProfile:
+    """Temperature swing A (bisection, to ``tol`` degC) at which one fish fed f = 1 in Case 1
+    ends the season at the reference's last weight: Case water as good for growth as the pond's.
+
+    The rule for a model fitted to the measured fish (:meth:`Params.calibrated`). The book's
+    rule (bang-bang's first cut on day 135, :func:`calibrate_case_water`) is met there only
+    by water so poor that the fish lag the reference from the fourth week on (see the
+    results chapter).
+    """
+    target = float(case(1).reference[-1])
+    if full_ration_final_weight(replace(base, T_amp=lo), params) < target:
+        raise ValueError(f"even a swing of lo={lo} degC leaves the fish below the reference's {target:.1f} g")
+    if full_ration_final_weight(replace(base, T_amp=hi), params) > target:
+        raise ValueError(f"no swing up to hi={hi} degC brings the fish down to the reference's {target:.1f} g")
+    while hi - lo > tol:
+        mid = 0.5 * (lo + hi)
+        if full_ration_final_weight(replace(base, T_amp=mid), params) > target:
+            lo = mid
+        else:
+            hi = mid
+    return replace(base, T_amp=float(np.round(0.5 * (lo + hi), 2)))

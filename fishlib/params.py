@@ -109,3 +109,36 @@ class Params:
             [(f.name, getattr(self, f.name), f.metadata["unit"], f.metadata["doc"]) for f in fields(self)],
             columns=["symbol", "value", "unit", "meaning"],
         )
+
+    # --- calibrated preset (fishlib.estimation; data/calibrated_parameters.csv) -----------
+    @classmethod
+    def calibrated(cls, growth: str = "per_capita", path=None, **overrides) -> "Params":
+        """The Cases' parameters with h and k_min fitted to the measured tilapia.
+
+        Reads the estimates from ``data/calibrated_parameters.csv`` (written by
+        ``make calibrate``, see :mod:`fishlib.estimation`); every other parameter keeps the
+        paper's value, with T_opt = 29.7 degC as in :meth:`for_cases`.
+
+        ``growth="per_capita"`` (the default) is the reading under which the fitted
+        individual model is also the mean fish of a stocked population, whatever the
+        number of fish: the fit is to the measured mean of a pond of many fish, so only
+        that reading keeps the fit valid for 10 or 25 fish. ``growth="printed"`` applies
+        the calibrated parameters to the printed xi**m on total biomass (ten fish then each
+        grow as if their anabolism were multiplied by 10**(m-1)).
+
+        ``mortality_term="deaths"`` by default: the fit is to the individual model, which has
+        no continuous mortality term, and only with this reading does the mean surviving fish
+        of the population grow exactly as the fitted fish (the printed term would remove
+        about 0.04 % of the biomass a day at the Cases' UIA, and the fish would end a season a
+        few percent lighter than the fitted one). Pass
+        ``mortality_term="continuous"`` for the printed term.
+        """
+        from .estimation import read_calibration
+
+        table = read_calibration(path)
+        values = {str(r.parameter): float(r.estimate) for r in table.itertuples()}
+        unknown = [k for k in values if k not in {f.name for f in fields(cls)}]
+        if unknown:
+            raise ValueError(f"calibration file names unknown parameters {unknown}")
+        overrides.setdefault("mortality_term", "deaths")
+        return cls.for_cases(**{**values, "growth": growth, **overrides})

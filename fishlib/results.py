@@ -48,18 +48,19 @@ def summary_row(result: Result, **keys) -> dict:
 
 
 def run_table(controllers: dict[str, Callable[[], Controller]], runs: Iterable[tuple[int, int]] = TABLE2_RUNS,
-              progress: bool = True) -> tuple[pd.DataFrame, dict]:
+              progress: bool = True, **case_options) -> tuple[pd.DataFrame, dict]:
     """Simulate every (case, fish) run with every controller; returns (table, results).
 
     ``results`` maps (case name, controller label, fish) to the :class:`Result`, so figures
-    read the same seasons as the table.
+    read the same seasons as the table. ``case_options`` (``water``, ``params``) go to
+    :func:`fishlib.case`.
     """
     from .progress import tqdm
 
     jobs = [(c, n, label, make) for c, n in runs for label, make in controllers.items()]
     rows, results = [], {}
     for c, n, label, make in tqdm(jobs, desc="closed loops", disable=not progress, leave=False):
-        r = simulate(case(c, n_fish=n), make())
+        r = simulate(case(c, n_fish=n, **case_options), make())
         results[(f"Case {c}", label, n)] = r
         rows.append(summary_row(r, case=f"Case {c}", controller=label))
     return pd.DataFrame(rows), results
@@ -158,3 +159,127 @@ def styled(beside: pd.DataFrame):
     # a content-derived id keeps the HTML identical from build to build (pandas draws a random one)
     uid = hashlib.sha1(beside.to_csv().encode()).hexdigest()[:10]
     return beside.style.set_uuid(uid).apply(mark).hide(axis="index")
+
+
+# --- the tables on the calibrated model (fishlib.estimation, Params.calibrated) -------------
+
+def calibrated_water(params=None, rule: str = "reference"):
+    """The Cases' water re-calibrated for the calibrated fish.
+
+    ``rule="day135"`` is the book's rule (:data:`fishlib.scenarios.CASE_WATER`): the smallest
+    temperature swing whose bang-bang season (Case 1, 10 fish) first feeds f < 1 on day 135
+    or later. For fish that grow like the measured ones it has no useful answer: the
+    calibrated fish at full ration pass the reference in the first weeks, and the swing
+    that delays that to day 135 keeps them below it all season (bang-bang never cuts the
+    ration, RMSE above 60 %). ``rule="reference"`` (default) is the analogue for a fitted
+    model: the swing at which one fish fed f = 1 in Case 1 ends at the reference's last
+    weight, i.e. Case water as good for growth as the pond's
+    (:func:`fishlib.calibration.calibrate_case_water_to_reference`). ``params`` default:
+    ``Params.calibrated()``.
+    """
+    from .calibration import calibrate_case_water, calibrate_case_water_to_reference
+    from .params import Params
+
+    params = Params.calibrated() if params is None else params
+    if rule == "day135":
+        return calibrate_case_water(params=params)
+    if rule == "reference":
+        return calibrate_case_water_to_reference(params)
+    raise ValueError(f"rule must be 'reference' or 'day135', got {rule!r}")
+
+
+def calibrated_tables(params=None, water=None, qlearning: bool = True, seed: int = 0,
+                      progress: bool = True) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """Tables 2 and 3 on the calibrated model: same runs, controllers and metrics as the
+    reproduction, with ``params`` (default ``Params.calibrated()``) and the re-calibrated
+    ``water`` (default :func:`calibrated_water`). Q-learning is trained from ``seed`` on
+    each calibrated scenario. Returns (table 2, table 3) shaped like
+    :func:`performance_table` and :func:`mpc2_table`.
+    """
+    from .params import Params
+
+    params = Params.calibrated() if params is None else params
+    water = calibrated_water(params) if water is None else water
+    table2 = run_table(default_controllers(), progress=progress, water=water, params=params)[0]
+    if qlearning:
+        from .controllers.qlearning import QLearning
+
+        rows = []
+        for c, n in TABLE2_RUNS:
+            sc = case(c, n_fish=n, water=water, params=params)
+            r = simulate(sc, QLearning().train(sc, seed=seed, progress=progress))
+            rows.append(summary_row(r, case=sc.name, controller="Q-learning"))
+        run_index = {(f"Case {c}", n): i for i, (c, n) in enumerate(TABLE2_RUNS)}
+        table2 = pd.concat([table2, pd.DataFrame(rows)], ignore_index=True)
+        key = [run_index[k] for k in zip(table2["case"], table2["n_fish"])]
+        table2 = table2.iloc[np.argsort(key, kind="stable")].reset_index(drop=True)
+    from .controllers import MPC2
+
+    table3 = run_table({"MPC2": MPC2}, runs=((3, 10), (3, 25)), progress=progress, water=water, params=params)[0]
+    return table2, table3
+
+
+def three_way(reproduction: pd.DataFrame, calibrated: pd.DataFrame, table: int,
+              metrics=("deaths", "rmse_pct", "food_g")) -> pd.DataFrame:
+    """Each metric three times: the reproduction, the calibrated model and the paper.
+
+    ``reproduction`` and ``calibrated`` are tables like :func:`performance_table`'s (keys
+    case, controller, n_fish); the paper's values come from data/paper_tables.csv.
+    Returns formatted strings, one row per run.
+    """
+    keys = ["case", "controller", "n_fish"]
+    paper = paper_table(table)
+    merged = (reproduction[keys + list(metrics)]
+              .merge(calibrated[keys + list(metrics)], on=keys, how="outer", suffixes=(" repro", " calib"))
+              .merge(paper[keys + list(metrics)].rename(columns={m: f"{m} paper" for m in metrics}), on=keys,
+                     how="left"))
+    out = merged[keys].copy()
+    for m in metrics:
+        for src in ("repro", "calib", "paper"):
+            v = merged[f"{m} {src}"].astype(float)
+            if m == "deaths":
+                out[f"{m} {src}"] = [f"{int(a)}/{int(k)}" if np.isfinite(a) else "" for a, k in zip(v, merged["n_fish"])]
+            else:
+                out[f"{m} {src}"] = [f"{a:.2f}" if np.isfinite(a) else "" for a in v]
+    return out
+
+
+def _cell(t: pd.DataFrame, c: str, ctrl: str, n: int, m: str) -> float:
+    row = t[(t["case"] == c) & (t["controller"] == ctrl) & (t["n_fish"] == n)]
+    return float(row[m].iloc[0]) if len(row) else np.nan
+
+
+def conclusions(table2: pd.DataFrame, table3: pd.DataFrame) -> pd.DataFrame:
+    """The paper's main conclusions, each tested on one pair of Tables 2 and 3.
+
+    Returns one row per conclusion: ``conclusion``, ``value`` (the number the test
+    reads) and ``holds`` (bool). Run it on the paper's tables, the reproduction and the
+    calibrated model to see which conclusions survive.
+    """
+    t = pd.concat([table2, table3], ignore_index=True)
+    c3 = [("Case 3", 10), ("Case 3", 25)]
+    mpc2_saving = np.mean([1 - _cell(t, c, "MPC2", n, "food_g") / _cell(t, c, "Bang-bang", n, "food_g") for c, n in c3])
+    mpc1_saving = np.mean([1 - _cell(t, f"Case {k}", "MPC1", 10, "food_g") / _cell(t, f"Case {k}", "Bang-bang", 10,
+                                                                                       "food_g") for k in (1, 2, 3)])
+    ff = [x for x in ("Bang-bang", "PID", "MPC1", "Q-learning")]
+    best_ff = min(_cell(t, "Case 3", x, 10, "rmse_pct") for x in ff)
+    mpc2_rmse = _cell(t, "Case 3", "MPC2", 10, "rmse_pct")
+    mpc1_c3 = _cell(t, "Case 3", "MPC1", 10, "rmse_pct")
+    classic_c3 = min(_cell(t, "Case 3", x, 10, "rmse_pct") for x in ("Bang-bang", "PID"))
+    ql_food = np.mean([_cell(t, f"Case {k}", "Q-learning", 10, "food_g") / _cell(t, f"Case {k}", "Bang-bang", 10,
+                                                                                  "food_g") for k in (1, 2, 3)])
+    rmse25 = np.mean([_cell(t, "Case 3", x, 25, "rmse_pct") / _cell(t, "Case 3", x, 10, "rmse_pct") for x in ff])
+    deaths_mpc2 = sum(_cell(t, c, "MPC2", n, "deaths") for c, n in c3)
+    deaths_ff = min(_cell(t, "Case 3", x, n, "deaths") for x in ("Bang-bang", "PID", "MPC1") for n in (10, 25))
+    rows = [
+        ("MPC2 saves food against bang-bang in Case 3 (mean saving, %)", 100 * mpc2_saving, mpc2_saving > 0.05),
+        ("MPC1 saves food against bang-bang in Cases 1-3 (mean saving, %)", 100 * mpc1_saving, mpc1_saving > 0.05),
+        ("MPC2 tracks best: its RMSE over the best feeding-only RMSE (Case 3, 10 fish)", mpc2_rmse / best_ff,
+         mpc2_rmse < best_ff),
+        ("MPC1 tracks better than bang-bang and PID in Case 3 (RMSE ratio)", mpc1_c3 / classic_c3, mpc1_c3 < classic_c3),
+        ("MPC2 prevents the deaths that feeding control cannot (deaths under MPC2)", deaths_mpc2,
+         deaths_mpc2 == 0 and deaths_ff > 0),
+        ("Q-learning feeds far less than bang-bang (food ratio, Cases 1-3)", ql_food, ql_food < 0.5),
+        ("25 fish track worse than 10 (RMSE ratio 25/10 fish, Case 3)", rmse25, rmse25 > 1.2),
+    ]
+    return pd.DataFrame(rows, columns=["conclusion", "value", "holds"])

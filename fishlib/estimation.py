@@ -1,0 +1,473 @@
+"""Fitting the individual growth model (paper Eq. 1) to the measured tilapia.
+
+The printed parameters, taken in grams, grow one fish from 6.24 g to about 22 kg in 336
+days at full ration in optimal water; the measured Nile tilapia of Dampin et al. (2012)
+reach 433 g. This module fits the model to those 13 measured means.
+
+Choices (each stated in the calibration chapter):
+
+* **Water during the fit.** Held constant at the pond's measured means: T = 29.7 degC (which
+  is T_opt of the Cases, so tau = 1), DO = 9.6 mg/L (above DO_crit, so sigma = 1) and
+  unionized ammonia from the measured total ammonia (0.83 mg/L at pH 8.3) by the equilibrium
+  of Emerson et al. (1975)::
+
+      pKa = 0.09018 + 2729.92 / (T + 273.15),   fraction = 1 / (1 + 10**(pKa - pH)),
+
+  which gives pKa = 9.104, fraction = 0.1356 and UIA = 0.113 mg/L (v = 0.961). Only the
+  means were published, not the daily series, so a constant is the simplest defensible
+  reading.
+* **Ration.** f = 1 (the pond's fish were fed; the ration was not published): the fit
+  identifies rho h f_pond, reported as h with rho = 1.
+* **Start.** The day-0 mean, 5.57 g, is the initial weight; the other 12 means are fitted.
+* **Weights.** Residuals (w_model - w_measured) / SD with the measured standard deviations.
+  Those are the spread of individual fish, not the error of the mean (the number of fish
+  weighed is not published), so they are used as *relative* weights: the Gauss-Newton
+  covariance is scaled by the residual variance s**2 = RSS / (N - p), and the parametric
+  bootstrap draws noise s SD_i. :func:`gauss_newton` also returns the covariance with the
+  SDs taken as absolute errors, for comparison.
+* **Integration.** RK4 with :data:`fishlib.model.SUBSTEPS` sub-steps per day, one step per
+  day, exactly as :func:`fishlib.model.step_individual`: the CasADi graph is built from the
+  same :func:`fishlib.model.individual_rate`.
+
+The estimates are solved by IPOPT on the CasADi graph (exact first and second derivatives)
+and cross-checked by :func:`fit_scipy` (SciPy's least squares on the numpy model).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, fields
+from types import SimpleNamespace
+
+import numpy as np
+import pandas as pd
+
+from . import model
+from .data import DATA_DIR, load_growth, load_pond_conditions
+from .params import Params
+
+CALIBRATED_FILE = DATA_DIR / "calibrated_parameters.csv"
+#: Parameters that change the growth of one fish in constant water.
+CANDIDATES = ("h", "b", "a", "rho", "m", "n", "k_min", "j")
+#: The estimated parameters (chosen by the identifiability analysis, see the chapter).
+ESTIMATED = ("h", "k_min")
+BOOTSTRAP_REFITS = 200
+BOOTSTRAP_SEED = 0
+#: Chi-square(1) 95 % quantile: the profile-likelihood threshold of a 95 % interval.
+CHI2_1_95 = 3.841458820694124
+Z_95 = 1.959963984540054
+
+
+def unionized_fraction(T, pH):
+    """Fraction of total ammonia that is unionized NH3 (Emerson et al. 1975).
+
+    ``pKa = 0.09018 + 2729.92 / (T + 273.15)``, ``fraction = 1 / (1 + 10**(pKa - pH))``, T in degC.
+
+    Examples
+    --------
+    >>> round(float(unionized_fraction(29.7, 8.3)), 4)
+    0.1356
+    """
+    T, pH = np.asarray(T, float), np.asarray(pH, float)
+    if not np.all(np.isfinite(T)) or np.any(T <= -273.15):
+        raise ValueError(f"T must be a finite temperature in degC above -273.15, got {T!r}")
+    if not np.all(np.isfinite(pH)) or np.any((pH < 0) | (pH > 14)):
+        raise ValueError(f"pH must be in [0, 14], got {pH!r}")
+    pka = 0.09018 + 2729.92 / (T + 273.15)
+    return 1.0 / (1.0 + 10.0 ** (pka - pH))
+
+
+def unionized_ammonia(total_ammonia, T, pH):
+    """Unionized ammonia (mg/L) from total ammonia (mg/L), temperature (degC) and pH."""
+    tan = np.asarray(total_ammonia, float)
+    if not np.all(np.isfinite(tan)) or np.any(tan < 0):
+        raise ValueError(f"total_ammonia must be >= 0 mg/L, got {total_ammonia!r}")
+    return tan * unionized_fraction(T, pH)
+
+
+@dataclass(frozen=True)
+class PondWater:
+    """The constant water of the fit: the pond's measured means."""
+
+    T: float
+    DO: float
+    total_ammonia: float
+    pH: float
+
+    @property
+    def uia_fraction(self) -> float:
+        return float(unionized_fraction(self.T, self.pH))
+
+    @property
+    def UIA(self) -> float:
+        return float(unionized_ammonia(self.total_ammonia, self.T, self.pH))
+
+
+def pond_water(path=None) -> PondWater:
+    """The pond's measured mean water (data/tilapia_pond_conditions_dampin2012.csv)."""
+    c = load_pond_conditions(path)["mean"]
+    return PondWater(T=float(c["temperature"]), DO=float(c["dissolved_oxygen"]),
+                     total_ammonia=float(c["ammonia"]), pH=float(c["pH"]))
+
+
+@dataclass(frozen=True)
+class GrowthData:
+    """Measured means and SDs; ``days[0]`` is the start (its mean is the initial weight)."""
+
+    days: np.ndarray
+    mean: np.ndarray
+    sd: np.ndarray
+
+    @property
+    def w0(self) -> float:
+        return float(self.mean[0])
+
+    def upto(self, last_day: int) -> "GrowthData":
+        keep = self.days <= last_day
+        if keep.sum() < 3:
+            raise ValueError(f"last_day must keep at least 3 measurements, got {last_day!r}")
+        return GrowthData(self.days[keep], self.mean[keep], self.sd[keep])
+
+
+def growth_data(path=None) -> GrowthData:
+    """The 13 measured 4-weekly means of Dampin et al. (2012)."""
+    g = load_growth(path)
+    return GrowthData(g["day"].to_numpy(int), g["mean_weight_g"].to_numpy(float), g["std_weight_g"].to_numpy(float))
+
+
+def _check_names(names) -> tuple[str, ...]:
+    names = tuple(names)
+    if not names or len(set(names)) != len(names) or any(n not in CANDIDATES for n in names):
+        raise ValueError(f"names must be distinct parameters among {CANDIDATES}, got {names!r}")
+    return names
+
+
+class GrowthFit:
+    """Weighted least squares of Eq. 1 for the parameters ``names``, the others at ``base``.
+
+    ``predict`` and ``jacobian`` are CasADi functions of the parameter values (natural
+    units); ``fit`` solves with IPOPT (exact Hessian), silenced.
+    """
+
+    def __init__(self, names=ESTIMATED, data: GrowthData | None = None, water: PondWater | None = None,
+                 base: Params | None = None, f: float = 1.0):
+        import casadi as ca
+
+        self.names = _check_names(names)
+        self.data = growth_data() if data is None else data
+        self.water = pond_water() if water is None else water
+        self.base = Params.for_cases() if base is None else base
+        if not (0 < f <= 1):
+            raise ValueError(f"f must be in (0, 1], got {f!r}")
+        self.f = f
+        self.scale = np.array([getattr(self.base, n) for n in self.names], float)
+        # SX throughout: the season unrolled into one expression graph, cheap exact Hessians
+        theta = ca.SX.sym("theta", len(self.names))
+        sym = SimpleNamespace(**{fl.name: getattr(self.base, fl.name) for fl in fields(self.base)})
+        for i, n in enumerate(self.names):
+            setattr(sym, n, theta[i])
+        T, DO, UIA = self.water.T, self.water.DO, self.water.UIA
+        ws = ca.SX.sym("w")
+        nxt = model.rk4(lambda x: model.individual_rate(x, f, T, DO, UIA, sym, model.CASADI), ws, 1.0)
+        day = ca.Function("day", [ws, theta], [ca.fmax(nxt, 0.0)])
+        w, traj = ca.SX(self.data.w0), [ca.SX(self.data.w0)]
+        for _ in range(int(self.data.days[-1])):  # calling the one-day function inlines it
+            w = day(w, theta)
+            traj.append(w)
+        traj = ca.vertcat(*traj)
+        pred = traj[[int(d) for d in self.data.days[1:]]]
+        self.predict_fn = ca.Function("predict", [theta], [pred])
+        self.jacobian_fn = ca.Function("sensitivities", [theta], [ca.jacobian(pred, theta)])
+        self.season_fn = ca.Function("season", [theta], [traj])
+        # scaled decision variable x = theta / scale and the data as a parameter, for the NLP
+        x = ca.SX.sym("x", len(self.names))
+        y = ca.SX.sym("y", pred.shape[0])
+        r = (self.predict_fn(x * self.scale) - y) / self.data.sd[1:]
+        self._solver = ca.nlpsol("wls", "ipopt", {"x": x, "p": y, "f": 0.5 * ca.sumsqr(r)}, {
+            "print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes", "ipopt.tol": 1e-12,
+            "ipopt.acceptable_tol": 1e-12, "ipopt.max_iter": 500})
+
+    @property
+    def y(self) -> np.ndarray:
+        return self.data.mean[1:]
+
+    @property
+    def sd(self) -> np.ndarray:
+        return self.data.sd[1:]
+
+    def predict(self, theta) -> np.ndarray:
+        """Model weights (g) at the measurement days after the start."""
+        return np.asarray(self.predict_fn(np.asarray(theta, float))).ravel()
+
+    def season(self, theta) -> np.ndarray:
+        """Model weight (g) on days 0..last measurement day."""
+        return np.asarray(self.season_fn(np.asarray(theta, float))).ravel()
+
+    def residuals(self, theta, y=None) -> np.ndarray:
+        """Weighted residuals (w_model - w_measured) / SD."""
+        return (self.predict(theta) - (self.y if y is None else y)) / self.sd
+
+    def jacobian(self, theta) -> np.ndarray:
+        """d residual / d theta (natural units), exact (CasADi)."""
+        return np.asarray(self.jacobian_fn(np.asarray(theta, float))) / self.sd[:, None]
+
+    def fit(self, y=None, x0=None, fixed: dict | None = None) -> dict:
+        """IPOPT estimate; ``fixed`` pins some of ``names`` to values (for profiles)."""
+        y = self.y if y is None else np.asarray(y, float)
+        x0 = np.ones(len(self.names)) if x0 is None else np.asarray(x0, float) / self.scale
+        lb, ub = np.full(len(self.names), 1e-6), np.full(len(self.names), 1e3)
+        for n, val in (fixed or {}).items():
+            i = self.names.index(n)
+            lb[i] = ub[i] = x0[i] = val / self.scale[i]
+        sol = self._solver(x0=x0, p=y, lbx=lb, ubx=ub)
+        theta = np.asarray(sol["x"]).ravel() * self.scale
+        stats = self._solver.stats()
+        # IPOPT stops with "search direction too small" when the tolerance is below what
+        # rounding allows; such a point counts as converged if its scaled gradient vanishes
+        free = lb < ub
+        grad = (self.jacobian(theta) * self.scale).T @ self.residuals(theta, y)
+        gnorm = float(np.max(np.abs(grad[free]))) if free.any() else 0.0
+        ok = bool(stats["success"]) or (stats["return_status"] == "Search_Direction_Becomes_Too_Small"
+                                        and gnorm < 1e-8)
+        return {"theta": theta, "rss": float(2 * sol["f"]), "success": ok, "status": stats["return_status"],
+                "gradient": gnorm}
+
+
+def fit_scipy(fit: GrowthFit, x0=None) -> np.ndarray:
+    """The same estimate by scipy.optimize.least_squares on the numpy model (finite differences).
+
+    An independent check of :meth:`GrowthFit.fit`: numpy RK4 (:func:`fishlib.model.step_individual`)
+    instead of the CasADi graph, a trust-region least-squares solver instead of IPOPT.
+    """
+    from scipy.optimize import least_squares
+
+    w = fit.water
+    steps = np.arange(1, int(fit.data.days[-1]) + 1)
+
+    def res(x):
+        p = fit.base.replace(**dict(zip(fit.names, x * fit.scale)))
+        traj, _ = model.simulate_open_loop(fit.data.w0, np.full(steps.size, fit.f), np.full(steps.size, w.T),
+                                           np.full(steps.size, w.DO), np.full(steps.size, w.UIA), params=p,
+                                           individual=True)
+        return (traj[fit.data.days[1:]] - fit.y) / fit.sd
+
+    x0 = np.ones(len(fit.names)) if x0 is None else np.asarray(x0, float) / fit.scale
+    out = least_squares(res, x0, jac="3-point", bounds=(1e-6, 1e3), xtol=1e-15, ftol=1e-15, gtol=1e-15,
+                        x_scale="jac")
+    return out.x * fit.scale
+
+
+def gauss_newton(fit: GrowthFit, theta) -> dict:
+    """Gauss-Newton covariance at ``theta``: scaled by s**2 = RSS/(N-p), and with SDs absolute."""
+    J = fit.jacobian(theta)
+    r = fit.residuals(theta)
+    N, p = J.shape
+    if N <= p:
+        raise ValueError(f"need more measurements ({N}) than parameters ({p})")
+    s2 = float(r @ r / (N - p))
+    inv = np.linalg.inv(J.T @ J)
+    return {"cov": s2 * inv, "cov_absolute_sd": inv, "s2": s2, "dof": N - p}
+
+
+def sensitivity(fit: GrowthFit, theta, names=CANDIDATES) -> pd.DataFrame:
+    """Scaled sensitivities (d w_i / d log q_j) / SD_i of the predictions to each of ``names``.
+
+    Evaluated at ``theta`` (the estimate of ``fit.names``), the other parameters at
+    ``fit.base``. Columns are parameters, rows measurement days.
+    """
+    names = _check_names(names)
+    base = fit.base.replace(**dict(zip(fit.names, theta)))
+    full = GrowthFit(names, fit.data, fit.water, base, fit.f)
+    q = np.array([getattr(base, n) for n in names])
+    S = full.jacobian(q) * q[None, :]
+    return pd.DataFrame(S, columns=list(names), index=pd.Index(fit.data.days[1:], name="day"))
+
+
+def identifiability(S: pd.DataFrame, subsets: dict) -> pd.DataFrame:
+    """Singular values and the largest |correlation| of each parameter subset's sensitivities.
+
+    ``subsets`` maps a label to a tuple of column names of ``S``. The correlation is that of
+    the Gauss-Newton covariance (S^T S)^-1 (inf when S is rank deficient).
+    """
+    rows = []
+    for label, cols in subsets.items():
+        A = S[list(cols)].to_numpy()
+        sv = np.linalg.svd(A, compute_uv=False)
+        cond = sv[0] / sv[-1] if sv[-1] > 1e-12 * sv[0] else np.inf
+        if np.isfinite(cond):
+            C = np.linalg.inv(A.T @ A)
+            d = np.sqrt(np.diag(C))
+            R = C / np.outer(d, d)
+            maxcorr = float(np.max(np.abs(R - np.eye(len(cols))))) if len(cols) > 1 else 0.0
+        else:
+            maxcorr = 1.0
+        rows.append({"parameters": ", ".join(cols), "singular values": ", ".join(f"{s:.3g}" for s in sv),
+                     "condition number": cond, "max |correlation|": maxcorr})
+    return pd.DataFrame(rows)
+
+
+def correlation(cov: np.ndarray, names) -> pd.DataFrame:
+    d = np.sqrt(np.diag(cov))
+    return pd.DataFrame(cov / np.outer(d, d), index=list(names), columns=list(names))
+
+
+def profile(fit: GrowthFit, theta, s2: float, name: str, span: float = 4.0, points: int = 21,
+            se: float | None = None) -> pd.DataFrame:
+    """Profile likelihood of ``name``: refit the others with it fixed on a grid.
+
+    The grid spans ``span`` Gauss-Newton standard errors either side of the estimate.
+    Returns value and delta = (RSS - RSS_min) / s2, to compare with chi2(1) = 3.84.
+    """
+    i = fit.names.index(name)
+    rss0 = float(np.sum(fit.residuals(theta) ** 2))
+    if se is None:
+        se = float(np.sqrt(gauss_newton(fit, theta)["cov"][i, i]))
+    grid = theta[i] + np.linspace(-span, span, points) * se
+    grid = grid[grid > 0]
+    rows = []
+    for val in grid:
+        out = fit.fit(x0=theta, fixed={name: val})
+        rows.append({"parameter": name, "value": val, "delta": (out["rss"] - rss0) / s2, "success": out["success"]})
+    return pd.DataFrame(rows)
+
+
+def profile_interval(prof: pd.DataFrame, threshold: float = CHI2_1_95) -> tuple[float, float]:
+    """Where the profile crosses ``threshold`` either side of its minimum (linear interpolation)."""
+    v, d = prof["value"].to_numpy(), prof["delta"].to_numpy()
+    k = int(np.argmin(d))
+    out = []
+    for side in (range(k, 0, -1), range(k, len(v) - 1)):
+        bound = np.nan
+        for a in side:
+            b = a - 1 if side.step == -1 else a + 1
+            if d[b] >= threshold > d[a]:
+                bound = v[a] + (threshold - d[a]) * (v[b] - v[a]) / (d[b] - d[a])
+                break
+        out.append(bound)
+    return out[0], out[1]
+
+
+def bootstrap(fit: GrowthFit, theta, s2: float, refits: int = BOOTSTRAP_REFITS, seed: int = BOOTSTRAP_SEED,
+              progress: bool = True) -> np.ndarray:
+    """Parametric bootstrap: refit ``refits`` data sets model(theta) + N(0, s2 SD**2), seeded.
+
+    Returns the (refits, p) estimates; a failed refit is recorded as a row of NaN.
+    """
+    from .progress import tqdm
+
+    if isinstance(refits, bool) or not isinstance(refits, (int, np.integer)) or refits < 2:
+        raise ValueError(f"refits must be an integer >= 2, got {refits!r}")
+    rng = np.random.default_rng(seed)
+    mean = fit.predict(theta)
+    noise = rng.standard_normal((refits, mean.size)) * math.sqrt(s2) * fit.sd
+    out = np.full((refits, len(fit.names)), np.nan)
+    for k in tqdm(range(refits), desc="bootstrap refits", disable=not progress, leave=False):
+        sol = fit.fit(y=mean + noise[k], x0=theta)
+        if sol["success"]:
+            out[k] = sol["theta"]
+    return out
+
+
+@dataclass
+class Calibration:
+    """Everything the calibration computes: estimates, intervals, covariance, hold-out."""
+
+    fit: GrowthFit
+    theta: np.ndarray
+    gn: dict
+    boot: np.ndarray
+    profiles: dict = field(default_factory=dict)
+    holdout: dict = field(default_factory=dict)
+
+    @property
+    def names(self):
+        return self.fit.names
+
+    def intervals(self) -> pd.DataFrame:
+        """Estimate, GN standard error and 95 % intervals (GN, profile, bootstrap percentile)."""
+        se = np.sqrt(np.diag(self.gn["cov"]))
+        ok = self.boot[np.isfinite(self.boot).all(axis=1)]
+        rows = []
+        for i, n in enumerate(self.names):
+            lo, hi = np.percentile(ok[:, i], [2.5, 97.5])
+            plo, phi = profile_interval(self.profiles[n]) if n in self.profiles else (np.nan, np.nan)
+            rows.append({"parameter": n, "paper": getattr(self.fit.base, n), "estimate": self.theta[i], "se_gn": se[i],
+                         "gn_lo": self.theta[i] - Z_95 * se[i], "gn_hi": self.theta[i] + Z_95 * se[i],
+                         "profile_lo": plo, "profile_hi": phi, "boot_lo": lo, "boot_hi": hi,
+                         "boot_mean": ok[:, i].mean(), "boot_sd": ok[:, i].std(ddof=1),
+                         "boot_refits": len(ok)})
+        return pd.DataFrame(rows)
+
+
+def holdout(names=ESTIMATED, last_fit_day: int = 224, data: GrowthData | None = None) -> dict:
+    """Fit the weeks up to ``last_fit_day`` (default week 32) and predict the later weeks.
+
+    Returns the estimate, and the RMSE % (relative, as fishlib.metrics) and weighted RMS
+    (residual / SD) in sample and out of sample, with the full-fit's in-sample values.
+    """
+    data = growth_data() if data is None else data
+    if not (data.days[2] <= last_fit_day < data.days[-1]):
+        raise ValueError(f"last_fit_day must be in [{data.days[2]}, {data.days[-1]}), got {last_fit_day!r}")
+    short = GrowthFit(names, data.upto(last_fit_day))
+    sol = short.fit()
+    full = GrowthFit(names, data)
+    pred = full.predict(sol["theta"])
+    inside = full.data.days[1:] <= last_fit_day
+    rel = (pred - full.y) / full.y
+    z = (pred - full.y) / full.sd
+    return {"theta": sol["theta"], "last_fit_day": last_fit_day, "prediction": pred, "days": full.data.days[1:],
+            "in_rmse_pct": float(100 * np.sqrt(np.mean(rel[inside] ** 2))),
+            "out_rmse_pct": float(100 * np.sqrt(np.mean(rel[~inside] ** 2))),
+            "in_wrms": float(np.sqrt(np.mean(z[inside] ** 2))), "out_wrms": float(np.sqrt(np.mean(z[~inside] ** 2)))}
+
+
+def calibrate(names=ESTIMATED, refits: int = BOOTSTRAP_REFITS, seed: int = BOOTSTRAP_SEED, progress: bool = True,
+              profiles: bool = True) -> Calibration:
+    """The full calibration: IPOPT fit, GN covariance, profiles, bootstrap, hold-out."""
+    fit = GrowthFit(names)
+    sol = fit.fit()
+    if not sol["success"]:
+        raise RuntimeError(f"the calibration fit failed: {sol['status']}")
+    theta = sol["theta"]
+    gn = gauss_newton(fit, theta)
+    profs = {}
+    if profiles:
+        se = np.sqrt(np.diag(gn["cov"]))
+        profs = {n: profile(fit, theta, gn["s2"], n, se=se[i]) for i, n in enumerate(fit.names)}
+    boot = bootstrap(fit, theta, gn["s2"], refits, seed, progress)
+    return Calibration(fit, theta, gn, boot, profs, holdout(names))
+
+
+def to_frame(cal: Calibration, seed: int = BOOTSTRAP_SEED) -> pd.DataFrame:
+    """The stored form of a calibration (data/calibrated_parameters.csv), one row per parameter.
+
+    Columns: the :meth:`Calibration.intervals` table, the covariance column ``cov_<name>``
+    of each estimated parameter, and the fit's s2, RSS, bootstrap seed and hold-out errors.
+    """
+    iv = cal.intervals()
+    for j, n in enumerate(cal.names):
+        iv[f"cov_{n}"] = cal.gn["cov"][:, j]
+    h = cal.holdout
+    iv["s2"] = cal.gn["s2"]
+    iv["rss"] = float(np.sum(cal.fit.residuals(cal.theta) ** 2))
+    iv["bootstrap_seed"] = seed
+    iv["holdout_in_rmse_pct"], iv["holdout_out_rmse_pct"] = h["in_rmse_pct"], h["out_rmse_pct"]
+    return iv
+
+
+def write_calibration(path=None, refits: int = BOOTSTRAP_REFITS, seed: int = BOOTSTRAP_SEED,
+                      progress: bool = True) -> pd.DataFrame:
+    """Run :func:`calibrate` and write its table (``make calibrate``); returns the table."""
+    df = to_frame(calibrate(refits=refits, seed=seed, progress=progress), seed)
+    df.to_csv(CALIBRATED_FILE if path is None else path, index=False, float_format="%.12g")
+    return df
+
+
+def read_calibration(path=None) -> pd.DataFrame:
+    """The stored calibration table (data/calibrated_parameters.csv)."""
+    from .data import _read
+
+    return _read(CALIBRATED_FILE if path is None else path, ["parameter", "estimate"])
+
+
+if __name__ == "__main__":  # make calibrate
+    print(write_calibration().to_string(index=False))
