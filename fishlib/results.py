@@ -230,7 +230,7 @@ def three_way(reproduction: pd.DataFrame, calibrated: pd.DataFrame, table: int,
     keys = ["case", "controller", "n_fish"]
     paper = paper_table(table)
     merged = (reproduction[keys + list(metrics)]
-              .merge(calibrated[keys + list(metrics)], on=keys, how="outer", suffixes=(" repro", " calib"))
+              .merge(calibrated[keys + list(metrics)], on=keys, how="left", suffixes=(" repro", " calib"))
               .merge(paper[keys + list(metrics)].rename(columns={m: f"{m} paper" for m in metrics}), on=keys,
                      how="left"))
     out = merged[keys].copy()
