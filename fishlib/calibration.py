@@ -6,6 +6,11 @@ day 87. The paper holds temperature "around the optimal temperature" within "sub
 profiles"; we read that as T(d) = 29.7 + A sin(2 pi (d - 1) / 56) degC with oxygen always
 above DO_crit (so sigma = 1), and calibrate the swing A so that bang-bang first feeds less
 than f = 1 on day 135.
+
+For the model fitted to the measured fish (``Params.calibrated()``) that rule has no useful
+answer (the fish pass the reference in the first weeks; delaying that to day 135 keeps them
+below it all season), and :func:`calibrate_case_water_to_reference` uses its analogue: the
+swing at which one fish fed f = 1 ends the season at the reference's last weight.
 """
 from __future__ import annotations
 

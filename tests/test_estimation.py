@@ -164,3 +164,37 @@ def test_params_calibrated_reads_the_file(tmp_path):
         Params.calibrated(path=bad)
     with pytest.raises(ValueError, match="growth"):
         Params.calibrated(growth="total")
+
+
+def test_paper_conclusions_hold_on_the_papers_tables():
+    from fishlib import results
+
+    c = results.conclusions(results.paper_table(2), results.paper_table(3))
+    assert c["holds"].all()
+    saving = np.mean([1 - 2487.9 / 2835.4, 1 - 3311.4 / 4607.5])  # MPC2 against bang-bang, Case 3
+    assert c.loc[0, "value"] == pytest.approx(100 * saving, rel=1e-12)
+
+
+def test_three_way_puts_the_three_values_side_by_side():
+    from fishlib import results
+
+    paper = results.paper_table(3)
+    ours = paper.assign(rmse_pct=paper["rmse_pct"] * 2, food_g=paper["food_g"] + 1)
+    t = results.three_way(ours, ours.assign(rmse_pct=1.0), table=3)
+    assert t["rmse_pct repro"].tolist() == [f"{2 * x:.2f}" for x in paper["rmse_pct"]]
+    assert t["rmse_pct calib"].tolist() == ["1.00", "1.00"]
+    assert t["rmse_pct paper"].tolist() == [f"{x:.2f}" for x in paper["rmse_pct"]]
+    assert t["deaths paper"].tolist() == ["0/10", "0/25"]
+
+
+def test_case_water_for_the_calibrated_fish_reaches_the_reference():
+    from dataclasses import replace
+
+    from fishlib import calibration, case
+
+    p = Params.calibrated()
+    w = calibration.calibrate_case_water_to_reference(p)
+    target = case(1).reference[-1]
+    lo = calibration.full_ration_final_weight(replace(w, T_amp=w.T_amp - 0.02), p)
+    hi = calibration.full_ration_final_weight(replace(w, T_amp=w.T_amp + 0.02), p)
+    assert hi < target < lo  # more swing, less growth; the target is bracketed
