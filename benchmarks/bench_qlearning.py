@@ -1,67 +1,190 @@
-"""Q-learning training speed: lock-step numpy batch against the one-season Gymnasium loop.
+"""Q-learning training: fishlib's lock-step batched trainer against a sequential loop.
 
-Both run the same algorithm (epsilon-greedy tabular Q-learning with the same grid, reward
-and update function) on Case 1. The baseline steps one ``gymnasium.make``'d environment at
-a time, as a textbook loop does; ours steps ``n_envs`` seasons per ``step_day`` call. Both
-rates are measured in this run; the floor is 300,000 environment steps per second.
+The sequential peer is the textbook single-environment loop with the *same learning* as
+the batched trainer: the fishlib Gymnasium environment (unwrapped, the fastest single-season
+plant fishlib has) with the trainer's actions (its two feeding levels), grid, reward,
+epsilon and alpha schedules (the trainer's own functions, per episode instead of per round
+of ``n_envs`` seasons; every ``n_envs``-th episode greedy, as season 0 of a round is) and
+Watkins' update after every step. The batched trainer is ``QLearning()`` with its defaults
+(``n_envs=128``, 4096 episodes), called as a user calls it.
+
+Two ratios, each repeated ``repeats`` times, interleaved (sequential, batched, batched
+default, sequential, ...), printed as median [min-max]:
+
+* **time to equal quality** (the headline). Each trainer runs a ladder of budgets 8, 16,
+  ..., 4096 episodes, each a complete training whose schedules are scaled to its budget (as
+  ``QLearning.train`` scales them); quality is the RMSE of the greedy policy run by
+  ``fishlib.simulate``. Equal quality: within 0.05 points of the best RMSE of any rung. A
+  trainer's time to equal quality is the training time of its smallest budget ``E`` such
+  that ``E``, ``2E`` and every larger rung run reach equal quality (a rung that reaches it
+  by luck and loses it at twice the budget does not count). Ratio = sequential / batched
+  time: above 1, the batched trainer gets there sooner. The sequential ladder stops once
+  two rungs in a row reach the batched trainer's best (or at ``SEQ_CAP`` episodes):
+  longer sequential runs only cost time.
+* **throughput**: environment steps per second of the default batched training against the
+  sequential loop. Same learning rules, but not the same learning per step: the batch
+  averages ``n_envs`` TD errors into one update, the sequential loop updates every step.
+
+Printed for information: the 1024-season setting (8192 episodes) behind the old steps/s
+headline, and the RMSE of the policy it learns.
+
+Run: ``.venv/bin/python benchmarks/bench_qlearning.py [repeats]`` (one to two minutes).
 """
+from __future__ import annotations
+
 import sys
 import time
 
-import gymnasium as gym
 import numpy as np
 
 import fishlib as fl
 from fishlib import rl
 from fishlib.controllers import QLearning
-from fishlib.controllers.qlearning import Grid, td_update
+from fishlib.controllers.qlearning import Grid
+from fishlib.progress import tqdm
 
-FLOOR = 300_000
+REPEATS = 5
+TOL = 0.05                                      #: RMSE points from the best that count as equal quality
+LADDER = tuple(2 ** k for k in range(3, 13))    #: 8 ... 4096 episodes
+SEQ_CAP = 512                                   #: the sequential ladder's last rung (about 1-2 min)
+DEFAULT_EPISODES = 4096
 
 
-def baseline_rate(scenario, episodes=3, seed=0) -> float:
-    """Steps/s of a plain single-environment Q-learning loop through the Gymnasium API."""
-    env = gym.make(rl.ENV_ID, scenario=scenario)
-    grid = Grid(n_days=scenario.n_days)
-    Q = np.zeros((grid.n_states, env.action_space.n))
+def train_sequential(scenario, episodes, seed=0):
+    """Sequential Q-learning with the batched trainer's defaults; returns (agent, seconds, steps).
+
+    The agent is a ``QLearning`` whose table and grid are the loop's, so ``simulate`` runs it.
+    """
+    ql = QLearning()
+    env = rl.FishFeedingEnv(scenario=scenario, feed_levels=ql.levels, lam=ql.lam)
+    grid = Grid(**ql.grid_config, n_days=scenario.n_days)
+    n_a = ql.levels.size
+    Q = np.zeros((grid.n_states, n_a))
     rng = np.random.default_rng(seed)
-    n_fish, steps = float(scenario.n_fish), 0
+    n_fish, n_days, ref, gamma = float(scenario.n_fish), scenario.n_days, scenario.reference, ql.gamma
+    steps = 0
     t0 = time.perf_counter()
-    for _ in range(episodes):
+    for ep in range(episodes):
+        eps = 0.0 if ep % ql.n_envs == 0 else ql.epsilon(ep, episodes)
+        alpha = ql.alpha + (ql.alpha_end - ql.alpha) * ep / episodes
         obs, _ = env.reset(seed=seed)
-        s = grid.index((obs[0] - obs[3]) / obs[3], obs[1] / n_fish, int(obs[2]) - 1)
-        done = False
-        while not done:
-            a = int(rng.integers(Q.shape[1])) if rng.random() < 0.1 else int(Q[s].argmax())
+        s = int(grid.index((obs[0] - ref[0]) / ref[0], obs[1] / n_fish, 0))
+        for i in range(n_days):
+            a = int(rng.integers(n_a)) if rng.random() < eps else int(Q[s].argmax())
             obs, r, term, trunc, _ = env.step(a)
             done = term or trunc
-            s2 = grid.index((obs[0] - obs[3]) / obs[3], obs[1] / n_fish, min(int(obs[2]) - 1, scenario.n_days - 1))
-            td_update(Q, np.array([s]), np.array([a]), np.array([r]), np.array([s2]), np.array([done]), 0.1, 0.9)
-            s, steps = s2, steps + 1
-    return steps / (time.perf_counter() - t0)
+            steps += 1
+            if i + 1 < n_days:
+                s2 = int(grid.index((obs[0] - ref[i + 1]) / ref[i + 1], obs[1] / n_fish, i + 1))
+            else:
+                s2 = s
+            target = r if done else r + gamma * Q[s2].max()
+            Q[s, a] += alpha * (target - Q[s, a])   # Watkins' update: td_update with one entry
+            s = s2
+            if done:
+                break
+    seconds = time.perf_counter() - t0
+    ql.Q, ql.grid, ql.trained_on = Q, grid, scenario.name
+    return ql, seconds, steps
 
 
-def batch_rate(scenario, n_envs, episodes, seed=0):
-    ql = QLearning(n_envs=n_envs).train(scenario, episodes=episodes, seed=seed, progress=False)
-    return ql.env_steps / ql.train_time_s, ql
+def train_batched(scenario, episodes, seed=0, **options):
+    """fishlib's trainer as a user calls it; returns (agent, seconds, steps)."""
+    ql = QLearning(**options).train(scenario, episodes=episodes, seed=seed, progress=False)
+    return ql, ql.train_time_s, ql.env_steps
 
 
-def main() -> int:
+TRAINERS = {"sequential": train_sequential, "batched": train_batched}
+
+
+def rmse(scenario, agent) -> float:
+    return fl.simulate(scenario, agent).summary["rmse_pct"]
+
+
+def first_stable(rungs: dict, target: float):
+    """Smallest budget E whose rung, the rung 2E and every larger rung run are <= target."""
+    budgets = sorted(rungs)
+    for k, E in enumerate(budgets):
+        if 2 * E in rungs and all(rungs[F][0] <= target for F in budgets[k:]):
+            return E
+    return None
+
+
+def spread(values, fmt="{:.2f}"):
+    v = np.asarray(values, float)
+    return f"{fmt.format(np.median(v))} [{fmt.format(v.min())}-{fmt.format(v.max())}]"
+
+
+def main(repeats: int = REPEATS) -> int:
     sc = fl.case(1)
-    base = baseline_rate(sc)
-    big, _ = batch_rate(sc, n_envs=1024, episodes=8192)
-    dflt, ql = batch_rate(sc, n_envs=128, episodes=4096)
-    res = fl.simulate(sc, ql)
-    bb = fl.simulate(sc, fl.controllers.BangBang())
-    print(f"baseline (one Gymnasium env, Python loop): {base:12,.0f} env steps/s")
-    print(f"lock-step batch, n_envs=1024:              {big:12,.0f} env steps/s  ratio {big / base:6.1f}x")
-    print(f"lock-step batch, n_envs=128 (default):     {dflt:12,.0f} env steps/s  ratio {dflt / base:6.1f}x")
-    print(f"default training, Case 1, 4096 episodes: {ql.train_time_s:.2f} s; greedy policy RMSE "
-          f"{res.summary['rmse_pct']:.3f} % (bang-bang {bb.summary['rmse_pct']:.3f} %)")
-    ok = big >= FLOOR
-    print(f"floor {FLOOR:,} steps/s (n_envs=1024): {'met' if ok else 'NOT met'}")
+    # 1. The ladder: quality against budget for both trainers.
+    quality = {"batched": {}, "sequential": {}}
+    seq_rungs = [E for E in LADDER if E <= SEQ_CAP]
+    with tqdm(total=len(LADDER) + len(seq_rungs), desc="Q-learning budget ladder", unit="training") as bar:
+        for E in LADDER:
+            agent, secs, _ = train_batched(sc, E)
+            quality["batched"][E] = (rmse(sc, agent), secs)
+            bar.update()
+        best_batched = min(r for r, _ in quality["batched"].values())
+        in_a_row = 0
+        for E in seq_rungs:
+            agent, secs, _ = train_sequential(sc, E)
+            quality["sequential"][E] = (rmse(sc, agent), secs)
+            bar.update()
+            in_a_row = in_a_row + 1 if quality["sequential"][E][0] <= best_batched + TOL else 0
+            if in_a_row == 2:
+                break
+        bar.update(bar.total - bar.n)
+    best = min(r for q in quality.values() for r, _ in q.values())
+    target = best + TOL
+    first = {k: first_stable(q, target) for k, q in quality.items()}
+    bb = fl.simulate(sc, fl.controllers.BangBang()).summary["rmse_pct"]
+    print(f"\nQ-learning, Case 1, 10 fish: greedy-policy RMSE % (training s, contended) per budget in episodes; "
+          f"best {best:.3f} %, bang-bang {bb:.3f} %")
+    for k, q in quality.items():
+        print(f"  {k:10s} " + "  ".join(f"{E}: {r:.3f} ({s:.1f} s)" for E, (r, s) in q.items()))
+    if None in first.values():
+        print(f"FAIL a trainer never reached equal quality (RMSE <= {target:.3f} %) for good on the ladder: {first}")
+        return 1
+    print(f"equal quality (RMSE <= {target:.3f} %) for good: sequential from {first['sequential']} episodes, "
+          f"batched from {first['batched']} episodes")
+
+    # 2. Interleaved repeats: the budgets that reach equal quality, and the default training.
+    jobs = [("sequential", first["sequential"]), ("batched", first["batched"])]
+    if first["batched"] != DEFAULT_EPISODES:
+        jobs.append(("batched", DEFAULT_EPISODES))
+    times = {job: [] for job in jobs}
+    rates = {job: [] for job in jobs}
+    default_rmse = None
+    with tqdm(total=repeats * len(jobs), desc="Q-learning timing (interleaved)", unit="training") as bar:
+        for _ in range(repeats):
+            for kind, E in jobs:
+                agent, secs, steps = TRAINERS[kind](sc, E)
+                times[kind, E].append(secs)
+                rates[kind, E].append(steps / secs)
+                if (kind, E) == ("batched", DEFAULT_EPISODES):
+                    default_rmse = rmse(sc, agent)
+                bar.update()
+    seq, bat, dflt = jobs[0], jobs[1], ("batched", DEFAULT_EPISODES)
+    ttq = [a / b for a, b in zip(times[seq], times[bat])]
+    thr = [a / b for a, b in zip(rates[dflt], rates[seq])]
+    print(f"\ntraining times, median [min-max] over {repeats} interleaved repeats")
+    for (kind, E), ts in times.items():
+        print(f"  {kind:10s} {E:5d} episodes: {spread(ts)} s, {spread(rates[kind, E], '{:,.0f}')} env steps/s")
+    print(f"time to equal quality, sequential / batched:         {spread(ttq)}x  (headline)")
+    print(f"throughput, batched default / sequential (steps/s):  {spread(thr)}x")
+
+    # 3. For information: the 1024-season setting of the old headline, and what it learns.
+    with tqdm(total=1, desc="Q-learning n_envs=1024 (information)", unit="training") as bar:
+        big, secs, steps = train_batched(sc, 8192, n_envs=1024)
+        bar.update()
+    print(f"n_envs=1024, 8192 episodes (not the default): {steps / secs:,.0f} env steps/s, {secs:.1f} s, "
+          f"greedy RMSE {rmse(sc, big):.3f} % (defaults: {default_rmse:.3f} %)")
+    ok = default_rmse <= target
+    print(("PASS" if ok else "FAIL") + f" the default training reaches equal quality (RMSE {default_rmse:.3f} % "
+          f"<= {target:.3f} %)")
     return 0 if ok else 1
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(main(int(sys.argv[1]) if len(sys.argv) > 1 else REPEATS))
