@@ -26,8 +26,12 @@ do-mpc, ``minimize`` for SLSQP), measured by the same wrapper. Setup (building t
 outside both.
 
 Each repeat runs one season of every peer, in turn (A, B, C, ..., A, B, C, ...), so that
-the load of a shared machine falls on all peers alike; a ratio is peer / ours within one
-repeat, and we print the median and the min-max over the repeats. Closed-loop costs
+the load of a shared machine falls on all peers alike; a peer's time per solve is the median
+over its season, a ratio is peer / ours within one repeat, and we print the median and the
+min-max over the repeats. (Interleaving day by day, which we tried, evicts each peer's
+caches between its solves and, with one other peer, nearly doubled our time per solve;
+season by season keeps the steady state a timing loop measures.) BLAS runs
+single-threaded for every peer. Closed-loop costs
 (fishlib.metrics.tracking_cost) must agree within 0.01 %. Floors checked: ours at least
 2x faster than SLSQP with the exact gradient and 3x faster than do-mpc (median ratio of the
 whole make_step).
@@ -37,12 +41,19 @@ SLSQP with finite differences is the slow one).
 """
 from __future__ import annotations
 
-import sys
-import time
-import warnings
+import os
 
-import numpy as np
-from scipy.optimize import minimize
+# Single-threaded BLAS for every peer (IPOPT's MUMPS, numpy, SciPy): on these 6-variable
+# problems threads only add synchronisation, and on a loaded machine they stall.
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+import sys  # noqa: E402
+import time  # noqa: E402
+import warnings  # noqa: E402
+
+import numpy as np  # noqa: E402
+from scipy.optimize import minimize  # noqa: E402
 
 # do-mpc's optional features (ONNX, opcua, torch) warn at import; its internals call numpy on
 # CasADi values, which CasADi 3.8 flags with a FutureWarning: neither concerns us here.
