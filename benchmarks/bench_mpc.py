@@ -23,7 +23,10 @@ Two timed regions, the same for every peer: the whole ``make_step`` of the contr
 ``fishlib.simulate`` calls it (parameter assembly, warm start, solve, do-mpc's data
 bookkeeping), and the solver call alone (the CasADi solver object's call for ours and
 do-mpc, ``minimize`` for SLSQP), measured by the same wrapper. Setup (building the NLP) is
-outside both.
+outside both. Both regions are timed in wall time and in the CPU time of the calling thread
+(``time.thread_time``): on a loaded machine a long solve is preempted more often than a short
+one, so wall-time medians inflate the slower peers more than ours; CPU time does not count
+the waiting. On an idle machine the two agree (every peer is single-threaded here).
 
 Each repeat runs one season of every peer, in turn (A, B, C, ..., A, B, C, ...), so that
 the load of a shared machine falls on all peers alike; a peer's time per solve is the median
@@ -34,7 +37,7 @@ season by season keeps the steady state a timing loop measures.) BLAS runs
 single-threaded for every peer. Closed-loop costs
 (fishlib.metrics.tracking_cost) must agree within 0.01 %. Floors checked: ours at least
 2x faster than SLSQP with the exact gradient and 3x faster than do-mpc (median ratio of the
-whole make_step).
+whole make_step, CPU time).
 
 Run: ``.venv/bin/python benchmarks/bench_mpc.py [repeats]`` (5 repeats: a few minutes,
 SLSQP with finite differences is the slow one).
@@ -87,12 +90,12 @@ class TimedCall:
     """Wraps a callable (a solver): times each call, delegates every attribute (``stats()``)."""
 
     def __init__(self, fn):
-        self._fn, self.last_s = fn, 0.0
+        self._fn, self.last_s, self.last_cpu_s = fn, 0.0, 0.0
 
     def __call__(self, *args, **kwargs):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.thread_time()
         out = self._fn(*args, **kwargs)
-        self.last_s = time.perf_counter() - t0
+        self.last_s, self.last_cpu_s = time.perf_counter() - t0, time.thread_time() - c0
         return out
 
     def __getattr__(self, name):
@@ -117,14 +120,16 @@ class Timed(Controller):
             owner = getattr(owner, attr)
         self.timer = TimedCall(getattr(owner, self.solver_path[-1]))
         setattr(owner, self.solver_path[-1], self.timer)
-        self.step_s, self.solve_s = [], []
+        self.step_s, self.solve_s, self.step_cpu_s, self.solve_cpu_s = [], [], [], []
 
     def make_step(self, obs):
-        self.timer.last_s = float("nan")
-        t0 = time.perf_counter()
+        self.timer.last_s = self.timer.last_cpu_s = float("nan")
+        t0, c0 = time.perf_counter(), time.thread_time()
         d = self.inner.make_step(obs)
         self.step_s.append(time.perf_counter() - t0)
+        self.step_cpu_s.append(time.thread_time() - c0)
         self.solve_s.append(self.timer.last_s)
+        self.solve_cpu_s.append(self.timer.last_cpu_s)
         return d
 
 
@@ -293,7 +298,8 @@ def run(label, factory, path, scenario):
     r = fl.simulate(scenario, ctrl)
     total = time.perf_counter() - t0
     tr = r.trajectory
-    return dict(step=float(np.median(ctrl.step_s)), solve=float(np.median(ctrl.solve_s)), total=total,
+    return dict(step=float(np.median(ctrl.step_s)), solve=float(np.median(ctrl.solve_s)),
+                step_cpu=float(np.median(ctrl.step_cpu_s)), solve_cpu=float(np.median(ctrl.solve_cpu_s)), total=total,
                 cost=metrics.tracking_cost(tr.weight_g, tr.reference_g, tr.f, LAM),
                 failed=r.summary["failed_solves"], food=r.summary["food_g"], rmse=r.summary["rmse_pct"])
 
@@ -316,28 +322,31 @@ def main(repeats: int = REPEATS) -> int:
     print(f"\nFull-season MPC1 closed loop, Case 1, 10 fish, N={HORIZON}, lam={LAM}, {scenario.n_days} solves "
           f"per season, {repeats} interleaved repeats")
     print("per-solve times: median over the season, then median [min-max] over the repeats")
-    print(f"{'peer':18s} {'make_step ms':>22s} {'solver call ms':>22s} {'season s':>9s} {'cost':>10s} "
-          f"{'food g':>8s} {'RMSE %':>7s} {'failed':>6s}")
+    print(f"{'peer':18s} {'make_step ms':>22s} {'solver call ms':>22s} {'make_step CPU ms':>22s} "
+          f"{'solver call CPU ms':>22s} {'season s':>9s} {'cost':>10s} {'food g':>8s} {'RMSE %':>7s} {'failed':>6s}")
     for label, rs in runs.items():
-        print(f"{label:18s} {spread([1e3 * r['step'] for r in rs]):>22s} {spread([1e3 * r['solve'] for r in rs]):>22s} "
-              f"{np.median([r['total'] for r in rs]):9.2f} {rs[0]['cost']:10.6f} {rs[0]['food']:8.1f} "
-              f"{rs[0]['rmse']:7.3f} {max(r['failed'] for r in rs):6d}")
+        cols = " ".join(f"{spread([1e3 * r[k] for r in rs]):>22s}" for k in ("step", "solve", "step_cpu", "solve_cpu"))
+        print(f"{label:18s} {cols} {np.median([r['total'] for r in rs]):9.2f} {rs[0]['cost']:10.6f} "
+              f"{rs[0]['food']:8.1f} {rs[0]['rmse']:7.3f} {max(r['failed'] for r in rs):6d}")
 
     def ratios(label, key, base=ours):
         return [r[key] / b[key] for r, b in zip(runs[label], base)]
 
-    print("\nratios (peer time / ours, per repeat): median [min-max]")
-    print(f"{'':34s} {'whole make_step':>22s} {'solver call':>22s}")
     rows = [("SLSQP exact grad / ours  (headline)", "SLSQP exact grad", ours),
             ("SLSQP finite diff / ours", "SLSQP finite diff", ours),
             ("do-mpc / ours", "do-mpc", ours),
             ("ours IPOPT / ours", "ours (IPOPT)", ours),
             ("do-mpc / ours IPOPT (framework)", "do-mpc", runs["ours (IPOPT)"])]
     med = {}
-    for text, label, base in rows:
-        a, b = ratios(label, "step", base), ratios(label, "solve", base)
-        med[text] = float(np.median(a))
-        print(f"{text:34s} {spread(a):>22s} {spread(b):>22s}")
+    for clock, suffix in (("wall time", ""), ("CPU time of the thread", "_cpu")):
+        print(f"\nratios of {clock} (peer / ours, per repeat): median [min-max]")
+        print(f"{'':34s} {'whole make_step':>22s} {'solver call':>22s}")
+        for text, label, base in rows:
+            a, b = ratios(label, "step" + suffix, base), ratios(label, "solve" + suffix, base)
+            med[text + suffix] = float(np.median(a))
+            print(f"{text:34s} {spread(a):>22s} {spread(b):>22s}")
+    print("A loaded machine preempts long solves more often than short ones, so wall-time medians "
+          "inflate the slower peers' times more than ours; CPU time is not inflated by waiting.")
     print("do-mpc solves with IPOPT: 'ours IPOPT / ours' is the part of its gap that is SQP against IPOPT, "
           "'do-mpc / ours IPOPT' the part that is the framework and its formulation.")
 
@@ -346,9 +355,9 @@ def main(repeats: int = REPEATS) -> int:
     checks = {
         f"closed-loop costs agree within {100 * COST_RTOL:.2f} % (max deviation {100 * dev:.5f} %)": dev <= COST_RTOL,
         "no failed solves in any season": all(r["failed"] == 0 for rs in runs.values() for r in rs),
-        "ours >= 2x faster than SLSQP with the exact gradient (median, make_step)":
-            med["SLSQP exact grad / ours  (headline)"] >= 2,
-        "ours >= 3x faster than do-mpc (median, make_step)": med["do-mpc / ours"] >= 3,
+        "ours >= 2x faster than SLSQP with the exact gradient (median, make_step, CPU time)":
+            med["SLSQP exact grad / ours  (headline)_cpu"] >= 2,
+        "ours >= 3x faster than do-mpc (median, make_step, CPU time)": med["do-mpc / ours_cpu"] >= 3,
     }
     for text, ok in checks.items():
         print(("PASS " if ok else "FAIL ") + text)

@@ -25,6 +25,10 @@ default, sequential, ...), printed as median [min-max]:
   sequential loop. Same learning rules, but not the same learning per step: the batch
   averages ``n_envs`` TD errors into one update, the sequential loop updates every step.
 
+Times are wall times (the trainer's own ``train_time_s``); the time-to-quality ratio is also
+printed in CPU time of the thread (``time.thread_time`` around the whole training call),
+which waiting on a loaded machine does not inflate.
+
 Printed for information: the 1024-season setting (8192 episodes) behind the old steps/s
 headline, and the RMSE of the policy it learns.
 
@@ -154,12 +158,15 @@ def main(repeats: int = REPEATS) -> int:
     if first["batched"] != DEFAULT_EPISODES:
         jobs.append(("batched", DEFAULT_EPISODES))
     times = {job: [] for job in jobs}
+    cpu = {job: [] for job in jobs}
     rates = {job: [] for job in jobs}
     default_rmse = None
     with tqdm(total=repeats * len(jobs), desc="Q-learning timing (interleaved)", unit="training") as bar:
         for _ in range(repeats):
             for kind, E in jobs:
+                c0 = time.thread_time()
                 agent, secs, steps = TRAINERS[kind](sc, E)
+                cpu[kind, E].append(time.thread_time() - c0)
                 times[kind, E].append(secs)
                 rates[kind, E].append(steps / secs)
                 if (kind, E) == ("batched", DEFAULT_EPISODES):
@@ -167,11 +174,14 @@ def main(repeats: int = REPEATS) -> int:
                 bar.update()
     seq, bat, dflt = jobs[0], jobs[1], ("batched", DEFAULT_EPISODES)
     ttq = [a / b for a, b in zip(times[seq], times[bat])]
+    ttq_cpu = [a / b for a, b in zip(cpu[seq], cpu[bat])]
     thr = [a / b for a, b in zip(rates[dflt], rates[seq])]
     print(f"\ntraining times, median [min-max] over {repeats} interleaved repeats")
     for (kind, E), ts in times.items():
-        print(f"  {kind:10s} {E:5d} episodes: {spread(ts)} s, {spread(rates[kind, E], '{:,.0f}')} env steps/s")
-    print(f"time to equal quality, sequential / batched:         {spread(ttq)}x  (headline)")
+        print(f"  {kind:10s} {E:5d} episodes: {spread(ts)} s (CPU {spread(cpu[kind, E])} s), "
+              f"{spread(rates[kind, E], '{:,.0f}')} env steps/s")
+    print(f"time to equal quality, sequential / batched:         {spread(ttq)}x wall, {spread(ttq_cpu)}x CPU "
+          f"(headline)")
     print(f"throughput, batched default / sequential (steps/s):  {spread(thr)}x")
 
     # 3. For information: the 1024-season setting of the old headline, and what it learns.
