@@ -25,7 +25,7 @@ default, sequential, ...), printed as median [min-max]:
   sequential loop. Same learning rules, but not the same learning per step: the batch
   averages ``n_envs`` TD errors into one update, the sequential loop updates every step.
 
-Times are wall times (the trainer's own ``train_time_s``); the time-to-quality ratio is also
+Times are wall times (the trainer's own ``train_time_s``); both ratios are also
 printed in CPU time of the thread (``time.thread_time`` around the whole training call),
 which waiting on a loaded machine does not inflate.
 
@@ -160,6 +160,7 @@ def main(repeats: int = REPEATS) -> int:
     times = {job: [] for job in jobs}
     cpu = {job: [] for job in jobs}
     rates = {job: [] for job in jobs}
+    cpu_rates = {job: [] for job in jobs}
     default_rmse = None
     with tqdm(total=repeats * len(jobs), desc="Q-learning timing (interleaved)", unit="training") as bar:
         for _ in range(repeats):
@@ -169,6 +170,7 @@ def main(repeats: int = REPEATS) -> int:
                 cpu[kind, E].append(time.thread_time() - c0)
                 times[kind, E].append(secs)
                 rates[kind, E].append(steps / secs)
+                cpu_rates[kind, E].append(steps / cpu[kind, E][-1])
                 if (kind, E) == ("batched", DEFAULT_EPISODES):
                     default_rmse = rmse(sc, agent)
                 bar.update()
@@ -176,13 +178,14 @@ def main(repeats: int = REPEATS) -> int:
     ttq = [a / b for a, b in zip(times[seq], times[bat])]
     ttq_cpu = [a / b for a, b in zip(cpu[seq], cpu[bat])]
     thr = [a / b for a, b in zip(rates[dflt], rates[seq])]
+    thr_cpu = [a / b for a, b in zip(cpu_rates[dflt], cpu_rates[seq])]
     print(f"\ntraining times, median [min-max] over {repeats} interleaved repeats")
     for (kind, E), ts in times.items():
         print(f"  {kind:10s} {E:5d} episodes: {spread(ts)} s (CPU {spread(cpu[kind, E])} s), "
               f"{spread(rates[kind, E], '{:,.0f}')} env steps/s")
     print(f"time to equal quality, sequential / batched:         {spread(ttq)}x wall, {spread(ttq_cpu)}x CPU "
           f"(headline)")
-    print(f"throughput, batched default / sequential (steps/s):  {spread(thr)}x")
+    print(f"throughput, batched default / sequential (steps/s):  {spread(thr)}x wall, {spread(thr_cpu)}x CPU")
 
     # 3. For information: the 1024-season setting of the old headline, and what it learns.
     with tqdm(total=1, desc="Q-learning n_envs=1024 (information)", unit="training") as bar:
