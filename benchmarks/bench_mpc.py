@@ -32,7 +32,7 @@ Each repeat runs one season of every peer, in turn (A, B, C, ..., A, B, C, ...),
 the load of a shared machine falls on all peers alike; a peer's time per solve is the median
 over its season, a ratio is peer / ours within one repeat, and we print the median and the
 min-max over the repeats. (Interleaving day by day, which we tried, evicts each peer's
-caches between its solves and, with one other peer, nearly doubled our time per solve;
+caches between its solves and, with one other peer, made our time per solve 1.5-2x longer;
 season by season keeps the steady state a timing loop measures.) BLAS runs
 single-threaded for every peer. Closed-loop costs
 (fishlib.metrics.tracking_cost) must agree within 0.01 %. Floors checked: ours at least
