@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: book test unit nbval site chromium bench lab clean
+.PHONY: book test unit nbval site chromium bench lab clean pdf tex
 
 $(BIN)/python:
 	$(PY) -m venv $(VENV)
@@ -57,6 +57,24 @@ test: chromium unit nbval book site
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/run_all.py
+
+# Debian's TeX for `make pdf`: xelatex (the markdown has Unicode: ξ, ρ, ¹, ²), latexmk, the
+# LaTeX packages Sphinx and sphinx-jupyterbook-latex load, xindy for Sphinx's xelatex index and
+# the GNU FreeFont faces Sphinx uses with xelatex. Installed once, as root, like `chromium`.
+TEX_PACKAGES := texlive-latex-recommended texlive-latex-extra texlive-fonts-recommended \
+  texlive-xetex texlive-plain-generic latexmk xindy fonts-freefont-otf
+tex:
+	@if ! command -v xelatex >/dev/null || ! command -v latexmk >/dev/null || ! command -v xindy >/dev/null; then \
+	  SUDO=$$( [ "$$(id -u)" = 0 ] || echo sudo ); \
+	  $$SUDO apt-get update -qq && \
+	  DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq --no-install-recommends $(TEX_PACKAGES) >/dev/null; \
+	fi
+
+# The whole book as one PDF (not part of `make test`): _build/latex/book.pdf.
+pdf: $(STAMP) tex
+	rm -rf _build/latex
+	FISHLIB_PROGRESS=off $(BIN)/jupyter-book build . --builder pdflatex
+	@echo "PDF: _build/latex/book.pdf"
 
 lab: $(STAMP)
 	$(BIN)/jupyter lab book/

@@ -16,7 +16,16 @@ parse:
 bibtex_bibfiles:
   - book/references.bib
 
+latex:
+  # xelatex, not pdflatex: the chapters' markdown has Unicode (ξ, ρ, ¹, ², γ) that pdflatex rejects
+  latex_engine: xelatex
+  use_jupyterbook_latex: true
+  latex_documents:
+    targetname: book.tex
+
 sphinx:
+  extra_extensions:
+    - sphinx_exercise
   config:
     bibtex_reference_style: author_year
     nb_execution_show_tb: true

@@ -3,6 +3,7 @@ root: book/intro
 parts:
   - caption: The model
     chapters:
+      - file: book/model
       - file: book/validation
       - file: book/sensitivity
   - caption: Controllers
@@ -24,6 +25,10 @@ parts:
   - caption: References
     chapters:
       - file: book/references
+      - file: book/glossary
+  - caption: Run it yourself
+    chapters:
+      - file: book/run
   - caption: Status
     chapters:
       - file: book/status

@@ -30,33 +30,82 @@ from dataclasses import dataclass, field, fields, replace
 GROWTH_FORMS = ("printed", "per_capita")
 MORTALITY_TERMS = ("continuous", "deaths")
 
+# Sources of the values, for the book's parameter table (Params.table).
+_TABLE = "paper, nomenclature table (from Yang 1998)"
+_APPENDIX = "paper, appendix (from Yang 1998)"
+_SINK = "paper, appendix: logistic fit to Sink 2010"
+_READING = "our reading of the printed Eq. 2 (Assumptions)"
+
 
 @dataclass(frozen=True)
 class Params:
     """Model parameters (grams, days, degC, mg/L). Frozen: use ``replace`` to vary one."""
 
-    h: float = field(default=0.8, metadata={"unit": "g^(1-m)/day", "doc": "coefficient of food consumption"})
-    b: float = field(default=0.62, metadata={"unit": "-", "doc": "efficiency of food assimilation"})
-    a: float = field(default=0.53, metadata={"unit": "-", "doc": "fraction of assimilated food lost to feeding catabolism"})
-    m: float = field(default=0.67, metadata={"unit": "-", "doc": "exponent of body weight for net anabolism"})
-    n: float = field(default=0.81, metadata={"unit": "-", "doc": "exponent of body weight for fasting catabolism"})
-    k_min: float = field(default=0.00133, metadata={"unit": "g^(1-n)/day", "doc": "fasting catabolism at T_min"})
-    j: float = field(default=0.0132, metadata={"unit": "1/degC", "doc": "temperature coefficient of fasting catabolism"})
-    rho: float = field(default=1.0, metadata={"unit": "-", "doc": "photoperiod factor (paper gives none; 1 = neutral)"})
-    kappa: float = field(default=4.6, metadata={"unit": "-", "doc": "shape of the temperature factor"})
-    T_min: float = field(default=24.0, metadata={"unit": "degC", "doc": "lower temperature limit"})
-    T_opt: float = field(default=33.0, metadata={"unit": "degC", "doc": "optimal temperature (29.7 for Cases 1-3)"})
-    T_max: float = field(default=40.0, metadata={"unit": "degC", "doc": "upper temperature limit"})
-    DO_min: float = field(default=0.3, metadata={"unit": "mg/L", "doc": "oxygen below which feeding stops"})
-    DO_crit: float = field(default=1.0, metadata={"unit": "mg/L", "doc": "oxygen above which feeding is unaffected"})
-    UIA_crit: float = field(default=0.06, metadata={"unit": "mg/L", "doc": "unionized ammonia below which feeding is unaffected"})
-    UIA_max: float = field(default=1.4, metadata={"unit": "mg/L", "doc": "unionized ammonia above which feeding stops"})
-    Z: float = field(default=99.41, metadata={"unit": "%/day", "doc": "mortality logistic: plateau"})
-    beta: float = field(default=10.36, metadata={"unit": "L/mg", "doc": "mortality logistic: slope"})
-    eta: float = field(default=0.80, metadata={"unit": "mg/L", "doc": "mortality logistic: midpoint"})
-    R: float = field(default=0.10, metadata={"unit": "1/day", "doc": "maximal daily ration, fraction of body weight"})
-    growth: str = field(default="printed", metadata={"unit": "-", "doc": "'printed' (xi**m on total biomass) or 'per_capita'"})
+    h: float = field(default=0.8, metadata={
+        "symbol": "h", "source": _TABLE,
+        "unit": "g^(1-m)/day", "doc": "coefficient of food consumption"})
+    b: float = field(default=0.62, metadata={
+        "symbol": "b", "source": _TABLE,
+        "unit": "-", "doc": "efficiency of food assimilation"})
+    a: float = field(default=0.53, metadata={
+        "symbol": "a", "source": _TABLE,
+        "unit": "-", "doc": "fraction of assimilated food lost to feeding catabolism"})
+    m: float = field(default=0.67, metadata={
+        "symbol": "m", "source": _TABLE,
+        "unit": "-", "doc": "exponent of body weight for net anabolism"})
+    n: float = field(default=0.81, metadata={
+        "symbol": "n", "source": _TABLE,
+        "unit": "-", "doc": "exponent of body weight for fasting catabolism"})
+    k_min: float = field(default=0.00133, metadata={
+        "symbol": r"k_{\min}", "source": _TABLE,
+        "unit": "g^(1-n)/day", "doc": "fasting catabolism at T_min"})
+    j: float = field(default=0.0132, metadata={
+        "symbol": "j", "source": _TABLE,
+        "unit": "1/degC", "doc": "temperature coefficient of fasting catabolism"})
+    rho: float = field(default=1.0, metadata={
+        "symbol": r"\rho", "source": "our choice: the paper gives only 0 < rho < 2 (Assumptions)",
+        "unit": "-", "doc": "photoperiod factor (paper gives none; 1 = neutral)"})
+    kappa: float = field(default=4.6, metadata={
+        "symbol": r"\kappa", "source": _APPENDIX,
+        "unit": "-", "doc": "shape of the temperature factor"})
+    T_min: float = field(default=24.0, metadata={
+        "symbol": r"T_{\min}", "source": _TABLE,
+        "unit": "degC", "doc": "lower temperature limit"})
+    T_opt: float = field(default=33.0, metadata={
+        "symbol": r"T_{\mathrm{opt}}", "source": _TABLE + "; Cases 1-3 use 29.7, the pond mean of Dampin et al. 2012",
+        "unit": "degC", "doc": "optimal temperature (29.7 for Cases 1-3)"})
+    T_max: float = field(default=40.0, metadata={
+        "symbol": r"T_{\max}", "source": _TABLE,
+        "unit": "degC", "doc": "upper temperature limit"})
+    DO_min: float = field(default=0.3, metadata={
+        "symbol": r"DO_{\min}", "source": _TABLE + ", swapped with DO_crit (Assumptions)",
+        "unit": "mg/L", "doc": "oxygen below which feeding stops"})
+    DO_crit: float = field(default=1.0, metadata={
+        "symbol": r"DO_{\mathrm{crit}}", "source": _TABLE + ", swapped with DO_min (Assumptions)",
+        "unit": "mg/L", "doc": "oxygen above which feeding is unaffected"})
+    UIA_crit: float = field(default=0.06, metadata={
+        "symbol": r"UIA_{\mathrm{crit}}", "source": _TABLE,
+        "unit": "mg/L", "doc": "unionized ammonia below which feeding is unaffected"})
+    UIA_max: float = field(default=1.4, metadata={
+        "symbol": r"UIA_{\max}", "source": _TABLE,
+        "unit": "mg/L", "doc": "unionized ammonia above which feeding stops"})
+    Z: float = field(default=99.41, metadata={
+        "symbol": r"\mathcal{Z}", "source": _SINK,
+        "unit": "%/day", "doc": "mortality logistic: plateau"})
+    beta: float = field(default=10.36, metadata={
+        "symbol": r"\beta", "source": _SINK,
+        "unit": "L/mg", "doc": "mortality logistic: slope"})
+    eta: float = field(default=0.80, metadata={
+        "symbol": r"\eta", "source": _SINK,
+        "unit": "mg/L", "doc": "mortality logistic: midpoint"})
+    R: float = field(default=0.10, metadata={
+        "symbol": "R", "source": _TABLE + " (10 % of body weight a day)",
+        "unit": "1/day", "doc": "maximal daily ration, fraction of body weight"})
+    growth: str = field(default="printed", metadata={
+        "symbol": "", "source": _READING,
+        "unit": "-", "doc": "'printed' (xi**m on total biomass) or 'per_capita'"})
     mortality_term: str = field(default="continuous", metadata={
+        "symbol": "", "source": _READING,
         "unit": "-", "doc": "'continuous': biomass loses (k1/100) xi all day as printed; 'deaths': only dead fish remove biomass"})
 
     def __post_init__(self) -> None:
@@ -102,10 +151,16 @@ class Params:
         return replace(self, **changes)
 
     def table(self):
-        """The parameters as a DataFrame (symbol, value, unit, meaning) for the book."""
+        """The parameters as a DataFrame for the book, one row per field.
+
+        Columns: ``name`` (the field), ``symbol`` (LaTeX, without dollars; empty for the
+        model-reading switches), ``value``, ``unit``, ``meaning`` and ``source``, all taken
+        from the fields' metadata, so the table cannot drift from the code.
+        """
         import pandas as pd
 
         return pd.DataFrame(
-            [(f.name, getattr(self, f.name), f.metadata["unit"], f.metadata["doc"]) for f in fields(self)],
-            columns=["symbol", "value", "unit", "meaning"],
+            [(f.name, f.metadata["symbol"], getattr(self, f.name), f.metadata["unit"], f.metadata["doc"],
+              f.metadata["source"]) for f in fields(self)],
+            columns=["name", "symbol", "value", "unit", "meaning", "source"],
         )

@@ -1,4 +1,5 @@
 import math
+from dataclasses import fields
 
 import pytest
 
@@ -36,4 +37,24 @@ def test_frozen_and_table():
     with pytest.raises(Exception):
         p.h = 1.0
     t = p.table()
-    assert set(t["symbol"]) >= {"h", "DO_crit", "R"}
+    assert set(t["name"]) >= {"h", "DO_crit", "R"}
+
+
+def test_every_field_has_symbol_unit_doc_and_source():
+    for f in fields(Params):
+        for key in ("symbol", "unit", "doc", "source"):
+            assert isinstance(f.metadata.get(key), str), f"Params.{f.name} lacks metadata[{key!r}]"
+        assert f.metadata["doc"] and f.metadata["source"] and f.metadata["unit"], f.name
+        if f.type in ("float", float):  # every number the model uses has a LaTeX symbol
+            assert f.metadata["symbol"], f.name
+
+
+def test_table_is_generated_from_the_metadata():
+    p = Params.for_cases(R=0.07)
+    t = p.table()
+    assert list(t.columns) == ["name", "symbol", "value", "unit", "meaning", "source"]
+    assert list(t["name"]) == [f.name for f in fields(Params)]
+    row = t.set_index("name").loc["T_opt"]
+    assert row["value"] == 29.7 and row["symbol"] == r"T_{\mathrm{opt}}" and row["unit"] == "degC"
+    assert t.set_index("name").loc["R", "value"] == 0.07
+    assert "Sink 2010" in t.set_index("name").loc["beta", "source"]

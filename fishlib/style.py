@@ -1,0 +1,125 @@
+"""One matplotlib style for the whole book: readable text, clear lines, colour-blind-safe cycle.
+
+Call :func:`use` once at the top of a chapter, after importing pyplot::
+
+    import matplotlib.pyplot as plt
+    import fishlib.style
+    fishlib.style.use()
+
+Why these numbers. The book's text column is about 730 px wide at a 1400 px window
+(sphinx-book-theme), and an image wider than the column is scaled down to it. Text on a
+figure therefore shows at ``pt * dpi / 72 * min(1, displayed_px / figure_px)`` pixels; with
+the figure width at the column width, ``figure_px = width_in * dpi``, that is
+``pt * displayed_px / (72 * width_in)``: the dpi cancels. The default figure is
+:data:`WIDTH_IN` = 7.5 in wide at 100 dpi (750 px), so at 730 px the smallest text
+(:data:`SMALLEST_PT` = 9 pt: ticks, legends) shows at 9 * 730 / 540 = 12.2 px, and the
+issue's 9 px floor holds down to a 540 px column. A wider figure shrinks its text: keep
+``figsize`` widths at most :data:`WIDTH_IN` and put at most three panels in a row.
+
+The colour cycle is Okabe and Ito's (2008) palette, distinguishable with the common forms
+of colour blindness, and every colour has its own line style, so curves stay apart in grey
+print and where colours are hard to tell. Yellow, the weakest on white, comes last.
+"""
+from __future__ import annotations
+
+from contextlib import contextmanager
+
+from cycler import cycler
+
+#: Okabe-Ito colours, most distinct on white first (yellow last).
+OKABE_ITO = {
+    "blue": "#0072B2",
+    "vermillion": "#D55E00",
+    "bluish green": "#009E73",
+    "reddish purple": "#CC79A7",
+    "orange": "#E69F00",
+    "sky blue": "#56B4E9",
+    "black": "#000000",
+    "yellow": "#F0E442",
+}
+COLORS = list(OKABE_ITO.values())
+#: One line style per colour: solid, dashed, dash-dot, dotted, then custom dash patterns.
+LINESTYLES = ["-", "--", "-.", ":", (0, (6, 1.5, 1, 1.5, 1, 1.5)), (0, (8, 2)), (0, (1, 3)), (0, (4, 1, 4, 4))]
+
+WIDTH_IN = 7.5  #: default figure width (in); the text column is ~730 px at a 1400 px window
+DPI = 100
+SMALLEST_PT = 9.0  #: smallest font size the style sets (tick labels, legends)
+COLUMN_PX = 730  #: measured width of the book's text column at a 1400 px window
+
+RC = {
+    "figure.figsize": (WIDTH_IN, 3.4),
+    "figure.dpi": DPI,
+    "savefig.dpi": "figure",
+    "figure.facecolor": "white",
+    "savefig.facecolor": "white",
+    "figure.constrained_layout.use": True,
+    "font.size": 10.0,
+    "axes.titlesize": 11.0,
+    "axes.labelsize": 10.0,
+    "xtick.labelsize": SMALLEST_PT,
+    "ytick.labelsize": SMALLEST_PT,
+    "legend.fontsize": SMALLEST_PT,
+    "legend.title_fontsize": SMALLEST_PT,
+    "legend.framealpha": 0.9,
+    "legend.loc": "best",
+    "figure.titlesize": 11.0,
+    "figure.labelsize": 10.0,
+    "lines.linewidth": 1.8,
+    "lines.markersize": 5.0,
+    "axes.linewidth": 0.8,
+    "axes.grid": True,
+    "grid.alpha": 0.3,
+    "grid.linewidth": 0.6,
+    "axes.spines.top": False,
+    "axes.spines.right": False,
+    "axes.prop_cycle": cycler(color=COLORS) + cycler(linestyle=LINESTYLES),
+    "image.cmap": "viridis",
+}
+
+
+def use() -> None:
+    """Apply the book's style to matplotlib's global settings (call once per chapter)."""
+    import matplotlib as mpl
+
+    mpl.rcParams.update(RC)
+
+
+@contextmanager
+def context():
+    """The book's style inside a ``with`` block only (for tests and one-off figures)."""
+    import matplotlib as mpl
+
+    with mpl.rc_context(RC):
+        yield
+
+
+def text_px(font_pt: float, dpi: float, figure_px: float, displayed_px: float) -> float:
+    """Height in screen pixels of ``font_pt`` text on a ``figure_px``-wide image shown ``displayed_px`` wide.
+
+    An image narrower than its column is shown at its own size, a wider one is scaled down.
+
+    Examples
+    --------
+    >>> round(text_px(9, 100, 750, 730), 1)
+    12.2
+    """
+    for name, value in (("font_pt", font_pt), ("dpi", dpi), ("figure_px", figure_px), ("displayed_px", displayed_px)):
+        if not value > 0:
+            raise ValueError(f"{name} must be > 0, got {value!r}")
+    return font_pt * dpi / 72.0 * min(1.0, displayed_px / figure_px)
+
+
+def smallest_text_px(fig, displayed_px: float = COLUMN_PX) -> float:
+    """Smallest visible text of a drawn figure, in screen pixels when shown ``displayed_px`` wide.
+
+    Walks every visible, non-empty text artist (titles, labels, tick labels, legends,
+    annotations). The figure is drawn first so that tick labels exist.
+    """
+    from matplotlib.text import Text
+
+    fig.canvas.draw()
+    sizes = [t.get_fontsize() for t in fig.findobj(Text) if t.get_visible() and t.get_text().strip()]
+    if not sizes:
+        raise ValueError("fig has no visible text")
+    width_px = fig.get_figwidth() * fig.dpi
+    return text_px(min(sizes), fig.dpi, width_px, displayed_px)

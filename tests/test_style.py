@@ -1,0 +1,56 @@
+"""The book's matplotlib style: readable text at the rendered width, a distinct cycle."""
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import pytest  # noqa: E402
+
+from fishlib import style  # noqa: E402
+
+
+def test_text_px_formula():
+    # 9 pt at 100 dpi on a 750 px image shown 730 px wide: 9 * 100/72 * 730/750
+    assert style.text_px(9, 100, 750, 730) == pytest.approx(9 * 100 / 72 * 730 / 750)
+    # an image narrower than its column is not enlarged
+    assert style.text_px(9, 100, 500, 730) == pytest.approx(12.5)
+    with pytest.raises(ValueError, match="displayed_px"):
+        style.text_px(9, 100, 750, 0)
+
+
+def test_default_figure_text_is_at_least_9px_in_the_column():
+    with style.context():
+        fig, axes = plt.subplots(1, 3)  # the most panels per row the book allows
+        for ax in axes:
+            ax.plot([0, 1], [0, 1], label="a curve")
+            ax.set(xlabel="day", ylabel="weight [g]", title="panel")
+            ax.legend()
+        px = style.smallest_text_px(fig, displayed_px=style.COLUMN_PX)
+        plt.close(fig)
+    assert px == pytest.approx(style.SMALLEST_PT * style.COLUMN_PX / (72 * style.WIDTH_IN))
+    assert px >= 9.0
+
+
+def test_a_too_wide_figure_is_measured_as_too_small():
+    # the old chapters' 13-inch figures at 80 dpi with 8 pt ticks: under 9 px in the column
+    with matplotlib.rc_context({"xtick.labelsize": 8, "ytick.labelsize": 8}):
+        fig, ax = plt.subplots(figsize=(13, 3.6), dpi=80)
+        ax.plot([0, 1], [0, 1])
+        px = style.smallest_text_px(fig, displayed_px=730)
+        plt.close(fig)
+    assert px == pytest.approx(8 * 730 / (72 * 13))
+    assert px < 9.0
+
+
+def test_cycle_is_okabe_ito_with_a_line_style_per_colour():
+    cycle = list(style.RC["axes.prop_cycle"])
+    assert [c["color"] for c in cycle] == list(style.OKABE_ITO.values())
+    assert len({c["color"] for c in cycle}) == len(cycle) == 8
+    assert len({str(c["linestyle"]) for c in cycle}) == len(cycle)
+
+
+def test_use_sets_the_global_style():
+    with matplotlib.rc_context():
+        style.use()
+        assert matplotlib.rcParams["xtick.labelsize"] == style.SMALLEST_PT
+        assert matplotlib.rcParams["figure.figsize"] == [style.WIDTH_IN, 3.4]
+        assert matplotlib.rcParams["axes.prop_cycle"] == style.RC["axes.prop_cycle"]
