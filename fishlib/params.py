@@ -31,10 +31,10 @@ GROWTH_FORMS = ("printed", "per_capita")
 MORTALITY_TERMS = ("continuous", "deaths")
 
 # Sources of the values, for the book's parameter table (Params.table).
-_TABLE = "paper, nomenclature table (from Yang 1998)"
-_APPENDIX = "paper, appendix (from Yang 1998)"
-_SINK = "paper, appendix: logistic fit to Sink 2010"
-_READING = "our reading of the printed Eq. 2 (Assumptions)"
+_TABLE = "paper's parameter table (Yang 1998)"
+_APPENDIX = "paper's appendix (Yang 1998)"
+_SINK = "paper's appendix: logistic fit to Sink 2010"
+_READING = "our reading of the printed model (Assumptions)"
 
 
 @dataclass(frozen=True)
@@ -63,7 +63,7 @@ class Params:
         "symbol": "j", "source": _TABLE,
         "unit": "1/degC", "doc": "temperature coefficient of fasting catabolism"})
     rho: float = field(default=1.0, metadata={
-        "symbol": r"\rho", "source": "our choice: the paper gives only 0 < rho < 2 (Assumptions)",
+        "symbol": r"\rho", "source": "our choice; the paper gives only 0 < rho < 2 (Assumptions)",
         "unit": "-", "doc": "photoperiod factor (paper gives none; 1 = neutral)"})
     kappa: float = field(default=4.6, metadata={
         "symbol": r"\kappa", "source": _APPENDIX,
@@ -72,16 +72,16 @@ class Params:
         "symbol": r"T_{\min}", "source": _TABLE,
         "unit": "degC", "doc": "lower temperature limit"})
     T_opt: float = field(default=33.0, metadata={
-        "symbol": r"T_{\mathrm{opt}}", "source": _TABLE + "; Cases 1-3 use 29.7, the pond mean of Dampin et al. 2012",
+        "symbol": r"T_{\mathrm{opt}}", "source": _TABLE + "; Cases 1-3: 29.7, the pond's mean (Dampin 2012)",
         "unit": "degC", "doc": "optimal temperature (29.7 for Cases 1-3)"})
     T_max: float = field(default=40.0, metadata={
         "symbol": r"T_{\max}", "source": _TABLE,
         "unit": "degC", "doc": "upper temperature limit"})
     DO_min: float = field(default=0.3, metadata={
-        "symbol": r"DO_{\min}", "source": _TABLE + ", swapped with DO_crit (Assumptions)",
+        "symbol": r"DO_{\min}", "source": _TABLE + ", swapped back (Assumptions)",
         "unit": "mg/L", "doc": "oxygen below which feeding stops"})
     DO_crit: float = field(default=1.0, metadata={
-        "symbol": r"DO_{\mathrm{crit}}", "source": _TABLE + ", swapped with DO_min (Assumptions)",
+        "symbol": r"DO_{\mathrm{crit}}", "source": _TABLE + ", swapped back (Assumptions)",
         "unit": "mg/L", "doc": "oxygen above which feeding is unaffected"})
     UIA_crit: float = field(default=0.06, metadata={
         "symbol": r"UIA_{\mathrm{crit}}", "source": _TABLE,
@@ -99,7 +99,7 @@ class Params:
         "symbol": r"\eta", "source": _SINK,
         "unit": "mg/L", "doc": "mortality logistic: midpoint"})
     R: float = field(default=0.10, metadata={
-        "symbol": "R", "source": _TABLE + " (10 % of body weight a day)",
+        "symbol": "R", "source": _TABLE,
         "unit": "1/day", "doc": "maximal daily ration, fraction of body weight"})
     growth: str = field(default="printed", metadata={
         "symbol": "", "source": _READING,
