@@ -19,7 +19,9 @@ bibtex_bibfiles:
 latex:
   # xelatex, not pdflatex: the chapters' markdown has Unicode (ξ, ρ, ¹, ², γ) that pdflatex rejects
   latex_engine: xelatex
-  use_jupyterbook_latex: true
+  # Sphinx's own LaTeX layout: sphinx-jupyterbook-latex's class needs bbm.sty, which Debian
+  # ships only in texlive-fonts-extra (a 500 MB download)
+  use_jupyterbook_latex: false
   latex_documents:
     targetname: book.tex
 
