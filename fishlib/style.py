@@ -6,15 +6,17 @@ Call :func:`use` once at the top of a chapter, after importing pyplot::
     import fishlib.style
     fishlib.style.use()
 
-Why these numbers. The book's text column is about 730 px wide at a 1400 px window
-(sphinx-book-theme), and an image wider than the column is scaled down to it. Text on a
-figure therefore shows at ``pt * dpi / 72 * min(1, displayed_px / figure_px)`` pixels; with
-the figure width at the column width, ``figure_px = width_in * dpi``, that is
-``pt * displayed_px / (72 * width_in)``: the dpi cancels. The default figure is
-:data:`WIDTH_IN` = 7.5 in wide at 100 dpi (750 px), so at 730 px the smallest text
-(:data:`SMALLEST_PT` = 9 pt: ticks, legends) shows at 9 * 730 / 540 = 12.2 px, and the
-issue's 9 px floor holds down to a 540 px column. A wider figure shrinks its text: keep
-``figsize`` widths at most :data:`WIDTH_IN` and put at most three panels in a row.
+Why these numbers. The book's text column is 784 px wide at a 1400 px window
+(sphinx-book-theme, measured in Chromium), and an image wider than the column is scaled
+down to it. Text on a figure therefore shows at
+``pt * dpi / 72 * min(1, displayed_px / figure_px)`` pixels. The default figure is
+:data:`WIDTH_IN` = 7.5 in wide at :data:`DPI` = 100, i.e. 750 px (about 760 px once the
+notebook's tight bounding box is applied), narrower than the column, so it shows at its own
+size and the smallest text (:data:`SMALLEST_PT` = 9 pt: ticks, legends) is
+9 * 100 / 72 = 12.5 px. Were the column narrower than the figure, the text would shrink to
+``pt * displayed_px / (72 * width_in)`` (the dpi cancels); 9 px holds down to a 540 px
+column. A wider figure shrinks its text: keep ``figsize`` widths at most :data:`WIDTH_IN`
+and put at most three panels in a row.
 
 The colour cycle is Okabe and Ito's (2008) palette, distinguishable with the common forms
 of colour blindness, and every colour has its own line style, so curves stay apart in grey
@@ -41,10 +43,10 @@ COLORS = list(OKABE_ITO.values())
 #: One line style per colour: solid, dashed, dash-dot, dotted, then custom dash patterns.
 LINESTYLES = ["-", "--", "-.", ":", (0, (6, 1.5, 1, 1.5, 1, 1.5)), (0, (8, 2)), (0, (1, 3)), (0, (4, 1, 4, 4))]
 
-WIDTH_IN = 7.5  #: default figure width (in); the text column is ~730 px at a 1400 px window
+WIDTH_IN = 7.5  #: default figure width (in): 750 px at DPI, narrower than the text column
 DPI = 100
 SMALLEST_PT = 9.0  #: smallest font size the style sets (tick labels, legends)
-COLUMN_PX = 730  #: measured width of the book's text column at a 1400 px window
+COLUMN_PX = 784  #: measured width of the book's text column at a 1400 px window
 
 RC = {
     "figure.figsize": (WIDTH_IN, 3.4),

@@ -26,8 +26,12 @@ def test_default_figure_text_is_at_least_9px_in_the_column():
             ax.legend()
         px = style.smallest_text_px(fig, displayed_px=style.COLUMN_PX)
         plt.close(fig)
-    assert px == pytest.approx(style.SMALLEST_PT * style.COLUMN_PX / (72 * style.WIDTH_IN))
+    # narrower than the column: shown at its own size, 9 pt at 100 dpi = 12.5 px
+    assert style.WIDTH_IN * style.DPI <= style.COLUMN_PX
+    assert px == pytest.approx(style.SMALLEST_PT * style.DPI / 72)
     assert px >= 9.0
+    # and still >= 9 px in a column as narrow as 540 px
+    assert style.text_px(style.SMALLEST_PT, style.DPI, style.WIDTH_IN * style.DPI, 540) >= 9.0
 
 
 def test_a_too_wide_figure_is_measured_as_too_small():
