@@ -16,7 +16,18 @@ parse:
 bibtex_bibfiles:
   - book/references.bib
 
+latex:
+  # xelatex, not pdflatex: the chapters' markdown has Unicode (ξ, ρ, ¹, ², γ) that pdflatex rejects
+  latex_engine: xelatex
+  # Sphinx's own LaTeX layout: sphinx-jupyterbook-latex's class needs bbm.sty, which Debian
+  # ships only in texlive-fonts-extra (a 500 MB download)
+  use_jupyterbook_latex: false
+  latex_documents:
+    targetname: book.tex
+
 sphinx:
+  extra_extensions:
+    - sphinx_exercise
   config:
     bibtex_reference_style: author_year
     nb_execution_show_tb: true
