@@ -1,0 +1,157 @@
+"""What every front end of the explorer shares: the controllers, the settings and :func:`explore`.
+
+Readings we chose (the paper has no explorer):
+
+* The UIA slider moves the *mean* of Case 2's profile ``level + 0.02 sin(2 pi (d - 1)/56)``
+  mg/L. Below UIA_crit = 0.06 mg/L ammonia neither slows feeding nor kills fish in numbers
+  that show, so the range runs past it, to 0.4 mg/L, where growth nearly stops.
+* The spike replaces the UIA of one day (``spike_day``) by ``spike_height`` mg/L, as in
+  Case 3; ``spike_height = 0`` means no spike (Case 2).
+* Q-learning is trained once per session on Case 3 with 10 fish (seed 0) and then run,
+  unchanged, on whatever the sliders set: the table is not retrained for each setting.
+* "Few survivors" (:func:`survivor_jump`): a day whose deaths leave at most half the fish
+  of the season's start. The mean-weight model then shows a jump in the survivors' mean
+  weight, which the explorer explains beside the figure (:data:`SURVIVOR_NOTE`).
+"""
+from __future__ import annotations
+
+import functools
+from typing import Callable, Mapping
+
+from ..checks import check_int, check_real
+from ..controllers import MPC2, Controller, QLearning
+from ..data import SEASON_DAYS
+from ..model import uia_for_mortality
+from ..results import default_controllers
+from ..scenarios import SPIKE_DAY, SPIKE_K1, case
+from ..simulate import Result, simulate
+
+#: Slider ranges, validated by :func:`scenario_for`.
+UIA_LEVEL_RANGE = (0.02, 0.4)     # mg/L; below 0.02 the Case 2 profile would go negative
+SPIKE_HEIGHT_RANGE = (0.0, 1.4)   # mg/L; 0 = no spike, 1.4 = UIA_max
+N_FISH_RANGE = (1, 100)
+SPIKE_DAY_RANGE = (1, SEASON_DAYS)
+
+#: Defaults: the paper's Case 3 with 10 fish.
+DEFAULTS = dict(controller="Bang-bang", uia_level=0.035, spike_day=SPIKE_DAY,
+                spike_height=uia_for_mortality(SPIKE_K1), n_fish=10)
+
+#: Training of the explorer's Q-learning agent.
+QLEARNING_TRAINING = dict(case=3, n_fish=10, seed=0)
+
+#: A day whose deaths leave at most this fraction of the stock counts as "few survivors".
+FEW_SURVIVORS = 0.5
+
+#: Why the survivors' mean weight jumps; shown under the figure by every front end.
+SURVIVOR_NOTE = ("This jump is a property of the mean-weight model, not of the fish. On the spike's day the "
+                 "biomass equation removes biomass at the continuous rate k1/100 per day, a share "
+                 "1 - exp(-k1/100) of it over the day, while floor(p k1/100) of the p fish die at the day's "
+                 "end: at k1 = 80 %/day, 55 % of the biomass goes with 80 % of the fish, and what is left is "
+                 "shared by the few survivors.")
+
+
+@functools.lru_cache(maxsize=1)
+def trained_qlearning() -> QLearning:
+    """The explorer's Q-learning agent, trained once per session (see QLEARNING_TRAINING)."""
+    cfg = QLEARNING_TRAINING
+    return QLearning().train(case(cfg["case"], n_fish=cfg["n_fish"]), seed=cfg["seed"], progress=True)
+
+
+#: Controller name -> factory of a fresh (or, for Q-learning, the trained) controller:
+#: Table 2's feeding controllers (``results.default_controllers``), then Q-learning and MPC2.
+CONTROLLERS: dict[str, Callable[[], Controller]] = {**default_controllers(), "Q-learning": trained_qlearning,
+                                                    "MPC2": MPC2}
+
+
+def sets_water(factory) -> bool:
+    """Whether a controller factory makes a controller that sets T, DO and UIA itself (MPC2).
+
+    Such a controller reads the scenario's water only on day 1 (where its rate limits start),
+    so seasons that differ only in later days' water are the same season.
+    """
+    return {"T", "DO", "UIA"} <= set(getattr(factory, "inputs", ()))
+
+
+def scenario_for(uia_level: float = DEFAULTS["uia_level"], spike_day: int = DEFAULTS["spike_day"],
+                 spike_height: float = DEFAULTS["spike_height"], n_fish: int = DEFAULTS["n_fish"]):
+    """The scenario of a slider setting: Case 3 with a spike, Case 2 without (``spike_height = 0``).
+
+    Parameters
+    ----------
+    uia_level : float
+        Mean UIA in mg/L, in :data:`UIA_LEVEL_RANGE`.
+    spike_day : int
+        Day of the spike, 1..336 (checked even without a spike).
+    spike_height : float
+        UIA on the spike day in mg/L, in :data:`SPIKE_HEIGHT_RANGE`; 0 = no spike.
+    n_fish : int
+        Fish stocked, in :data:`N_FISH_RANGE`.
+
+    Raises
+    ------
+    ValueError
+        Naming the argument out of its range.
+    """
+    level = check_real("uia_level", uia_level, *UIA_LEVEL_RANGE)
+    day = check_int("spike_day", spike_day, *SPIKE_DAY_RANGE)
+    height = check_real("spike_height", spike_height, *SPIKE_HEIGHT_RANGE)
+    n = check_int("n_fish", n_fish, *N_FISH_RANGE)
+    if height == 0.0:
+        return case(2, n_fish=n, level=level)
+    return case(3, n_fish=n, level=level, spike_day=day, spike_height=height)
+
+
+def make_controller(name: str, controllers: Mapping | None = None) -> Controller:
+    """A controller from its name in ``controllers`` (default :data:`CONTROLLERS`)."""
+    ctrls = CONTROLLERS if controllers is None else controllers
+    if name not in ctrls:
+        raise ValueError(f"controller must be one of {sorted(ctrls)}, got {name!r}")
+    return ctrls[name]()
+
+
+def explore(controller: str = DEFAULTS["controller"], uia_level: float = DEFAULTS["uia_level"],
+            spike_day: int = DEFAULTS["spike_day"], spike_height: float = DEFAULTS["spike_height"],
+            n_fish: int = DEFAULTS["n_fish"], controllers: Mapping | None = None) -> Result:
+    """One season of ``controller`` at a slider setting: the one computation of every front end.
+
+    Same as ``simulate(scenario_for(...), controllers[controller]())``; see
+    :func:`scenario_for` for the arguments and their ranges. ``controllers`` (name ->
+    factory) defaults to :data:`CONTROLLERS`.
+
+    Examples
+    --------
+    >>> explore("Bang-bang", n_fish=10).summary["deaths"]   # the paper's spike: 1 of 10
+    1
+    """
+    scenario = scenario_for(uia_level, spike_day, spike_height, n_fish)
+    return simulate(scenario, make_controller(controller, controllers))
+
+
+def survivor_jump(result: Result) -> dict | None:
+    """The first day whose deaths leave few survivors (:data:`FEW_SURVIVORS`), or None.
+
+    Returns a dict with ``day`` (the day the fish die, at its end), ``before`` and ``after``
+    (fish alive), ``w_before`` (the mean weight that morning) and ``w_after`` (the next
+    morning's), in g. A season whose last fish die has no survivors to jump: None.
+    """
+    t = result.trajectory
+    n0 = int(result.summary["n_fish"])
+    alive, w, deaths = t["alive"].to_numpy(), t["weight_g"].to_numpy(), t["deaths"].to_numpy()
+    for i in range(len(t) - 1):
+        after = int(alive[i] - deaths[i])
+        if deaths[i] > 0 and 0 < after <= FEW_SURVIVORS * n0:
+            return dict(day=int(t["day"].iloc[i]), before=int(alive[i]), after=after,
+                        w_before=float(w[i]), w_after=float(w[i + 1]))
+    return None
+
+
+def survivor_text(jump: dict, controller: str) -> str:
+    """One sentence on a :func:`survivor_jump` (the static page's JavaScript writes the same)."""
+    return (f"{controller}: the day-{jump['day']} spike leaves {jump['after']} of {jump['before']} fish, and "
+            f"their mean weight jumps from {jump['w_before']:.1f} g to {jump['w_after']:.1f} g overnight.")
+
+
+def setting_title(uia_level, spike_day, spike_height, n_fish) -> str:
+    """A figure title that names the setting."""
+    spike = "no spike" if spike_height == 0 else f"spike {spike_height:.3f} mg/L on day {spike_day}"
+    return f"UIA mean {uia_level:.3f} mg/L, {spike}, {n_fish} fish"

@@ -1,0 +1,218 @@
+"""The kernel-free explorer's data: a grid of seasons run through :func:`explore` at build time.
+
+The grid's spike axis is flat: index 0 is "no spike" (Case 2, where the spike's day plays
+no role), then every (height, day) pair, ``1 + h * len(spike_days) + d``. The page's two
+spike sliders (height, day) map onto it.
+
+A controller that sets the water itself (MPC2, see :func:`~fishlib.explorer.core.sets_water`)
+reads the scenario's water only on day 1, so its season depends on the stock and the
+day-1 water alone: :func:`run_grid` runs it once per (fish, day-1 water) and shares that
+season between the settings that differ only later in the season (tests check that the
+shared season equals a fresh one). Every other season is run on its own.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from ..checks import check_int, check_real
+from ..model import mortality, uia_for_mortality
+from ..progress import tqdm
+from ..scenarios import SPIKE_DAY, SPIKE_K1
+from ..simulate import Result
+from .core import (CONTROLLERS, DEFAULTS, N_FISH_RANGE, SPIKE_DAY_RANGE, SPIKE_HEIGHT_RANGE, SURVIVOR_NOTE,
+                   UIA_LEVEL_RANGE, explore, scenario_for, sets_water, survivor_jump)
+
+#: The book's grid: 2 UIA means x (no spike + 2 heights x 3 days) x 2 stocks = 28 settings, for
+#: five controllers: 4 x 28 + 4 (MPC2's, shared across the spikes) = 116 seasons, chosen to keep
+#: the chapter's build under a minute (MPC1 costs ~0.4 s a season, MPC2 1-4 s, the others ~0.1 s).
+GRID_LEVELS = (0.035, 0.3)
+#: The paper's spike (k1 = 18 %/day) and a severe one (k1 = 80 %/day) that leaves few survivors.
+GRID_SPIKE_HEIGHTS = (uia_for_mortality(SPIKE_K1), uia_for_mortality(80.0))
+GRID_SPIKE_DAYS = (30, SPIKE_DAY, 200)
+GRID_FISH = (10, 25)
+GRID_CONTROLLERS = ("Bang-bang", "PID", "MPC1", "Q-learning", "MPC2")
+#: Weight and reference are stored every ``GRID_EVERY`` days (plus the last day); feeding daily.
+GRID_EVERY = 2
+#: Line colours of the page, the same as matplotlib's C0..C4 in :class:`ExplorerFigure`.
+COLORS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd")
+
+
+@dataclass(frozen=True)
+class GridRuns:
+    """The seasons of a grid: ``results[(controller, level, spike, fish)]`` (indices) -> Result.
+
+    ``spikes`` lists the flat spike axis as (day, height) pairs, (None, 0.0) first;
+    ``n_simulated`` counts the seasons actually simulated (shared seasons count once).
+    """
+
+    levels: tuple
+    spike_heights: tuple
+    spike_days: tuple
+    n_fish: tuple
+    controllers: tuple
+    results: dict
+    n_simulated: int
+
+    @property
+    def spikes(self) -> tuple:
+        return spike_axis(self.spike_heights, self.spike_days)
+
+
+def spike_axis(spike_heights, spike_days) -> tuple:
+    """The flat spike axis: (None, 0.0) for no spike, then (day, height) for every height and day."""
+    return ((None, 0.0),) + tuple((d, h) for h in spike_heights for d in spike_days)
+
+
+def _axes(levels, spike_heights, spike_days, n_fish, controllers):
+    for seq, label in ((levels, "levels"), (spike_heights, "spike_heights"), (spike_days, "spike_days"),
+                       (n_fish, "n_fish")):
+        if len(seq) < 1:
+            raise ValueError(f"{label} must hold at least one value")
+    levels = tuple(check_real("levels", v, *UIA_LEVEL_RANGE) for v in levels)
+    heights = tuple(check_real("spike_heights", v, SPIKE_HEIGHT_RANGE[0], SPIKE_HEIGHT_RANGE[1], lo_open=True)
+                    for v in spike_heights)
+    days = tuple(check_int("spike_days", v, *SPIKE_DAY_RANGE) for v in spike_days)
+    fish = tuple(check_int("n_fish", v, *N_FISH_RANGE) for v in n_fish)
+    names = GRID_CONTROLLERS if controllers is None else tuple(controllers)
+    missing = [c for c in names if c not in CONTROLLERS]
+    if missing or not names:
+        raise ValueError(f"controllers must be a non-empty selection of {sorted(CONTROLLERS)}, got {names!r}")
+    return levels, heights, days, fish, names
+
+
+def run_grid(levels=GRID_LEVELS, spike_heights=GRID_SPIKE_HEIGHTS, spike_days=GRID_SPIKE_DAYS, n_fish=GRID_FISH,
+             controllers=None, progress: bool = True) -> GridRuns:
+    """Every season of the grid, each through :func:`explore`; see the module docstring.
+
+    ``controllers`` is a selection of names in :data:`CONTROLLERS` (default
+    :data:`GRID_CONTROLLERS`). Every value is checked before any season runs.
+    """
+    levels, heights, days, fish, names = _axes(levels, spike_heights, spike_days, n_fish, controllers)
+    spikes = spike_axis(heights, days)
+    jobs, keys = [], {}
+    for c in names:
+        for i, level in enumerate(levels):
+            for s, (day, height) in enumerate(spikes):
+                for k, n in enumerate(fish):
+                    setting = dict(uia_level=level, spike_day=SPIKE_DAY if day is None else day,
+                                   spike_height=height, n_fish=n)
+                    key = (c, i, s, k)
+                    if sets_water(CONTROLLERS[c]):
+                        scen = scenario_for(**setting)   # the day-1 water is all it reads
+                        key = (c, n, float(scen.T[0]), float(scen.DO[0]), float(scen.UIA[0]))
+                    if key not in keys:
+                        keys[key] = len(jobs)
+                        jobs.append((c, setting))
+                    keys[(c, i, s, k)] = keys[key]
+    seasons = [explore(c, **setting) for c, setting in tqdm(jobs, desc="explorer grid", disable=not progress,
+                                                            leave=False)]
+    results = {(c, i, s, k): seasons[keys[(c, i, s, k)]] for c in names for i in range(len(levels))
+               for s in range(len(spikes)) for k in range(len(fish))}
+    return GridRuns(levels, heights, days, fish, names, results, len(jobs))
+
+
+def _run_json(r: Result, idx: np.ndarray) -> dict:
+    t = r.trajectory
+    alive = t["alive"].to_numpy()
+    change = np.flatnonzero(np.diff(alive)) + 1
+    steps = [[int(t["day"].iloc[0]), int(alive[0])]] + [[int(t["day"].iloc[c]), int(alive[c])] for c in change]
+    s = r.summary
+    jump = survivor_jump(r)
+    return {
+        "w": [round(float(x), 1) for x in t["weight_g"].to_numpy()[idx]],
+        "f": [int(round(100 * float(x))) for x in t["f"]],          # percent, daily
+        "alive": steps,                                               # [day, fish] where it changes
+        "s": {"deaths": int(s["deaths"]), "n_fish": int(s["n_fish"]), "rmse_pct": round(s["rmse_pct"], 2),
+              "food_g": round(s["food_g"], 1), "final_weight_g": round(s["final_weight_g"], 1),
+              "failed_solves": int(s["failed_solves"])},
+        "jump": None if jump is None else {**jump, "w_before": round(jump["w_before"], 1),
+                                           "w_after": round(jump["w_after"], 1)},
+    }
+
+
+def precompute_grid(runs: GridRuns | None = None, **grid_options) -> dict:
+    """The grid as a JSON-able dict for the static page (``runs`` from :func:`run_grid`, else run now).
+
+    Keys: ``days`` (the days weight and reference are stored on: every GRID_EVERY-th and
+    the last), ``reference`` (g), ``n_days``, the axes ``levels``, ``spike_heights``,
+    ``spike_k1`` (their mortality, %/day), ``spike_days``, ``n_fish``, ``controllers``,
+    ``colors``, ``sets_water`` (controllers that set the water themselves), ``note`` (why
+    the mean weight jumps), ``runs`` and ``index``. ``runs[c]`` lists each distinct season
+    of controller c once; ``index[c][i][s][k]`` is the position in it of the season at
+    level i, flat spike s and fish k. A season holds ``w`` (g at ``days``), ``f`` (daily
+    feeding in percent), ``alive`` ([day, fish] wherever the count changes), ``s`` (the
+    summary) and ``jump`` (:func:`survivor_jump`, or None).
+    """
+    if runs is None:
+        runs = run_grid(**grid_options)
+    t = next(iter(runs.results.values())).trajectory
+    n_days = len(t)
+    idx = np.unique(np.r_[np.arange(0, n_days, GRID_EVERY), n_days - 1])
+    L, S, F = len(runs.levels), len(runs.spikes), len(runs.n_fish)
+    seasons, index = {}, {}
+    for c in runs.controllers:
+        seen: dict[int, int] = {}
+        seasons[c] = []
+        for i in range(L):
+            for s in range(S):
+                for k in range(F):
+                    r = runs.results[(c, i, s, k)]
+                    if id(r) not in seen:
+                        seen[id(r)] = len(seasons[c])
+                        seasons[c].append(_run_json(r, idx))
+        index[c] = [[[seen[id(runs.results[(c, i, s, k)])] for k in range(F)] for s in range(S)] for i in range(L)]
+    return {
+        "days": [int(d) for d in t["day"].to_numpy()[idx]],
+        "reference": [round(float(x), 1) for x in t["reference_g"].to_numpy()[idx]],
+        "n_days": int(n_days),
+        "levels": [round(float(x), 4) for x in runs.levels],
+        "spike_heights": [round(float(x), 3) for x in runs.spike_heights],
+        "spike_k1": [round(float(mortality(x)), 1) for x in runs.spike_heights],
+        "spike_days": [int(d) for d in runs.spike_days],
+        "n_fish": [int(x) for x in runs.n_fish],
+        "controllers": list(runs.controllers),
+        "colors": [COLORS[k % len(COLORS)] for k in range(len(runs.controllers))],
+        "sets_water": [c for c in runs.controllers if sets_water(CONTROLLERS[c])],
+        "note": SURVIVOR_NOTE,
+        "runs": seasons,
+        "index": index,
+    }
+
+
+def spike_index(grid: dict, height: int | None, day: int = 0) -> int:
+    """Flat spike index of height index ``height`` (None: no spike) and day index ``day``."""
+    if height is None:
+        return 0
+    return 1 + height * len(grid["spike_days"]) + day
+
+
+def grid_run(grid: dict, controller: str, level: int, spike: int, fish: int) -> dict:
+    """The stored season of ``controller`` at grid indices (level, flat spike, fish)."""
+    return grid["runs"][controller][grid["index"][controller][level][spike][fish]]
+
+
+def grid_summary(grid: dict, level: int = 0, spike: int = 1, fish: int | None = None) -> pd.DataFrame:
+    """Summaries of one grid setting (indices; ``fish=None``: every fish count) per controller."""
+    fish_idx = range(len(grid["n_fish"])) if fish is None else [fish]
+    rows = [{"controller": c, **grid_run(grid, c, level, spike, k)["s"]} for k in fish_idx
+            for c in grid["controllers"]]
+    cols = ["controller", "n_fish", "deaths", "rmse_pct", "food_g", "final_weight_g", "failed_solves"]
+    return pd.DataFrame(rows)[cols]
+
+
+def _nearest(values, target) -> int:
+    return int(np.argmin(np.abs(np.asarray(values, float) - target)))
+
+
+def default_indices(grid: dict) -> dict:
+    """Grid indices nearest to :data:`DEFAULTS` (the paper's Case 3, 10 fish).
+
+    ``height`` and ``day`` index the spike sliders' axes; ``spike`` is the flat index.
+    """
+    h = _nearest(grid["spike_heights"], DEFAULTS["spike_height"])
+    d = _nearest(grid["spike_days"], DEFAULTS["spike_day"])
+    return dict(level=_nearest(grid["levels"], DEFAULTS["uia_level"]), height=h, day=d,
+                spike=spike_index(grid, h, d), fish=_nearest(grid["n_fish"], DEFAULTS["n_fish"]))
