@@ -24,8 +24,11 @@ sphinx:
     html_show_copyright: false
     html_context:
       default_mode: auto
-    # the local copy that `make book` installs (.mathjax/), not a CDN
-    html_static_path: [.mathjax]
+    # the local copy that `make book` installs (.mathjax/), not a CDN; book/_static holds the
+    # explorer's drawing code, served once and loaded on every page (it acts only where an explorer is)
+    html_static_path: [.mathjax, book/_static]
+    html_js_files: [explorer.js]
+    html_css_files: [explorer.css]
     mathjax_path: mathjax/tex-mml-chtml.js
 
 html:
