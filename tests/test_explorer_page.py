@@ -125,16 +125,16 @@ def test_sliders_change_figure_table_and_note(browser, site):
     assert note.is_visible()
     text = note.inner_text()
     assert text.startswith("Few survivors.") and "mean-weight model" in text
+    assert text.count("The day-75 spike leaves 2 of 10 fish, and their mean weight jumps overnight: ") == 1
     for c in grid["controllers"]:
         jump = ex.grid_run(grid, c, d["level"], severe, d["fish"])["jump"]
-        assert f"{c}: the day-75 spike leaves 2 of 10 fish" in text
-        assert f"from {jump['w_before']:.1f} g to {jump['w_after']:.1f} g" in text
+        assert f"{c} {jump['w_before']:.1f} \u2192 {jump['w_after']:.1f} g" in text
     x75 = float(page.locator("svg.fx-svg-w line.fx-spike").get_attribute("x1"))
     move(page, "day", "ArrowLeft")  # the same spike on day 30
     assert page.locator(".fx-v-day").inner_text() == "day 30"
     assert float(page.locator("svg.fx-svg-w line.fx-spike").get_attribute("x1")) < x75
     assert row(page, 0) == expected_row(grid, "Bang-bang", d["level"], ex.spike_index(grid, 1, 0), d["fish"])
-    assert "the day-30 spike" in note.inner_text()
+    assert "The day-30 spike" in note.inner_text()
     move(page, "height", "Home")  # no spike: the day means nothing, nobody dies, no note
     assert page.locator(".fx-v-height").inner_text() == "no spike"
     assert page.locator("input[name=day]").is_disabled()

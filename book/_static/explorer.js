@@ -115,7 +115,7 @@
       var astep = n <= 5 ? 1 : Math.max(1, Math.floor(niceStep(n, 4))), atop = astep * Math.ceil(n / astep);
       var W = [{cls: "fx-ref", x: D.days, y: D.reference, color: "currentColor", width: 1.5, dash: "6,4"}];
       var F = [], A = [], legend = [{label: "Experimental (reference)", color: "currentColor", dash: "6,4"}];
-      var notes = [];
+      var jumps = {};
       for (k = 0; k < D.controllers.length; k++) {
         c = D.controllers[k];
         r = run(c, s);
@@ -134,12 +134,15 @@
                 width: 1, step: true});
         A.push({cls: "fx-a fx-a" + k, x: ax, y: an, color: D.colors[k], width: 2, step: true});
         legend.push({label: c, color: D.colors[k]});
-        if (r.jump) {
-          notes.push(esc(c) + ": the day-" + r.jump.day + " spike leaves " + r.jump.after + " of " + r.jump.before +
-                     " fish, and their mean weight jumps from " + r.jump.w_before.toFixed(1) + " g to " +
-                     r.jump.w_after.toFixed(1) + " g overnight.");
+        if (r.jump) {   // grouped by what the spike did; one jump per controller
+          var key = "The day-" + r.jump.day + " spike leaves " + r.jump.after + " of " + r.jump.before +
+                    " fish, and their mean weight jumps overnight: ";
+          if (!(key in jumps)) { jumps[key] = []; }
+          jumps[key].push(esc(c) + " " + r.jump.w_before.toFixed(1) + " \u2192 " + r.jump.w_after.toFixed(1) + " g");
         }
       }
+      var notes = [];
+      for (var kk in jumps) { notes.push(kk + jumps[kk].join(", ") + "."); }
       panel("w", wtop, wstep, "Individual weight [g/fish]", W, s.spikeDay, legend);
       panel("f", 1, 0.25, "Relative feeding", F, s.spikeDay, null);
       panel("a", atop, astep, "Fish alive", A, s.spikeDay, null);

@@ -43,11 +43,9 @@ QLEARNING_TRAINING = dict(case=3, n_fish=10, seed=0)
 FEW_SURVIVORS = 0.5
 
 #: Why the survivors' mean weight jumps; shown under the figure by every front end.
-SURVIVOR_NOTE = ("This jump is a property of the mean-weight model, not of the fish. On the spike's day the "
-                 "biomass equation removes biomass at the continuous rate k1/100 per day, a share "
-                 "1 - exp(-k1/100) of it over the day, while floor(p k1/100) of the p fish die at the day's "
-                 "end: at k1 = 80 %/day, 55 % of the biomass goes with 80 % of the fish, and what is left is "
-                 "shared by the few survivors.")
+SURVIVOR_NOTE = ("This is the mean-weight model, not the fish: that day its continuous mortality term "
+                 "removes a share 1 - exp(-k1/100) of the biomass (55 % at k1 = 80 %/day) while "
+                 "floor(p k1/100) of the p fish die (80 %), so the few survivors share what is left.")
 
 
 @functools.lru_cache(maxsize=1)
@@ -147,8 +145,8 @@ def survivor_jump(result: Result) -> dict | None:
 
 def survivor_text(jump: dict, controller: str) -> str:
     """One sentence on a :func:`survivor_jump` (the static page's JavaScript writes the same)."""
-    return (f"{controller}: the day-{jump['day']} spike leaves {jump['after']} of {jump['before']} fish, and "
-            f"their mean weight jumps from {jump['w_before']:.1f} g to {jump['w_after']:.1f} g overnight.")
+    return (f"The day-{jump['day']} spike leaves {jump['after']} of {jump['before']} fish, and their mean weight "
+            f"jumps overnight: {controller} {jump['w_before']:.1f} \u2192 {jump['w_after']:.1f} g.")
 
 
 def setting_title(uia_level, spike_day, spike_height, n_fish) -> str:
