@@ -22,26 +22,35 @@ where most days lead back into the same cell, Q-learning then barely sees what f
 Two implementations share this definition and are tested to agree:
 
 * :class:`FishFeedingEnv`, a plain ``gymnasium.Env`` (one season, scalar plant), registered
-  as ``"fishlib/FishFeeding-v0"`` at import of this module;
-* :class:`FishFeedingBatch`, ``n_envs`` seasons in lock-step as numpy arrays. All of them are
-  on the same day, so the water factors are scalars and only biomass, population and
-  feeding are arrays: one ``step_day`` call steps the whole batch. The Q-learning trainer
-  uses it.
+  as ``"fishlib/FishFeeding-v0"`` on ``import fishlib``, so ``gym.make(ENV_ID)`` works;
+* :class:`FishFeedingBatch`, ``num_envs`` seasons as numpy arrays, a
+  ``gymnasium.vector.VectorEnv`` registered as the id's ``vector_entry_point``, so
+  ``gym.make_vec(ENV_ID, num_envs=...)`` returns it. One ``step_day`` call steps every
+  season. Its ``step`` follows Gymnasium (next-step autoreset); its ``advance`` is the
+  lock-step fast path of the Q-learning trainer (all seasons on the same day, the water
+  a scalar, no autoreset).
+
+The observation space is bounded from the model (:func:`weight_bound`), not by a guess, so
+every reachable observation lies in it.
 """
 from __future__ import annotations
 
 import numpy as np
 import gymnasium as gym
 from gymnasium import spaces
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
 
-from .checks import check_real
+from .checks import check_int, check_real
 from .metrics import stage_cost
-from .model import step_day
+from .model import psi_max, step_day
 from .params import Params
 from .scenarios import Scenario, case as make_case
 
 ENV_ID = "fishlib/FishFeeding-v0"
-W_MAX = 1.0e4  #: upper bound of the weight observations, g
+
+#: Render modes of :class:`FishFeedingEnv`: the season so far as an RGB array.
+RENDER_MODES = ("rgb_array",)
 
 #: Default feeding levels: ten levels 0.1, 0.2, ..., 1.0 (the paper's saturation bounds).
 DEFAULT_LEVELS = tuple(float(x) for x in np.round(np.linspace(0.1, 1.0, 10), 10))
@@ -49,6 +58,9 @@ DEFAULT_LEVELS = tuple(float(x) for x in np.round(np.linspace(0.1, 1.0, 10), 10)
 #: Default feed penalty: MPC1's lambda = 0.002 (paper Sec. 4), so the Q-learning and MPC1
 #: rewards are the same stage cost.
 DEFAULT_LAM = 0.002
+
+#: Relative margin on the model's weight bound: covers RK4's discretisation error (~1e-10).
+BOUND_MARGIN = 0.01
 
 
 def reward(weight, reference, f, lam):
@@ -72,42 +84,127 @@ def check_lam(lam) -> float:
     return check_real("lam", lam, 0.0)
 
 
-def _scenario(scenario, case, n_fish) -> Scenario:
+def weight_bound(scenario: Scenario, params: Params | None = None, f_max: float = 1.0) -> float:
+    """An upper bound (g) of every mean weight the season can reach, from the model.
+
+    Every factor of the growth rate is at most its best value (tau, sigma, v <= 1,
+    f <= ``f_max``), catabolism and the mortality term only remove biomass, and there is no
+    stocking, so the biomass obeys ``xi' <= c a xi**m`` with ``a = psi_max f_max`` and
+    ``c = 1`` for the printed model (``c = p0**(1-m)`` for per-capita growth, p0 fish at
+    stocking). Integrated over the season from ``xi0 = p0 w0``::
+
+        xi(t)**(1-m) <= xi0**(1-m) + (1-m) c a t       (m < 1)
+
+    The mean weight ``xi / alive`` can exceed the individual's growth when fish die but the
+    printed continuous mortality removes less biomass, so the bound is the biomass bound
+    with one fish left, plus :data:`BOUND_MARGIN`. One fish at full ration in Case 1 reaches
+    about 21.3 kg; this bound is 23.4 kg (x 1.01).
+    """
+    p = scenario.params if params is None else params
+    n0, t = float(scenario.n_fish), float(scenario.n_days)
+    a = psi_max(p) * float(f_max)
+    c = 1.0 if p.growth == "printed" else n0 ** (1.0 - p.m)
+    xi0 = scenario.w0 * n0
+    with np.errstate(over="ignore"):
+        if p.m < 1.0:
+            bound = (xi0 ** (1.0 - p.m) + (1.0 - p.m) * c * a * t) ** (1.0 / (1.0 - p.m))
+        elif p.m == 1.0:
+            bound = xi0 * np.exp(c * a * t)
+        else:  # finite-time blow-up: bounded only before it
+            base = xi0 ** (1.0 - p.m) - (p.m - 1.0) * c * a * t
+            bound = base ** (1.0 / (1.0 - p.m)) if base > 0 else np.inf
+    bound = float(bound) * (1.0 + BOUND_MARGIN)
+    return bound if np.isfinite(bound) else float(np.finfo(np.float64).max)
+
+
+def observation_space(scenario: Scenario, params: Params, levels: np.ndarray) -> spaces.Box:
+    """The Box of ``[mean weight g, fish alive, day (1-based), reference weight g]``."""
+    w_hi = max(weight_bound(scenario, params, float(levels.max())), float(scenario.w0))
+    high = np.array([w_hi, scenario.n_fish, scenario.n_days + 1, float(scenario.reference.max())])
+    return spaces.Box(low=np.array([0.0, 0.0, 1.0, 0.0]), high=high, dtype=np.float64)
+
+
+def _params(params) -> Params | None:
+    if params is None or isinstance(params, Params):
+        return params
+    if isinstance(params, dict):  # JSON-serialisable form: overrides of Params.for_cases()
+        return Params.for_cases(**params)
+    raise ValueError(f"params must be a Params, a dict of Params fields or None, got {type(params).__name__}")
+
+
+def _scenario(scenario, case, n_fish, case_options=None) -> Scenario:
     if scenario is None:
-        return make_case(case, n_fish=n_fish)
+        if case_options is not None and not isinstance(case_options, dict):
+            raise ValueError(f"case_options must be a dict of fishlib.case options or None, got {case_options!r}")
+        case = check_int("case", case, 1, 3)
+        return make_case(case, n_fish=n_fish, **(case_options or {}))
     if not isinstance(scenario, Scenario):
         raise ValueError(f"scenario must be a fishlib Scenario or None, got {type(scenario).__name__}")
     return scenario
 
 
+def _check_render_mode(render_mode, modes):
+    if render_mode is not None and render_mode not in modes:
+        raise ValueError(f"render_mode must be None or one of {tuple(modes)}, got {render_mode!r}")
+    return render_mode
+
+
 class FishFeedingEnv(gym.Env):
     """One season of fish feeding as a Gymnasium environment.
 
-    Observation (float64): ``[mean weight g, fish alive, day (1-based), reference weight g]``
-    of the morning. After the last day the observation is the morning after the season, with
-    the last day's reference. Action: index into ``feed_levels``. ``terminated`` is set when
-    the season ends (the day is part of the observation, so the end is a true terminal
-    state) or all fish are dead; the environment never truncates. ``info`` holds the day's
-    ``f``, ``food_g`` (ration of one average fish, R f w, with ``params.R``) and ``deaths``.
-    The plant is deterministic: the seed of ``reset`` only seeds ``self.np_random``.
+    **Description.** Each step is one day of a fishlib scenario (by default the paper's
+    Case ``case`` with ``n_fish`` fish): the action sets the day's feeding, the plant grows
+    the fish over the day with the day's water and removes the fish that die.
+
+    **Action space.** ``Discrete(len(feed_levels))``: the index of the day's feeding level
+    ``f`` (relative ration). A bool is refused (ValueError), though Python counts it an int.
+
+    **Observation space.** ``Box`` (float64) of ``[mean weight g, fish alive, day
+    (1-based), reference weight g]`` of the morning; the weight's upper bound comes from the
+    model (:func:`weight_bound`), the reference's from the scenario. After the last day the
+    observation is the morning after the season, with the last day's reference.
+
+    **Rewards.** ``-[((w' - w_ref')/w_ref')**2 + lam f**2]`` for the next morning's weight
+    and reference (see the module docstring).
+
+    **Starting state.** ``n_fish`` fish of ``w0`` g on day 1. The plant is deterministic:
+    the seed of ``reset`` only seeds ``self.np_random``.
+
+    **Episode end.** ``terminated`` when the season ends (the day is part of the
+    observation, so the end is a true terminal state) or all fish are dead; never truncated.
+    ``info`` holds the day's ``f``, ``food_g`` (ration of one average fish, R f w, with
+    ``params.R``) and ``deaths``.
+
+    **Arguments.** ``case`` (1-3), ``n_fish``, ``case_options`` (a dict for
+    :func:`fishlib.case`: ``spike_day``, ``spike_height``, ``level``), ``feed_levels``,
+    ``lam``, ``params`` (a :class:`Params` or a dict of overrides of
+    ``Params.for_cases()``; the plant's parameters, by default the scenario's), and
+    ``render_mode`` (None or ``"rgb_array"``: ``render()`` returns the season so far as an
+    RGB array). ``scenario=`` takes a ready :class:`Scenario` instead of ``case``.
+
+    **Serialisation.** With ``case``, ``n_fish``, ``case_options``, lists of levels and
+    ``params`` as a dict, the kwargs are JSON, so ``env.spec.to_json()`` works. A
+    ``Scenario`` or ``Params`` object is not JSON: ``spec.to_json()`` then raises a TypeError.
     """
 
-    metadata = {"render_modes": []}
+    metadata = {"render_modes": list(RENDER_MODES), "render_fps": 30}
 
     def __init__(self, scenario: Scenario | None = None, case: int = 1, n_fish: int = 10, feed_levels=DEFAULT_LEVELS,
-                 lam: float = DEFAULT_LAM, params: Params | None = None):
+                 lam: float = DEFAULT_LAM, params: Params | dict | None = None, case_options: dict | None = None,
+                 render_mode: str | None = None):
         super().__init__()
-        self.scenario = _scenario(scenario, case, n_fish)
+        self.render_mode = _check_render_mode(render_mode, RENDER_MODES)
+        self.scenario = _scenario(scenario, case, n_fish, case_options)
+        params = _params(params)
         self.params = self.scenario.params if params is None else params
         self.levels = check_levels(feed_levels)
         self.lam = check_lam(lam)
         self.action_space = spaces.Discrete(self.levels.size)
-        # Finite bounds (the checker warns on infinite ones): no tilapia of this model nears 10 kg.
-        high = np.array([W_MAX, self.scenario.n_fish, self.scenario.n_days + 1, W_MAX])
-        self.observation_space = spaces.Box(low=np.array([0.0, 0.0, 1.0, 0.0]), high=high, dtype=np.float64)
+        self.observation_space = observation_space(self.scenario, self.params, self.levels)
         self._i = 0
         self._xi = 0.0
         self._alive = 0
+        self._weights: list[float] = []
 
     def _obs(self) -> np.ndarray:
         s = self.scenario
@@ -120,10 +217,11 @@ class FishFeedingEnv(gym.Env):
         self._i = 0
         self._alive = int(self.scenario.n_fish)
         self._xi = self.scenario.w0 * self._alive
+        self._weights = [float(self.scenario.w0)]
         return self._obs(), {}
 
     def step(self, action):
-        if not self.action_space.contains(action):
+        if isinstance(action, (bool, np.bool_)) or not self.action_space.contains(action):
             raise ValueError(f"action must be an integer in [0, {self.levels.size - 1}], got {action!r}")
         s, i = self.scenario, self._i
         if i >= s.n_days or self._alive == 0:
@@ -133,64 +231,167 @@ class FishFeedingEnv(gym.Env):
         xi, alive, deaths = step_day(self._xi, self._alive, f, s.T[i], s.DO[i], s.UIA[i], self.params)
         self._xi, self._alive, self._i = float(xi), int(alive), i + 1
         w_next = self._xi / self._alive if self._alive > 0 else 0.0
+        self._weights.append(w_next)
         r = float(reward(w_next, s.reference[min(i + 1, s.n_days - 1)], f, self.lam))
         terminated = self._i >= s.n_days or self._alive == 0
         info = {"f": f, "food_g": self.params.R * f * w, "deaths": int(deaths)}
         return self._obs(), r, bool(terminated), False, info
 
+    def render(self):
+        """``"rgb_array"``: the season so far (weight against reference) as an (H, W, 3) uint8 array."""
+        if self.render_mode is None:
+            return None
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.figure import Figure
 
-class FishFeedingBatch:
-    """``n_envs`` seasons of one scenario in lock-step (plain numpy, no Gymnasium overhead).
+        s = self.scenario
+        fig = Figure(figsize=(6, 3.5), dpi=80)
+        canvas = FigureCanvasAgg(fig)
+        ax = fig.add_subplot()
+        ax.plot(s.days, s.reference, "k--", lw=1, label="reference")
+        ax.plot(np.arange(1, len(self._weights) + 1), self._weights, lw=1.5, label="mean weight")
+        ax.set(xlabel="day", ylabel="weight (g)", title=f"{s.name}, day {self._i + 1}")
+        ax.legend(loc="upper left")
+        fig.tight_layout()
+        canvas.draw()
+        return np.asarray(canvas.buffer_rgba())[..., :3].copy()
 
-    ``reset()`` puts every season on the morning of day 1; ``step(actions)`` takes one
-    action index per season and returns ``(reward, done)`` arrays; the state is read from
-    the attributes ``index`` (0-based day, shared), ``biomass``, ``alive`` and ``weight``.
-    A season whose fish all died stays at zero (reward 0, ``done`` True).
+
+class FishFeedingBatch(VectorEnv):
+    """``num_envs`` seasons of one scenario as numpy arrays: a Gymnasium ``VectorEnv``.
+
+    Same arguments as :class:`FishFeedingEnv` (plus ``num_envs``; ``render_mode`` only
+    None), same observation, action and reward per season. Two ways to step it:
+
+    * ``step(actions)``, Gymnasium's vector API: returns ``(obs, rewards, terminations,
+      truncations, infos)`` with next-step autoreset (the step after a season ends resets
+      that season, ignores its action and returns reward 0), so the seasons drift apart
+      in days and the water is indexed per season. ``infos`` holds the arrays ``f``,
+      ``food_g`` and ``deaths`` with Gymnasium's ``_f``-style masks.
+    * ``advance(actions)``, the Q-learning trainer's lock-step fast path: every season on
+      the same day (``index``), scalar water, no autoreset; returns ``(reward, done)``. A
+      season whose fish all died stays at zero (reward 0, ``done`` True). Valid from
+      ``reset()`` until the season ends, not mixed with ``step``.
+
+    The state is read from the arrays ``biomass``, ``alive`` and ``weight``.
     """
 
-    def __init__(self, scenario: Scenario, n_envs: int, feed_levels=DEFAULT_LEVELS, lam: float = DEFAULT_LAM,
-                 params: Params | None = None):
-        if isinstance(n_envs, bool) or not isinstance(n_envs, (int, np.integer)) or n_envs < 1:
-            raise ValueError(f"n_envs must be a positive integer, got {n_envs!r}")
-        self.scenario = _scenario(scenario, 1, 10)
+    metadata = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}
+
+    def __init__(self, scenario: Scenario | None = None, num_envs: int = 1, feed_levels=DEFAULT_LEVELS,
+                 lam: float = DEFAULT_LAM, params: Params | dict | None = None, *, case: int = 1, n_fish: int = 10,
+                 case_options: dict | None = None, render_mode: str | None = None):
+        self.num_envs = check_int("num_envs", num_envs, 1)
+        self.render_mode = _check_render_mode(render_mode, ())
+        self.scenario = _scenario(scenario, case, n_fish, case_options)
+        params = _params(params)
         self.params = self.scenario.params if params is None else params
         self.levels = check_levels(feed_levels)
         self.lam = check_lam(lam)
-        self.n_envs = int(n_envs)
         s = self.scenario
+        self.single_action_space = spaces.Discrete(self.levels.size)
+        self.single_observation_space = observation_space(s, self.params, self.levels)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         # Plain float lists: indexing them gives Python floats, the cheapest scalars for step_day.
         self._T, self._DO, self._UIA = s.T.tolist(), s.DO.tolist(), s.UIA.tolist()
         self._ref = s.reference.tolist()
+        self._ref_arr = np.append(s.reference, s.reference[-1])  # the morning after the season
         self.reset()
 
-    def reset(self) -> None:
+    @property
+    def n_envs(self) -> int:
+        return self.num_envs
+
+    def _initial(self, mask) -> None:
         s = self.scenario
+        self.day[mask] = 0
+        self.alive[mask] = s.n_fish
+        self.biomass[mask] = s.w0 * s.n_fish
+        self.weight[mask] = s.w0
+        self._autoreset[mask] = False
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        """Every season on the morning of day 1; returns ``(obs, {})``."""
+        if seed is not None:
+            self._np_random, self._np_random_seed = gym.utils.seeding.np_random(seed)
+        n = self.num_envs
+        self.day = np.zeros(n, dtype=np.int64)           # 0-based day of each season
+        self.alive = np.zeros(n, dtype=np.int64)
+        self.biomass = np.zeros(n)
+        self.weight = np.zeros(n)
+        self._autoreset = np.zeros(n, dtype=bool)
+        self._initial(np.ones(n, dtype=bool))
         self.index = 0
-        self.alive = np.full(self.n_envs, s.n_fish, dtype=np.int64)
-        self.biomass = np.full(self.n_envs, s.w0 * s.n_fish)
-        self.weight = np.full(self.n_envs, s.w0)
+        self._lockstep = True
+        return self._obs(), {}
+
+    def _obs(self) -> np.ndarray:
+        ref = self._ref_arr[np.minimum(self.day, self.scenario.n_days - 1)]
+        return np.stack([self.weight, self.alive.astype(float), self.day + 1.0, ref], axis=1)
+
+    def _check_actions(self, actions) -> np.ndarray:
+        a = np.asarray(actions)
+        if a.shape != (self.num_envs,) or not np.issubdtype(a.dtype, np.integer) \
+                or a.min() < 0 or a.max() >= self.levels.size:
+            raise ValueError(f"actions must be {self.num_envs} integers in [0, {self.levels.size - 1}], "
+                             f"got {actions!r}")
+        return a
 
     @property
     def done(self) -> bool:
         return self.index >= self.scenario.n_days
 
-    def step(self, actions: np.ndarray):
+    def advance(self, actions: np.ndarray):
+        """One lock-step day of every season: returns ``(reward, done)`` arrays (see the class)."""
+        if not self._lockstep:
+            raise RuntimeError("advance() needs every season on the same day: call reset(), not step(), first")
         i = self.index
+        if i >= self.scenario.n_days:
+            raise RuntimeError("advance() called after the season's last day; call reset()")
         f = self.levels[actions]
         living = self.alive > 0
         xi, alive, _ = step_day(self.biomass, self.alive, f, self._T[i], self._DO[i], self._UIA[i], self.params)
         self.biomass, self.alive = xi, alive
         self.weight = np.divide(xi, alive, out=np.zeros_like(xi), where=alive > 0)
         self.index = i + 1
+        self.day[:] = self.index
         r = reward(self.weight, self._ref[min(i + 1, len(self._ref) - 1)], f, self.lam)
         r = np.where(living, r, 0.0)
         done = (alive == 0) | (self.index >= self.scenario.n_days)
         return r, done
 
+    def step(self, actions):
+        """Gymnasium's vector step with next-step autoreset (see the class)."""
+        a = self._check_actions(actions)
+        self._lockstep = False
+        s, n = self.scenario, self.num_envs
+        restart = self._autoreset.copy()
+        self._initial(restart)
+        act = ~restart
+        i = self.day
+        f = self.levels[a]
+        w = self.weight.copy()
+        xi, alive, deaths = step_day(self.biomass, self.alive, f, s.T[np.minimum(i, s.n_days - 1)],
+                                     s.DO[np.minimum(i, s.n_days - 1)], s.UIA[np.minimum(i, s.n_days - 1)],
+                                     self.params)
+        self.biomass = np.where(act, xi, self.biomass)
+        self.alive = np.where(act, alive, self.alive)
+        self.weight = np.divide(self.biomass, self.alive, out=np.zeros(n), where=self.alive > 0)
+        self.day = np.where(act, i + 1, i)
+        r = reward(self.weight, self._ref_arr[np.minimum(self.day, s.n_days - 1)], f, self.lam)
+        r = np.where(act, r, 0.0)
+        terminated = act & ((self.day >= s.n_days) | (self.alive == 0))
+        self._autoreset = terminated.copy()
+        infos = {"f": np.where(act, f, 0.0), "_f": act, "food_g": np.where(act, self.params.R * f * w, 0.0),
+                 "_food_g": act, "deaths": np.where(act, deaths, 0).astype(np.int64), "_deaths": act}
+        return self._obs(), r, terminated, np.zeros(n, dtype=bool), infos
+
 
 def _register() -> None:
     if ENV_ID not in gym.envs.registry:
-        gym.register(id=ENV_ID, entry_point="fishlib.rl:FishFeedingEnv")
+        gym.register(id=ENV_ID, entry_point="fishlib.rl:FishFeedingEnv",
+                     vector_entry_point="fishlib.rl:FishFeedingBatch")
 
 
 _register()

@@ -59,7 +59,7 @@ def test_batch_plant_matches_env():
     batch = rl.FishFeedingBatch(sc, 3)
     rb = np.zeros(3)
     for i in range(sc.n_days):
-        r, done = batch.step(actions[i])
+        r, done = batch.advance(actions[i])
         rb += r
     assert done.all()
     for k in range(3):

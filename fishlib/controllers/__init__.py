@@ -2,8 +2,9 @@
 from .base import Controller, Decision, Observation
 from .classic import PID, BangBang, Constant
 from .mpc import MPC1, MPC2
+from .policy import PolicyController
 
-__all__ = ["Controller", "Decision", "Observation", "Constant", "BangBang", "PID", "MPC1", "MPC2"]
+__all__ = ["Controller", "Decision", "Observation", "Constant", "BangBang", "PID", "MPC1", "MPC2", "PolicyController"]
 from .qlearning import QLearning  # noqa: E402  (imports gymnasium only when training)
 
 __all__ += ["QLearning"]

@@ -242,7 +242,7 @@ class QLearning(Controller):
                 sq += e * e
                 explore = rng.random(B) < eps_row
                 a = np.where(explore, rng.integers(0, n_a, size=B), Q[s].argmax(axis=1))
-                r, done = plant.step(a)
+                r, done = plant.advance(a)
                 ret += r
                 steps += int(running.sum())
                 if i + 1 < n_days:
