@@ -63,3 +63,10 @@ lab: $(STAMP)
 
 clean:
 	rm -rf _build
+
+# Tests that need heavy extras (requirements-extra.txt: torch CPU wheel, Stable-Baselines3),
+# kept out of `make test`: PPO trains on the registered env (pytest marker sb3).
+.PHONY: test-extra
+test-extra: $(STAMP)
+	$(BIN)/python -m pip install --quiet -r requirements-extra.txt
+	FISHLIB_PROGRESS=off $(BIN)/python -m pytest -q -m sb3 tests
