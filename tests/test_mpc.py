@@ -1,4 +1,5 @@
 """MPC1 / MPC2: optimality against brute force, closed-loop properties, failures survived."""
+import warnings
 
 import numpy as np
 import pytest
@@ -6,7 +7,7 @@ import pytest
 import fishlib as fl
 from fishlib import model
 from fishlib.controllers import MPC1, MPC2, Observation
-from fishlib.controllers.mpc import smooth_ops
+from fishlib.controllers.mpc import SolverFailureWarning, smooth_ops
 
 
 def _short(scenario, days=60):
@@ -124,7 +125,8 @@ def test_mpc1_case3_deaths(n_fish, deaths):
 @pytest.mark.parametrize("solver, option", [("sqpmethod", "max_iter"), ("ipopt", "ipopt.max_iter")])
 def test_forced_failures_max_iter_zero(solver, option):
     s = _short(fl.case(1), 30)
-    r = fl.simulate(s, MPC1(solver=solver, solver_options={option: 0}))
+    with pytest.warns(SolverFailureWarning):
+        r = fl.simulate(s, MPC1(solver=solver, solver_options={option: 0}))
     assert r.summary["failed_solves"] == s.n_days
     assert r.trajectory["status"].str.startswith("fallback:Maximum_Iterations").all()
     assert (r.trajectory["f"] == 1.0).all()   # no plan ever: fallback is f_max
@@ -155,8 +157,9 @@ def test_solver_exceptions_fall_back_to_shifted_plan(cls):
             self.solver = _Raising(self.solver, {10, 11, 12})
 
     s = _short(fl.case(3), 40)
-    c = Flaky()
-    r = fl.simulate(s, c)
+    c = Flaky(**({"retry": None} if cls is MPC2 else {}))
+    with pytest.warns(SolverFailureWarning, match="3 of 40"):
+        r = fl.simulate(s, c)
     tr = r.trajectory
     assert r.summary["failed_solves"] == 3
     assert list(tr.loc[tr.status != "ok", "day"]) == [10, 11, 12]
@@ -233,3 +236,76 @@ def test_mpc1_one_fast_fish_solves_every_day():
     r = fl.simulate(fl.case(3, n_fish=1), MPC1())
     assert r.summary["failed_solves"] == 0
     assert (r.trajectory["status"] == "ok").all()
+
+
+def test_mpc2_retries_a_failed_day_with_ipopt():
+    """The SQP raises on days 10-12: IPOPT solves those days, nothing falls back."""
+    class Flaky(MPC2):
+        def setup(self, scenario, params):
+            super().setup(scenario, params)
+            self.solver = _Raising(self.solver, {10, 11, 12})
+
+    s = _short(fl.case(3), 40)
+    c = Flaky()
+    r = fl.simulate(s, c)
+    assert r.summary["failed_solves"] == 0
+    log = c.solve_stats()
+    assert log.loc[log.day == 10, "return_status"].item() == "sqpmethod:RuntimeError; ipopt:Solve_Succeeded"
+    # after the retry succeeded, IPOPT goes first; the SQP is no longer tried
+    assert (log.loc[log.day > 10, "return_status"] == "ipopt:Solve_Succeeded").all()
+    assert c.solver.calls == 10
+
+
+@pytest.mark.parametrize("horizon, n_fish", [(15, 1), (10, 1), (15, 10)])
+def test_mpc2_long_horizons_solve_every_day_at_ipopts_optimum(horizon, n_fish):
+    """Where the SQP alone failed on most days (issue 11), the retry solves every day, at IPOPT's plan."""
+    s = _short(fl.case(1, n_fish=n_fish), 40)
+    r = fl.simulate(s, MPC2(horizon=horizon))
+    ref = fl.simulate(s, MPC2(horizon=horizon, solver="ipopt", retry=None))
+    assert r.summary["failed_solves"] == ref.summary["failed_solves"] == 0
+    np.testing.assert_allclose(r.trajectory["weight_g"], ref.trajectory["weight_g"], rtol=1e-5)
+    np.testing.assert_allclose(r.trajectory["T"], ref.trajectory["T"], atol=1e-3)
+
+
+def test_more_than_one_percent_failures_warn():
+    s = _short(fl.case(1), 30)
+    with pytest.warns(SolverFailureWarning, match="30 of 30 daily solves failed"):
+        r = fl.simulate(s, MPC2(retry=None, solver_options={"max_iter": 0}))
+    assert r.summary["failed_solves"] == 30
+    with pytest.warns(SolverFailureWarning, match="30 of 30"):
+        fl.simulate(s, MPC1(solver_options={"max_iter": 0}))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert fl.simulate(s, MPC2()).summary["failed_solves"] == 0
+
+
+@pytest.mark.parametrize("cls, kwargs", [
+    (MPC1, dict(solver_options={"no_such_option": 1})),
+    (MPC1, dict(solver_options={"max_iter": "many"})),
+    (MPC1, dict(solver="ipopt", solver_options={"ipopt.no_such_option": 1})),
+    (MPC2, dict(solver_options={"qpsol_options": {"no_such_option": 1}})),
+    (MPC2, dict(solver="ipopt", solver_options={"ipopt.max_iter": "x"})),
+])
+def test_unknown_solver_options_fail_at_construction(cls, kwargs):
+    with pytest.raises(ValueError, match="solver_options"):
+        cls(**kwargs)
+
+
+@pytest.mark.parametrize("retry", ["snopt", "sqpmethod", 1])
+def test_mpc2_validates_retry(retry):
+    with pytest.raises(ValueError, match="retry"):
+        MPC2(retry=retry)
+
+
+def test_solvers_print_nothing(capfd):
+    """IPOPT and CasADi write from C: capfd sees the file descriptors, not only sys.stdout."""
+    s = _short(fl.case(3, n_fish=1), 25)
+    fl.simulate(s, MPC2(horizon=15))                          # SQP fails, IPOPT retries
+    fl.simulate(s, MPC2(solver="ipopt", retry=None))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", SolverFailureWarning)
+        fl.simulate(s, MPC1(solver="ipopt", solver_options={"ipopt.max_iter": 1}))   # IPOPT failures
+        fl.simulate(s, MPC1(solver_options={"max_iter": 1}))                         # SQP failures
+    MPC1(horizon=3)
+    out, err = capfd.readouterr()
+    assert out == "" and err == ""

@@ -30,6 +30,17 @@ Readings of the paper we chose (paper Eqs. 8 and 9):
   the fish never shrink below w0 in these Cases, and a bound-constrained NLP is always
   feasible. The ``Delta f`` of Eq. 8d is only defined, never used, in the paper; MPC1 has
   no rate limit on f.
+* MPC2 retries a failed day with the other solver (``retry="ipopt"`` by default): the SQP
+  with its regularised Hessian converges slowly on MPC2's 4N-variable problems (median 26-42
+  iterations at N = 5 with one fish and at N = 10; it hit ``max_iter`` on 259 of 336 days
+  at N = 15 with ten fish, on 324-326 with one fish at N = 10-15), while IPOPT solves every
+  day in 5-7 iterations. So MPC2 caps the SQP at :data:`MPC2_SQP_MAX_ITER` iterations, solves
+  a day the SQP fails with IPOPT from the same start, and from then on tries IPOPT first
+  (the solver that solved the last day goes first). With ten fish at N = 5, the book's
+  Cases, the SQP never fails, so nothing changes there. A season with more than 1 %
+  failed days warns (:class:`SolverFailureWarning`); ``Result.summary["failed_solves"]``
+  counts them.
+* Unknown or ill-typed ``solver_options`` raise a ValueError at construction.
 * Solver failures never stop the loop: the controller falls back to its previous plan
   shifted by one day (the plan's last value is held; before any successful solve the
   fallback is ``f_max``, and for MPC2 the previous water setting) and records
@@ -39,6 +50,7 @@ from __future__ import annotations
 
 import math
 import time
+import warnings
 from dataclasses import dataclass
 from types import SimpleNamespace
 
@@ -78,6 +90,30 @@ def _check_horizon(horizon):
     if isinstance(horizon, bool) or not isinstance(horizon, (int, np.integer)) or not (1 <= horizon <= 60):
         raise ValueError(f"horizon must be a positive integer in [1, 60] days, got {horizon!r}")
     return int(horizon)
+
+
+def _check_solver_options(solver, options):
+    """Unknown or ill-typed solver options fail here, at construction, not at ``simulate``.
+
+    CasADi checks options when a solver is created, so a one-variable NLP is created with them.
+    """
+    import casadi as ca
+
+    x = ca.SX.sym("x")
+    try:
+        ca.nlpsol("check_options", solver, {"x": x, "f": x**2}, options)
+    except RuntimeError as exc:
+        lines = [ln.strip() for ln in str(exc).splitlines() if ln.strip()]
+        reason = next((ln.split(": ", 1)[-1] for ln in lines if "option" in ln.lower()), lines[0] if lines else "")
+        raise ValueError(f"solver_options are not valid {solver} options: {reason}") from None
+
+
+class SolverFailureWarning(RuntimeWarning):
+    """More than :data:`FAILURE_WARN_FRACTION` of a season's daily solves failed (fell back)."""
+
+
+#: Fraction of failed daily solves above which a season warns (:class:`SolverFailureWarning`).
+FAILURE_WARN_FRACTION = 0.01
 
 
 def _check_pair(name, pair, lo=-math.inf, hi=math.inf):
@@ -135,6 +171,8 @@ class _MPC(Controller):
             raise ValueError(f"solver_options must be a dict of CasADi/IPOPT options, got {solver_options!r}")
         self.solver_name = solver
         self.solver_options = dict(SOLVER_OPTIONS[solver], **(solver_options or {}))
+        _check_solver_options(solver, self.solver_options)
+        self._retry_name = None          # a second solver for the days the first fails (MPC2)
 
     # --- the NLP -----------------------------------------------------------------------
     def _build(self):  # pragma: no cover - abstract
@@ -150,6 +188,9 @@ class _MPC(Controller):
         if g is not None:
             nlp["g"] = g
         self.solver = ca.nlpsol("mpc", self.solver_name, nlp, self.solver_options)
+        self._retry = None if self._retry_name is None else \
+            ca.nlpsol("mpc_retry", self._retry_name, nlp, SOLVER_OPTIONS[self._retry_name])
+        self._first = 0                  # index of the solver tried first (0: solver, 1: retry)
         # a numeric copy of the cost, for tests and for the benchmark's comparisons
         self.cost_function = ca.Function("cost", [x, p], [f])
         nu = len(self.inputs)
@@ -166,20 +207,40 @@ class _MPC(Controller):
     def _fallback_plan(self, obs):  # pragma: no cover - abstract
         raise NotImplementedError
 
-    def _solve(self, obs: Observation, pvec, x0):
-        """Solve once; return (plan (N, nu), status, return_status, iterations, seconds)."""
-        t0 = time.perf_counter()
+    def _call(self, solver, pvec, x0):
+        """One solver call: (solution or None, success, return status, iterations)."""
         try:
-            sol = self.solver(x0=x0, p=pvec, lbx=self._lbx, ubx=self._ubx, lbg=self._lbg, ubg=self._ubg,
-                              lam_x0=self._lam_x, lam_g0=self._lam_g)
-            stats = self.solver.stats()
+            sol = solver(x0=x0, p=pvec, lbx=self._lbx, ubx=self._ubx, lbg=self._lbg, ubg=self._ubg,
+                         lam_x0=self._lam_x, lam_g0=self._lam_g)
+            stats = solver.stats()
             ok, ret, it = bool(stats.get("success", False)), str(stats.get("return_status", "?")), \
                 int(stats.get("iter_count", -1))
         except Exception as exc:  # a solver that raises must not stop the season
-            sol, ok, ret, it = None, False, type(exc).__name__, -1
+            return None, False, type(exc).__name__, -1
+        ok = ok and bool(np.all(np.isfinite(np.asarray(sol["x"], float))))
+        return sol, ok, ret, it
+
+    def _solve(self, obs: Observation, pvec, x0):
+        """Solve once (and retry with the second solver if any); return (plan (N, nu), status, seconds)."""
+        t0 = time.perf_counter()
+        if self._retry is None:
+            sol, ok, ret, it = self._call(self.solver, pvec, x0)
+        else:
+            # The solver that solved the last day goes first; on a failure the other one solves
+            # the same day from the same start. Once the first fails and the second succeeds,
+            # they swap: one failure costs one capped attempt, not one a day.
+            both = ((self.solver_name, self.solver), (self._retry_name, self._retry))
+            first, second = both[self._first], both[1 - self._first]
+            sol, ok, ret, it = self._call(first[1], pvec, x0)
+            ret = f"{first[0]}:{ret}"
+            if not ok:
+                sol, ok, ret2, it2 = self._call(second[1], pvec, x0)
+                ret, it = f"{ret}; {second[0]}:{ret2}", max(it, 0) + max(it2, 0)
+                if ok:
+                    self._first = 1 - self._first
         dt = time.perf_counter() - t0
         xs = None if sol is None else np.asarray(sol["x"], float).ravel()
-        if ok and np.all(np.isfinite(xs)):
+        if ok:
             self._lam_x = np.asarray(sol["lam_x"], float).ravel()
             self._lam_g = np.asarray(sol["lam_g"], float).ravel()
             plan = np.clip(xs, self._lbx, self._ubx).reshape(len(self.inputs), self.horizon).T
@@ -192,7 +253,18 @@ class _MPC(Controller):
             self._lam_g = np.zeros_like(self._lam_g)
             status = f"fallback:{ret}"
         self.solve_log.append(SolveRecord(obs.day, status, ret, it, dt))
+        if obs.index == self.scenario.n_days - 1:
+            self._warn_failures()
         return plan, status, dt
+
+    def _warn_failures(self) -> None:
+        """On the season's last day: warn if more than 1 % of the daily solves fell back."""
+        failed = sum(r.status != "ok" for r in self.solve_log)
+        n = len(self.solve_log)
+        if n and failed > FAILURE_WARN_FRACTION * n:
+            warnings.warn(f"{self!r}: {failed} of {n} daily solves failed and fell back to the shifted plan "
+                          f"({100 * failed / n:.1f} % > {100 * FAILURE_WARN_FRACTION:g} %); see solve_stats()",
+                          SolverFailureWarning, stacklevel=5)
 
     def _shifted(self):
         """Yesterday's plan shifted by one day, its last day held."""
@@ -274,6 +346,8 @@ class MPC1(_MPC):
 MPC2_TARGETS = {"T": 29.7, "DO": 5.0, "UIA": 0.03}
 MPC2_BOUNDS = {"f": (0.1, 1.0), "T": (24.0, 34.0), "DO": (1.0, 8.0), "UIA": (0.0, 0.06)}
 MPC2_RATES = {"f": None, "T": 1.0, "DO": 1.0, "UIA": 0.05}
+#: MPC2's SQP iteration cap; a day the SQP does not solve within it is retried with IPOPT.
+MPC2_SQP_MAX_ITER = 30
 
 
 class MPC2(_MPC):
@@ -301,6 +375,11 @@ class MPC2(_MPC):
       UIA <= UIA_crit), so the water's effect on growth is through tau(T) and on the biomass
       through the continuous mortality term k1(UIA).
 
+    ``retry`` (default ``"ipopt"``; None to disable) solves a day the first solver fails
+    with the other one before falling back (see the module docstring); ``solve_stats()``
+    says which solver solved each day (``return_status`` such as
+    ``"sqpmethod:Maximum_Iterations_Exceeded; ipopt:Solve_Succeeded"``).
+
     ``smooth=eps`` replaces fmin/fmax in the *prediction* model by smooth approximations
     (error <= eps/2 in sigma and v, see :func:`smooth_ops`); ``None`` uses the exact model.
     """
@@ -310,8 +389,16 @@ class MPC2(_MPC):
 
     def __init__(self, horizon: int = 5, lams=(0.001, 0.2, 0.5, 0.5), targets: dict | None = None,
                  bounds: dict | None = None, rates: dict | None = None, smooth: float | None = None,
-                 solver: str = "sqpmethod", solver_options: dict | None = None):
+                 solver: str = "sqpmethod", solver_options: dict | None = None, retry: str | None = "ipopt"):
+        if solver == "sqpmethod" and (solver_options is None or isinstance(solver_options, dict)):
+            # fail fast: the SQP's successful solves take <= 19 iterations at N = 5 and 10 fish;
+            # a day that needs more goes to the IPOPT retry instead of burning 100 iterations
+            solver_options = {"max_iter": MPC2_SQP_MAX_ITER, **(solver_options or {})}
         super().__init__(horizon, solver, solver_options)
+        if retry is not None and (retry not in SOLVERS or retry == solver):
+            raise ValueError(f"retry must be None or a solver among {SOLVERS} other than solver={solver!r}, "
+                             f"got {retry!r}")
+        self._retry_name = retry
         if not (isinstance(lams, (tuple, list)) and len(lams) == 4):
             raise ValueError(f"lams must be 4 weights (lam1..lam4), got {lams!r}")
         self.lams = tuple(check_real(f"lams[{i}]", v, 0.0) for i, v in enumerate(lams))
