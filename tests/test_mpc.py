@@ -157,7 +157,7 @@ def test_solver_exceptions_fall_back_to_shifted_plan(cls):
             self.solver = _Raising(self.solver, {10, 11, 12})
 
     s = _short(fl.case(3), 40)
-    c = Flaky(**({"retry": None} if cls is MPC2 else {}))
+    c = Flaky(**({"retry": False} if cls is MPC2 else {}))
     with pytest.warns(SolverFailureWarning, match="3 of 40"):
         r = fl.simulate(s, c)
     tr = r.trajectory
@@ -261,7 +261,7 @@ def test_mpc2_long_horizons_solve_every_day_at_ipopts_optimum(horizon, n_fish):
     """Where the SQP alone failed on most days (issue 11), the retry solves every day, at IPOPT's plan."""
     s = _short(fl.case(1, n_fish=n_fish), 40)
     r = fl.simulate(s, MPC2(horizon=horizon))
-    ref = fl.simulate(s, MPC2(horizon=horizon, solver="ipopt", retry=None))
+    ref = fl.simulate(s, MPC2(horizon=horizon, solver="ipopt", retry=False))
     assert r.summary["failed_solves"] == ref.summary["failed_solves"] == 0
     np.testing.assert_allclose(r.trajectory["weight_g"], ref.trajectory["weight_g"], rtol=1e-5)
     np.testing.assert_allclose(r.trajectory["T"], ref.trajectory["T"], atol=1e-3)
@@ -270,7 +270,7 @@ def test_mpc2_long_horizons_solve_every_day_at_ipopts_optimum(horizon, n_fish):
 def test_more_than_one_percent_failures_warn():
     s = _short(fl.case(1), 30)
     with pytest.warns(SolverFailureWarning, match="30 of 30 daily solves failed"):
-        r = fl.simulate(s, MPC2(retry=None, solver_options={"max_iter": 0}))
+        r = fl.simulate(s, MPC2(retry=False, solver_options={"max_iter": 0}))
     assert r.summary["failed_solves"] == 30
     with pytest.warns(SolverFailureWarning, match="30 of 30"):
         fl.simulate(s, MPC1(solver_options={"max_iter": 0}))
@@ -291,7 +291,7 @@ def test_unknown_solver_options_fail_at_construction(cls, kwargs):
         cls(**kwargs)
 
 
-@pytest.mark.parametrize("retry", ["snopt", "sqpmethod", 1])
+@pytest.mark.parametrize("retry", ["ipopt", None, 1])
 def test_mpc2_validates_retry(retry):
     with pytest.raises(ValueError, match="retry"):
         MPC2(retry=retry)
@@ -301,7 +301,7 @@ def test_solvers_print_nothing(capfd):
     """IPOPT and CasADi write from C: capfd sees the file descriptors, not only sys.stdout."""
     s = _short(fl.case(3, n_fish=1), 25)
     fl.simulate(s, MPC2(horizon=15))                          # SQP fails, IPOPT retries
-    fl.simulate(s, MPC2(solver="ipopt", retry=None))
+    fl.simulate(s, MPC2(solver="ipopt", retry=False))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", SolverFailureWarning)
         fl.simulate(s, MPC1(solver="ipopt", solver_options={"ipopt.max_iter": 1}))   # IPOPT failures

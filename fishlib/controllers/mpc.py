@@ -30,7 +30,7 @@ Readings of the paper we chose (paper Eqs. 8 and 9):
   the fish never shrink below w0 in these Cases, and a bound-constrained NLP is always
   feasible. The ``Delta f`` of Eq. 8d is only defined, never used, in the paper; MPC1 has
   no rate limit on f.
-* MPC2 retries a failed day with the other solver (``retry="ipopt"`` by default): the SQP
+* MPC2 retries a failed day with the other solver (``retry=True`` by default): the SQP
   with its regularised Hessian converges slowly on MPC2's 4N-variable problems (median 26-42
   iterations at N = 5 with one fish and at N = 10; it hit ``max_iter`` on 259 of 336 days
   at N = 15 with ten fish, on 324-326 with one fish at N = 10-15), while IPOPT solves every
@@ -375,8 +375,8 @@ class MPC2(_MPC):
       UIA <= UIA_crit), so the water's effect on growth is through tau(T) and on the biomass
       through the continuous mortality term k1(UIA).
 
-    ``retry`` (default ``"ipopt"``; None to disable) solves a day the first solver fails
-    with the other one before falling back (see the module docstring); ``solve_stats()``
+    ``retry=True`` (default) solves a day the first solver fails with the other one (IPOPT
+    for the SQP, the SQP for IPOPT) before falling back (see the module docstring); ``solve_stats()``
     says which solver solved each day (``return_status`` such as
     ``"sqpmethod:Maximum_Iterations_Exceeded; ipopt:Solve_Succeeded"``).
 
@@ -389,16 +389,16 @@ class MPC2(_MPC):
 
     def __init__(self, horizon: int = 5, lams=(0.001, 0.2, 0.5, 0.5), targets: dict | None = None,
                  bounds: dict | None = None, rates: dict | None = None, smooth: float | None = None,
-                 solver: str = "sqpmethod", solver_options: dict | None = None, retry: str | None = "ipopt"):
+                 solver: str = "sqpmethod", solver_options: dict | None = None, retry: bool = True):
         if solver == "sqpmethod" and (solver_options is None or isinstance(solver_options, dict)):
             # fail fast: the SQP's successful solves take <= 19 iterations at N = 5 and 10 fish;
             # a day that needs more goes to the IPOPT retry instead of burning 100 iterations
             solver_options = {"max_iter": MPC2_SQP_MAX_ITER, **(solver_options or {})}
         super().__init__(horizon, solver, solver_options)
-        if retry is not None and (retry not in SOLVERS or retry == solver):
-            raise ValueError(f"retry must be None or a solver among {SOLVERS} other than solver={solver!r}, "
-                             f"got {retry!r}")
-        self._retry_name = retry
+        if not isinstance(retry, (bool, np.bool_)):
+            raise ValueError(f"retry must be True (retry a failed day with the other solver) or False, got {retry!r}")
+        self.retry = bool(retry)
+        self._retry_name = next(k for k in SOLVERS if k != solver) if retry else None
         if not (isinstance(lams, (tuple, list)) and len(lams) == 4):
             raise ValueError(f"lams must be 4 weights (lam1..lam4), got {lams!r}")
         self.lams = tuple(check_real(f"lams[{i}]", v, 0.0) for i, v in enumerate(lams))
