@@ -87,3 +87,10 @@ clean:
 .PHONY: calibrate
 calibrate: $(STAMP)
 	FISHLIB_PROGRESS=text $(BIN)/python -m fishlib.estimation
+
+# Tests that need heavy extras (requirements-extra.txt: torch CPU wheel, Stable-Baselines3),
+# kept out of `make test`: PPO trains on the registered env (pytest marker sb3).
+.PHONY: test-extra
+test-extra: $(STAMP)
+	$(BIN)/python -m pip install --quiet -r requirements-extra.txt
+	FISHLIB_PROGRESS=off $(BIN)/python -m pytest -q -m sb3 tests
