@@ -5,6 +5,10 @@
 * food (g) = sum over days of R f w: the ration of one average fish (R = 0.10 of body weight
   at f = 1), as the paper's orders of magnitude imply (a few kg per fish and season).
 * deaths = fish stocked - fish alive at the end of the season.
+* FCR (feed conversion ratio, -) = food fed to the whole stock / biomass gained, with food
+  R f w per fish alive each day and the gain = final biomass - stocked biomass (the
+  "economic" FCR farmers quote: fish that died count as not gained). inf when nothing was
+  gained.
 """
 from __future__ import annotations
 
@@ -18,6 +22,13 @@ def rmse_pct(weight, reference) -> float:
 
 def food_g(f, weight, R: float) -> float:
     return float(R * np.sum(np.asarray(f, float) * np.asarray(weight, float)))
+
+
+def fcr(f, weight, alive, R: float, biomass_start: float, biomass_end: float) -> float:
+    """Feed conversion ratio: R sum(f w alive) / (biomass_end - biomass_start); inf if no gain."""
+    food = float(R * np.sum(np.asarray(f, float) * np.asarray(weight, float) * np.asarray(alive, float)))
+    gain = float(biomass_end) - float(biomass_start)
+    return food / gain if gain > 0 else float("inf")
 
 
 def stage_cost(weight, reference, f, lam: float):

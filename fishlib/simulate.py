@@ -9,8 +9,8 @@ import pandas as pd
 
 from . import metrics
 from .controllers.base import Controller, Decision, Observation
-from .model import step_day
 from .params import Params
+from .plants import as_plant
 from .scenarios import Scenario
 
 
@@ -44,41 +44,70 @@ def _as_decision(out, controller) -> Decision:
     return d
 
 
-def simulate(scenario: Scenario, controller: Controller, params: Params | None = None) -> Result:
+def simulate(scenario: Scenario, controller: Controller, params: Params | None = None, *, plant=None,
+             measurement=None, water: dict | None = None, seed=0) -> Result:
     """Run ``controller`` on ``scenario`` for the whole season and return a :class:`Result`.
 
     Each day: the controller observes the morning state and decides f (and, for MPC2, the
     water quality); the plant integrates the day; floor(p k1/100) fish die at its end. A
     population that dies out ends the season early: later rows have no fish, no food.
     ``params`` defaults to the scenario's parameters.
+
+    The plant is not the model (issue 9), through keyword arguments that default to today's
+    loop (plant = model, exact daily weight, the scenario's water):
+
+    * ``params`` is the controller's model (``controller.setup(scenario, params)``);
+    * ``plant`` is what is integrated: ``None`` (a :class:`~fishlib.plants.PopulationPlant` of
+      ``params``), a ``Params`` (a population plant with other parameters), or any
+      :class:`~fishlib.plants.Plant` (e.g. :class:`~fishlib.plants.IndividualFish`);
+    * ``measurement``: ``None`` (the true mean weight every morning) or a
+      :class:`~fishlib.measurement.Sampling`;
+    * ``water``: ``None`` (the scenario's profiles) or a dict of daily ``T``, ``DO``, ``UIA``
+      arrays that the plant meets and the morning observation reports; the scenario's own
+      profiles then stay what the controller knows in advance (e.g. the seasonal mean);
+    * ``seed`` (int or ``SeedSequence``) seeds the plant's and the measurement's draws,
+      from two independent child streams.
+
+    The trajectory's ``observed_g`` column is the weight the controller saw.
     """
     if not isinstance(scenario, Scenario):
         raise ValueError(f"scenario must be a fishlib Scenario, got {type(scenario).__name__}")
     p = scenario.params if params is None else params
+    plant_rng, meas_rng = (np.random.default_rng(s) for s in children(_seeds(seed), 2))
+    plant = as_plant(plant, p)
+    wT, wDO, wUIA = _water(scenario, water)
     controller.setup(scenario, p)
+    plant.reset(scenario, plant_rng)
     nd = scenario.n_days
-    cols = {k: np.zeros(nd) for k in ("weight_g", "biomass_g", "f", "T", "DO", "UIA", "solve_time_s")}
+    cols = {k: np.zeros(nd) for k in ("weight_g", "biomass_g", "f", "T", "DO", "UIA", "solve_time_s",
+                                      "observed_g")}
+    seen, seen_index = 0.0, 0
     alive_col = np.zeros(nd, dtype=np.int64)
     deaths_col = np.zeros(nd, dtype=np.int64)
     status = np.full(nd, "ok", dtype=object)
-    xi, alive = scenario.w0 * scenario.n_fish, scenario.n_fish
+    xi, alive = plant.biomass, plant.alive
     for i in range(nd):
         w = xi / alive if alive > 0 else 0.0
         cols["weight_g"][i], cols["biomass_g"][i], alive_col[i] = w, xi, alive
         if alive == 0:
-            cols["T"][i], cols["DO"][i], cols["UIA"][i] = scenario.T[i], scenario.DO[i], scenario.UIA[i]
+            cols["T"][i], cols["DO"][i], cols["UIA"][i] = wT[i], wDO[i], wUIA[i]
             status[i] = "no fish"
             continue
-        obs = Observation(day=i + 1, index=i, weight_g=w, biomass_g=xi, alive=int(alive), T=float(scenario.T[i]),
-                          DO=float(scenario.DO[i]), UIA=float(scenario.UIA[i]),
-                          reference_g=float(scenario.reference[i]))
+        sampled = measurement is None or measurement.is_sampling_day(i)
+        if sampled:
+            seen = w if measurement is None else measurement.measure(i, i + 1, plant, meas_rng)
+            seen_index = i
+        cols["observed_g"][i] = seen
+        obs = Observation(day=i + 1, index=i, weight_g=w if measurement is None else seen,
+                          biomass_g=xi if measurement is None else seen * alive, alive=int(alive), T=float(wT[i]),
+                          DO=float(wDO[i]), UIA=float(wUIA[i]), reference_g=float(scenario.reference[i]),
+                          sampled=sampled, sample_age_days=i - seen_index)
         d = _as_decision(controller.make_step(obs), controller)
         T = obs.T if d.T is None else d.T
         DO = obs.DO if d.DO is None else d.DO
         UIA = obs.UIA if d.UIA is None else d.UIA
-        xi, alive_new, deaths = step_day(xi, alive, d.f, T, DO, UIA, p)
-        xi, deaths = float(xi), int(deaths)
-        alive = int(alive_new)
+        deaths = plant.step(d.f, T, DO, UIA)
+        xi, alive = plant.biomass, plant.alive
         cols["f"][i], cols["T"][i], cols["DO"][i], cols["UIA"][i] = d.f, T, DO, UIA
         cols["solve_time_s"][i] = d.solve_time_s
         status[i] = d.status
@@ -86,13 +115,14 @@ def simulate(scenario: Scenario, controller: Controller, params: Params | None =
     traj = pd.DataFrame({"day": scenario.days, "weight_g": cols["weight_g"], "reference_g": scenario.reference,
                          "biomass_g": cols["biomass_g"], "alive": alive_col, "f": cols["f"], "T": cols["T"],
                          "DO": cols["DO"], "UIA": cols["UIA"], "deaths": deaths_col, "status": status,
-                         "solve_time_s": cols["solve_time_s"]})
+                         "solve_time_s": cols["solve_time_s"], "observed_g": cols["observed_g"]})
     final_w = xi / alive if alive > 0 else 0.0
     summary = {
         "deaths": int(scenario.n_fish - alive),
         "n_fish": int(scenario.n_fish),
         "rmse_pct": metrics.rmse_pct(traj["weight_g"], traj["reference_g"]),
         "food_g": metrics.food_g(traj["f"], traj["weight_g"], p.R),
+        "fcr": metrics.fcr(traj["f"], traj["weight_g"], traj["alive"], p.R, scenario.w0 * scenario.n_fish, xi),
         "final_weight_g": float(final_w),
         "final_biomass_g": float(xi),
         "failed_solves": int(np.sum([s not in ("ok", "no fish") for s in status])),
@@ -100,3 +130,33 @@ def simulate(scenario: Scenario, controller: Controller, params: Params | None =
     }
     return Result(scenario=scenario, controller=getattr(controller, "name", type(controller).__name__),
                   trajectory=traj, summary=summary)
+
+
+def children(ss: np.random.SeedSequence, n: int) -> list:
+    """The first ``n`` children of ``ss``, the same on every call (``ss.spawn`` would move on)."""
+    return [np.random.SeedSequence(ss.entropy, spawn_key=tuple(ss.spawn_key) + (k,), pool_size=ss.pool_size)
+            for k in range(n)]
+
+
+def _seeds(seed) -> np.random.SeedSequence:
+    if isinstance(seed, np.random.SeedSequence):
+        return seed
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"seed must be a non-negative integer or a numpy SeedSequence, got {seed!r}")
+    return np.random.SeedSequence(int(seed))
+
+
+def _water(scenario: Scenario, water):
+    """The water the plant meets: the scenario's profiles or ``water``'s arrays, checked."""
+    if water is None:
+        return scenario.T, scenario.DO, scenario.UIA
+    if not isinstance(water, dict) or set(water) != {"T", "DO", "UIA"}:
+        raise ValueError(f"water must be None or a dict with keys T, DO, UIA, got {water!r:.80}")
+    out = []
+    for k in ("T", "DO", "UIA"):
+        a = np.asarray(water[k], float)
+        if a.shape != (scenario.n_days,) or not np.isfinite(a).all() or (k != "T" and (a < 0).any()):
+            raise ValueError(f"water[{k!r}] must be {scenario.n_days} finite values"
+                             f"{' >= 0' if k != 'T' else ''}, got shape {a.shape}")
+        out.append(a)
+    return out

@@ -28,6 +28,10 @@ class Observation:
     DO: float           #: today's dissolved oxygen without control, mg/L
     UIA: float          #: today's unionized ammonia without control, mg/L
     reference_g: float  #: today's reference weight, g
+    #: False on days nobody weighs the fish: weight_g is then the last sample's value
+    #: (see fishlib.measurement); always True without a measurement model
+    sampled: bool = True
+    sample_age_days: int = 0  #: days since the weight_g shown was measured
 
 
 @dataclass(frozen=True)

@@ -205,6 +205,14 @@ class _MPC(Controller):
         return pd.DataFrame([r.__dict__ for r in self.solve_log])
 
 
+#: Solvers built by MPC1.setup, reused by every later MPC1 with the same configuration and
+#: model in this process (building the NLP costs ~0.1-0.25 s, a whole season's solves less).
+#: Keyed by everything the NLP depends on; bounded (oldest dropped first).
+_MPC1_CACHE: dict = {}
+_MPC1_CACHE_SIZE = 32
+FORECASTS = ("profile", "persistence")
+
+
 class MPC1(_MPC):
     """MPC of the feeding rate alone (paper Eq. 8), N = 6, lambda = 0.002.
 
@@ -215,13 +223,27 @@ class MPC1(_MPC):
 
     ``solver_options`` are merged into ``SOLVER_OPTIONS[solver]`` (e.g.
     ``{"max_iter": 0}``, or ``{"ipopt.max_iter": 0}`` with IPOPT, to force failures in tests).
+
+    For the robustness study (issue 9):
+
+    * ``forecast="profile"`` (default, the paper's MPC1) takes the water of later horizon days
+      from the scenario's profile: the truth when the plant meets the scenario's water, the
+      seasonal mean when ``simulate(..., water=...)`` gives the plant other water.
+      ``"persistence"`` holds today's measured water over the whole horizon.
+    * Between weighings (``Observation.sampled`` False, see :mod:`fishlib.measurement`) MPC1
+      does not use the held sample: it steps its own model (:func:`fishlib.model.step_day`,
+      its ``params``) from yesterday's estimate with the feeding it applied and the water it
+      measured yesterday, and solves from that mean weight times today's fish count.
+      On a weighing day the estimate restarts from the sample.
+    * The NLP solver is built once per process for a given configuration and model and
+      reused (``_MPC1_CACHE``); a reused solver gives bit-identical seasons (tests check it).
     """
 
     name = "MPC1"
     inputs = ("f",)
 
     def __init__(self, horizon: int = 6, lam: float = 0.002, f_min: float = 0.1, f_max: float = 1.0,
-                 solver: str = "sqpmethod", solver_options: dict | None = None):
+                 solver: str = "sqpmethod", solver_options: dict | None = None, forecast: str = "profile"):
         if solver == "sqpmethod" and (solver_options is None or isinstance(solver_options, dict)):
             # MPC1 has bounds only: eigenvalue reflection convexifies its QPs more reliably than
             # regularisation (with one fast-growing fish, "regularize" hit max_iter on 9 days of
@@ -233,6 +255,9 @@ class MPC1(_MPC):
         self.f_max = check_real("f_max", f_max, 0.0, 1.0)
         if not self.f_min < self.f_max:
             raise ValueError(f"f_min must be < f_max, got f_min={f_min}, f_max={f_max}")
+        if forecast not in FORECASTS:
+            raise ValueError(f"forecast must be one of {FORECASTS}, got {forecast!r}")
+        self.forecast = forecast
 
     def _build(self):
         import casadi as ca
@@ -248,13 +273,52 @@ class MPC1(_MPC):
             J += ((xi / n - ref[k]) / ref[k]) ** 2
         return F, P, J, None, np.full(N, self.f_min), np.full(N, self.f_max), np.zeros(0), np.zeros(0)
 
-    def parameters(self, obs: Observation) -> np.ndarray:
+    def _cache_key(self, params):
+        return (self.horizon, self.lam, self.f_min, self.f_max, self.solver_name, repr(self.solver_options), params)
+
+    def setup(self, scenario, params) -> None:
+        key = self._cache_key(params)
+        hit = _MPC1_CACHE.get(key)
+        if hit is None:
+            super().setup(scenario, params)
+            if len(_MPC1_CACHE) >= _MPC1_CACHE_SIZE:
+                _MPC1_CACHE.pop(next(iter(_MPC1_CACHE)))
+            _MPC1_CACHE[key] = (self.solver, self.cost_function, self._lbx, self._ubx, self._lbg, self._ubg)
+        else:
+            Controller.setup(self, scenario, params)
+            self.solver, self.cost_function, self._lbx, self._ubx, self._lbg, self._ubg = hit
+            self._plan = None
+            self._lam_x = np.zeros(self.horizon)
+            self._lam_g = np.zeros(0)
+            self.solve_log = []
+        # the profiles padded once with their last value past the season (see _pad)
+        N = self.horizon
+        self._padded = {k: np.concatenate([np.asarray(getattr(scenario, k), float),
+                                           np.full(N + 1, float(getattr(scenario, k)[-1]))])
+                        for k in ("T", "DO", "UIA", "reference")}
+        self._estimate = None     # (biomass, fish) the model predicted for this morning
+        self._applied = None      # yesterday's (f, T, DO, UIA)
+
+    def parameters(self, obs: Observation, biomass_g: float | None = None) -> np.ndarray:
         """The NLP parameter vector of a morning: state, water forecast, reference."""
-        N, s, i = self.horizon, self.scenario, obs.index
-        T, DO, UIA = (self._pad(getattr(s, k), i, N) for k in ("T", "DO", "UIA"))
-        T[0], DO[0], UIA[0] = obs.T, obs.DO, obs.UIA
-        ref = self._pad(s.reference, i + 1, N)
-        return np.concatenate([[obs.biomass_g, obs.alive], T, DO, UIA, ref])
+        N, i, pad = self.horizon, obs.index, self._padded
+        if self.forecast == "persistence":
+            T, DO, UIA = np.full(N, obs.T), np.full(N, obs.DO), np.full(N, obs.UIA)
+        else:
+            T, DO, UIA = pad["T"][i:i + N].copy(), pad["DO"][i:i + N].copy(), pad["UIA"][i:i + N].copy()
+            T[0], DO[0], UIA[0] = obs.T, obs.DO, obs.UIA
+        xi = obs.biomass_g if biomass_g is None else biomass_g
+        return np.concatenate([[xi, obs.alive], T, DO, UIA, pad["reference"][i + 1:i + 1 + N]])
+
+    def state_estimate(self, obs: Observation) -> float:
+        """This morning's biomass as MPC1 sees it: the sample's, or its model's between weighings."""
+        if obs.sampled or self._estimate is None or self._applied is None:
+            return obs.biomass_g
+        xi, n = self._estimate
+        xi_new, n_new, _ = model.step_day(xi, n, *self._applied, self.params)
+        n_new = int(n_new)
+        w = float(xi_new) / n_new if n_new > 0 else obs.weight_g
+        return w * obs.alive
 
     def _fallback_plan(self, obs):
         if self._plan is None:
@@ -262,12 +326,16 @@ class MPC1(_MPC):
         return self._shifted()
 
     def make_step(self, obs: Observation) -> Decision:
+        xi = self.state_estimate(obs)
         x0 = np.full(self.horizon, self.f_max) if self._plan is None else self._shifted()[:, 0]
-        plan, status, dt = self._solve(obs, self.parameters(obs), x0)
-        return Decision(f=float(plan[0, 0]), status=status, solve_time_s=dt)
+        plan, status, dt = self._solve(obs, self.parameters(obs, xi), x0)
+        f = float(plan[0, 0])
+        self._estimate, self._applied = (xi, obs.alive), (f, obs.T, obs.DO, obs.UIA)
+        return Decision(f=f, status=status, solve_time_s=dt)
 
     def __repr__(self) -> str:
-        return f"MPC1(horizon={self.horizon}, lam={self.lam})"
+        extra = "" if self.forecast == "profile" else f", forecast={self.forecast!r}"
+        return f"MPC1(horizon={self.horizon}, lam={self.lam}{extra})"
 
 
 #: MPC2's default water targets, bounds and daily rate limits (our choices; the paper gives none).

@@ -1,0 +1,268 @@
+"""The plant is not the model: plant parameter draws and the plants ``simulate`` can run.
+
+Parameter draws (both seeded, both return a list of :class:`~fishlib.params.Params`):
+
+* :func:`box_plants` -- each of ``names`` (default h, rho, m, n, k_min, j, T_opt) drawn
+  independently and uniformly in ``nominal * [1 - x, 1 + x]``.
+* :func:`gaussian_plants` -- ``names`` drawn from a multivariate normal with a given mean
+  vector and covariance (the calibration's, once ``data/calibrated_parameters.csv`` lands).
+  Draws that are not valid ``Params`` (say a negative k_min) are rejected and redrawn, so
+  the distribution is the normal truncated to valid parameters; the rejection count is
+  reported on ``gaussian_plants.last_rejected``.
+
+Plants (what ``simulate(..., plant=...)`` integrates):
+
+* :class:`PopulationPlant` -- the paper's population model, the book's plant until now:
+  biomass and a count of fish, :func:`fishlib.model.step_day` each day.
+* :class:`IndividualFish` -- heterogeneous fish under the per-capita reading: every fish
+  has its own weight, drawn at stocking as ``w0 * (1 + cv0 * z)`` (z standard normal,
+  truncated at +/- 3 sd, cv0 = 0.75 / 5.57 = 13.5 %, the day-0 spread of Dampin et al.
+  2012), and grows by the individual equation (paper Eq. 1) with the continuous mortality
+  term applied to each fish (``-(k1/100) w_i``), so that the sum over fish is the per-capita
+  population equation. floor(p k1/100) fish die at the day's end, as in the population
+  model; *which* fish die is drawn at random (seeded), and a dead fish takes its weight
+  with it. With identical fish it therefore reproduces ``PopulationPlant`` with
+  ``growth="per_capita"`` exactly on days without deaths, and always under
+  ``mortality_term="deaths"`` (tests check both); under ``"continuous"`` the population
+  model keeps the dead fish's biomass on the day they die, the individual plant does not. The printed reading
+  (xi**m on the total biomass) has no individual fish in it, so ``IndividualFish`` refuses
+  ``growth="printed"``.
+"""
+from __future__ import annotations
+
+from dataclasses import fields
+
+import numpy as np
+
+from . import model
+from .checks import check_int, check_real
+from .data import load_growth
+from .params import Params
+
+#: Parameters of the +/- x % box (issue 9): growth coefficient, photoperiod, the two exponents,
+#: fasting catabolism and its temperature coefficient, the optimal temperature.
+BOX_NAMES = ("h", "rho", "m", "n", "k_min", "j", "T_opt")
+_NUMERIC = tuple(f.name for f in fields(Params) if f.name not in ("growth", "mortality_term"))
+
+
+def _check_names(names) -> tuple:
+    names = tuple(names)
+    bad = [n for n in names if n not in _NUMERIC]
+    if not names or bad:
+        raise ValueError(f"names must be numeric Params fields {_NUMERIC}, got unknown {bad or 'none'}")
+    return names
+
+
+def _rng(seed) -> np.random.Generator:
+    return seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
+
+
+def box_plants(n: int, rel: float = 0.1, names=BOX_NAMES, base: Params | None = None, seed=0) -> list[Params]:
+    """``n`` plants with each of ``names`` uniform in ``nominal * [1 - rel, 1 + rel]``.
+
+    Parameters
+    ----------
+    n : int
+        Number of plants (>= 1).
+    rel : float
+        Half-width of the box as a fraction of the nominal value, in [0, 0.5].
+    names : sequence of str
+        The ``Params`` fields to vary (default :data:`BOX_NAMES`).
+    base : Params
+        The nominal parameters (default ``Params.for_cases()``).
+    seed : int, SeedSequence or Generator
+        Seed of the draw.
+
+    Returns
+    -------
+    list of Params
+    """
+    n = check_int("n", n, 1)
+    rel = check_real("rel", rel, 0.0, 0.5)
+    names = _check_names(names)
+    base = Params.for_cases() if base is None else base
+    u = _rng(seed).uniform(-1.0, 1.0, size=(n, len(names)))
+    out = []
+    for row in u:
+        changes = {k: getattr(base, k) * (1.0 + rel * x) for k, x in zip(names, row)}
+        try:
+            out.append(base.replace(**changes))
+        except ValueError as exc:
+            raise ValueError(f"rel={rel} takes a parameter out of its valid range: {exc}") from exc
+    return out
+
+
+def gaussian_plants(n: int, names, mean, cov, base: Params | None = None, seed=0,
+                    max_tries: int = 100) -> list[Params]:
+    """``n`` plants with ``names`` drawn from N(mean, cov), invalid draws rejected.
+
+    Parameters
+    ----------
+    n : int
+        Number of plants (>= 1).
+    names : sequence of str
+        The ``Params`` fields drawn, in the order of ``mean`` and ``cov``.
+    mean : array_like, shape (k,)
+        Mean vector.
+    cov : array_like, shape (k, k)
+        Covariance, symmetric positive semi-definite.
+    base : Params
+        The values of the fields not drawn (default ``Params.for_cases()``).
+    seed : int, SeedSequence or Generator
+        Seed of the draw.
+    max_tries : int
+        Draws allowed per accepted plant before giving up (ValueError).
+
+    Returns
+    -------
+    list of Params
+    """
+    n = check_int("n", n, 1)
+    names = _check_names(names)
+    mean = np.asarray(mean, float)
+    cov = np.asarray(cov, float)
+    k = len(names)
+    if mean.shape != (k,) or not np.isfinite(mean).all():
+        raise ValueError(f"mean must be {k} finite numbers (one per name), got shape {mean.shape}")
+    if cov.shape != (k, k) or not np.isfinite(cov).all() or not np.allclose(cov, cov.T):
+        raise ValueError(f"cov must be a finite symmetric {k}x{k} matrix, got shape {cov.shape}")
+    if np.linalg.eigvalsh(cov).min() < -1e-12 * max(1.0, np.abs(cov).max()):
+        raise ValueError("cov must be positive semi-definite")
+    base = Params.for_cases() if base is None else base
+    rng = _rng(seed)
+    out, rejected = [], 0
+    while len(out) < n:
+        x = rng.multivariate_normal(mean, cov, method="eigh")
+        try:
+            out.append(base.replace(**dict(zip(names, map(float, x)))))
+        except ValueError:
+            rejected += 1
+            if rejected > max_tries * n:
+                raise ValueError(f"more than {max_tries} invalid draws per plant: mean/cov put most of the "
+                                 "mass outside valid Params") from None
+    gaussian_plants.last_rejected = rejected
+    return out
+
+
+gaussian_plants.last_rejected = 0
+
+
+def day0_cv() -> float:
+    """Coefficient of variation of the stocked fish: day-0 sd / mean of Dampin et al. (2012)."""
+    g = load_growth()
+    row = g.loc[g["day"] == 0].iloc[0]
+    return float(row["std_weight_g"] / row["mean_weight_g"])
+
+
+class Plant:
+    """What ``simulate`` integrates. ``reset`` once per season, then ``step`` once a day.
+
+    Subclasses expose ``biomass`` (g), ``alive`` (fish) and ``weights`` (the individual
+    weights of the fish alive, or None when the plant has no individual fish).
+    """
+
+    params: Params
+
+    def reset(self, scenario, rng: np.random.Generator) -> None:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def step(self, f, T, DO, UIA) -> int:  # pragma: no cover - abstract
+        """Integrate one day; return the fish that died at its end."""
+        raise NotImplementedError
+
+    weights = None
+
+
+class PopulationPlant(Plant):
+    """The population model (biomass and a fish count), exactly :func:`fishlib.model.step_day`."""
+
+    def __init__(self, params: Params):
+        if not isinstance(params, Params):
+            raise ValueError(f"params must be a fishlib Params, got {type(params).__name__}")
+        self.params = params
+
+    def reset(self, scenario, rng=None) -> None:
+        self.biomass, self.alive = scenario.w0 * scenario.n_fish, scenario.n_fish
+
+    def step(self, f, T, DO, UIA) -> int:
+        xi, alive, deaths = model.step_day(self.biomass, self.alive, f, T, DO, UIA, self.params)
+        self.biomass, self.alive = float(xi), int(alive)
+        return int(deaths)
+
+    def __repr__(self) -> str:
+        return f"PopulationPlant({self.params!r})"
+
+
+class IndividualFish(Plant):
+    """Every fish simulated on its own, per-capita growth (see the module docstring).
+
+    ``cv0`` is the spread of the stocked weights (default :func:`day0_cv`, 13.5 %); the
+    draw is truncated at +/- 3 sd so no fish starts at or below zero.
+    """
+
+    def __init__(self, params: Params, cv0: float | None = None):
+        if not isinstance(params, Params):
+            raise ValueError(f"params must be a fishlib Params, got {type(params).__name__}")
+        if params.growth != "per_capita":
+            raise ValueError("IndividualFish needs params.growth='per_capita' (the printed reading has no "
+                             "individual fish); use params.replace(growth='per_capita')")
+        self.params = params
+        self.cv0 = day0_cv() if cv0 is None else check_real("cv0", cv0, 0.0, 1.0 / 3.0, hi_open=True)
+
+    def reset(self, scenario, rng: np.random.Generator) -> None:
+        z = np.clip(rng.standard_normal(scenario.n_fish), -3.0, 3.0)
+        self.w = scenario.w0 * (1.0 + self.cv0 * z)
+        self._rng = rng
+
+    @property
+    def alive(self) -> int:
+        return int(self.w.size)
+
+    @property
+    def biomass(self) -> float:
+        return float(self.w.sum()) if self.w.size else 0.0
+
+    @property
+    def weights(self) -> np.ndarray:
+        return self.w
+
+    def _rate(self, w, f, T, DO, UIA):
+        p = self.params
+        r = model.individual_rate(w, f, T, DO, UIA, p)
+        if p.mortality_term == "continuous":  # the printed (k1/100) xi, shared out per fish
+            r = r - model.mortality(UIA, p) / 100.0 * np.fmax(w, 0.0)
+        return r
+
+    def step(self, f, T, DO, UIA) -> int:
+        if self.w.size == 0:
+            return 0
+        w = np.fmax(model.rk4(lambda x: self._rate(x, f, T, DO, UIA), self.w), 0.0)
+        deaths = int(model.daily_deaths(np.int64(w.size), UIA, self.params))
+        if deaths:
+            dead = self._rng.choice(w.size, size=deaths, replace=False)
+            w = np.delete(w, dead)
+        self.w = w
+        return deaths
+
+    def __repr__(self) -> str:
+        return f"IndividualFish({self.params!r}, cv0={self.cv0:.4f})"
+
+
+def as_plant(plant, default: Params) -> Plant:
+    """A :class:`Plant` from ``None`` (``default`` params), a ``Params`` or a ``Plant``."""
+    if plant is None:
+        return PopulationPlant(default)
+    if isinstance(plant, Params):
+        return PopulationPlant(plant)
+    if isinstance(plant, Plant):
+        return plant
+    raise ValueError(f"plant must be None, a Params or a fishlib.plants.Plant, got {type(plant).__name__}")
+
+
+def mean_weight(plant: Plant) -> float:
+    """Mean weight of the fish alive (0 when none is)."""
+    return plant.biomass / plant.alive if plant.alive > 0 else 0.0
+
+
+__all__ = ["BOX_NAMES", "box_plants", "gaussian_plants", "day0_cv", "Plant", "PopulationPlant", "IndividualFish",
+           "as_plant", "mean_weight"]

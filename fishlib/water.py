@@ -1,0 +1,140 @@
+"""Water that is not known in advance: an AR(1) process around the pond's measured means.
+
+Dampin et al. (2012) report only a mean and a standard deviation per quantity for the whole
+culture (``data/tilapia_pond_conditions_dampin2012.csv``), no time series, so the day-to-day
+autocorrelation is our choice: ``phi = 0.9`` per day by default, a correlation time
+``-1/ln(phi)`` of about 9.5 days (weather and pond chemistry change over days, not hours).
+
+Our readings, stated:
+
+* Temperature: ``T_d = base_d + z_d * sd_T`` with ``z`` a unit-variance AR(1)
+  (``z_d = phi z_{d-1} + sqrt(1 - phi**2) eps_d``, ``z_1 ~ N(0, 1)``, stationary from day 1).
+* DO and UIA are positive, so they vary multiplicatively (lognormal): ``x_d = base_d *
+  exp(s z_d - s**2 / 2)`` with ``s**2 = ln(1 + cv**2)``, which has mean ``base_d`` and
+  coefficient of variation ``cv`` (the measured sd / mean). The three quantities use
+  independent AR(1) draws.
+* ``around="pond"`` puts ``base`` at the pond's measured means (T 29.7 degC, DO 9.6 mg/L,
+  UIA from total ammonia, below); ``around="scenario"`` puts it at a scenario's own daily
+  profile (for instance the calibrated Case water), so only the day-to-day variation is the
+  pond's.
+* UIA (unionized ammonia) is not in the data; total ammonia-N is (0.83 +/- 0.48 mg/L).
+  The unionized fraction at the pond's mean pH 8.3 and 29.7 degC is Emerson et al.'s (1975)
+  ``1 / (1 + 10**(pKa - pH))`` with ``pKa = 0.09018 + 2729.92 / (T + 273.15)``, 0.136, so
+  UIA has mean 0.113 mg/L and the ammonia's coefficient of variation 0.58.
+
+The *seasonal mean* (``WaterModel.seasonal_mean``) is the ``base`` profile: what a forecast
+knows without seeing the season. :func:`forecast` builds the water forecasts the MPC
+controllers can use: ``"persistence"`` (today's value for every day of the horizon) and
+``"profile"`` (the scenario's profile: the seasonal mean when the plant's water is drawn
+from a :class:`WaterModel` and the controller is given the seasonal-mean scenario).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .checks import check_real
+from .data import load_pond_conditions
+
+#: Default lag-1 autocorrelation of the daily water (our choice, see the module docstring).
+PHI = 0.9
+AROUND = ("pond", "scenario")
+FORECASTS = ("profile", "persistence")
+
+
+def unionized_fraction(T: float, pH: float) -> float:
+    """Fraction of total ammonia that is unionized (Emerson et al. 1975), in (0, 1)."""
+    pka = 0.09018 + 2729.92 / (T + 273.15)
+    return 1.0 / (1.0 + 10.0 ** (pka - pH))
+
+
+def ar1(n: int, phi: float, rng: np.random.Generator) -> np.ndarray:
+    """A stationary unit-variance AR(1) path of length ``n`` (z_1 ~ N(0, 1))."""
+    eps = rng.standard_normal(n)
+    z = np.empty(n)
+    z[0] = eps[0]
+    c = math.sqrt(1.0 - phi * phi)
+    for i in range(1, n):
+        z[i] = phi * z[i - 1] + c * eps[i]
+    return z
+
+
+@dataclass(frozen=True)
+class WaterModel:
+    """Daily water drawn as AR(1) around a base profile (see the module docstring).
+
+    ``T_sd`` is in degC; ``DO_cv`` and ``UIA_cv`` are coefficients of variation (-).
+    """
+
+    T_mean: float
+    T_sd: float
+    DO_mean: float
+    DO_cv: float
+    UIA_mean: float
+    UIA_cv: float
+    phi: float = PHI
+    around: str = "pond"
+
+    def __post_init__(self):
+        check_real("phi", self.phi, 0.0, 1.0, hi_open=True)
+        for name in ("T_sd", "DO_cv", "UIA_cv"):
+            check_real(name, getattr(self, name), 0.0)
+        for name in ("DO_mean", "UIA_mean"):
+            check_real(name, getattr(self, name), 0.0)
+        check_real("T_mean", self.T_mean)
+        if self.around not in AROUND:
+            raise ValueError(f"around must be one of {AROUND}, got {self.around!r}")
+
+    @classmethod
+    def pond(cls, phi: float = PHI, around: str = "pond", path=None) -> "WaterModel":
+        """The pond's measured means and spreads (Dampin et al. 2012), autocorrelation ``phi``."""
+        d = load_pond_conditions(path)
+        T, T_sd = float(d.loc["temperature", "mean"]), float(d.loc["temperature", "std"])
+        pH = float(d.loc["pH", "mean"])
+        frac = unionized_fraction(T, pH)
+        return cls(T_mean=T, T_sd=T_sd,
+                   DO_mean=float(d.loc["dissolved_oxygen", "mean"]),
+                   DO_cv=float(d.loc["dissolved_oxygen", "std"] / d.loc["dissolved_oxygen", "mean"]),
+                   UIA_mean=float(d.loc["ammonia", "mean"]) * frac,
+                   UIA_cv=float(d.loc["ammonia", "std"] / d.loc["ammonia", "mean"]),
+                   phi=phi, around=around)
+
+    def seasonal_mean(self, scenario) -> dict:
+        """The base profile (T, DO, UIA arrays over the scenario's days): the water's mean."""
+        if self.around == "scenario":
+            return {k: np.asarray(getattr(scenario, k), float).copy() for k in ("T", "DO", "UIA")}
+        n = scenario.n_days
+        return {"T": np.full(n, self.T_mean), "DO": np.full(n, self.DO_mean), "UIA": np.full(n, self.UIA_mean)}
+
+    def sample(self, scenario, rng: np.random.Generator) -> dict:
+        """One season of water (T, DO, UIA arrays), drawn with ``rng``."""
+        base = self.seasonal_mean(scenario)
+        n = scenario.n_days
+        zT, zD, zU = (ar1(n, self.phi, rng) for _ in range(3))
+        out = {"T": base["T"] + self.T_sd * zT}
+        for key, cv, z in (("DO", self.DO_cv, zD), ("UIA", self.UIA_cv, zU)):
+            s = math.sqrt(math.log1p(cv * cv))
+            out[key] = base[key] * np.exp(s * z - 0.5 * s * s)
+        return out
+
+
+def forecast(kind: str, profile: dict, index: int, horizon: int, today: dict) -> dict:
+    """Water over the horizon (days index .. index+horizon-1): T, DO, UIA arrays.
+
+    Day 0 is always today's measurement. ``"profile"``: later days from ``profile`` (padded
+    with its last value past the season); ``"persistence"``: today's value held.
+    """
+    if kind not in FORECASTS:
+        raise ValueError(f"forecast must be one of {FORECASTS}, got {kind!r}")
+    out = {}
+    for k in ("T", "DO", "UIA"):
+        if kind == "persistence":
+            a = np.full(horizon, float(today[k]))
+        else:
+            arr = np.asarray(profile[k], float)
+            a = arr[np.minimum(np.arange(index, index + horizon), arr.size - 1)].copy()
+            a[0] = today[k]
+        out[k] = a
+    return out
