@@ -30,7 +30,9 @@ Plants (what ``simulate(..., plant=...)`` integrates):
 """
 from __future__ import annotations
 
+import math
 from dataclasses import fields
+from types import SimpleNamespace
 
 import numpy as np
 
@@ -173,8 +175,31 @@ class Plant:
     weights = None
 
 
+#: Scalar backend of the model for one season's plant: Python floats where numpy scalars
+#: cost ~1 us an operation. It keeps numpy's exp (math.exp differs from it in the last bit for
+#: ~5 % of arguments) and makes ``where`` return a 0-d array, so tau's ``r**4`` is numpy's
+#: power too; the result is bit-identical to :func:`fishlib.model.step_day` (tests check it
+#: on random inputs under every reading) at ~2x its speed.
+_SCALAR = SimpleNamespace(exp=lambda x: float(np.exp(x)), fmin=min, fmax=max,
+                          where=lambda c, a, b: np.asarray(a if c else b), floor=math.floor)
+
+
+def step_day_scalar(xi: float, n_alive: int, f, T, DO, UIA, params: Params):
+    """:func:`fishlib.model.step_day` for Python scalars: (biomass, fish alive, deaths)."""
+    xi_new = float(model.step_biomass(xi, n_alive, f, T, DO, UIA, params, ops=_SCALAR))
+    k1 = float(model.mortality(UIA, params, ops=_SCALAR))
+    deaths = min(int(math.floor(n_alive * k1 / 100.0 + 1e-9)), n_alive)   # as model.daily_deaths
+    alive = n_alive - deaths
+    if params.mortality_term == "deaths":
+        xi_new = xi_new * alive / max(n_alive, 1)
+    return (xi_new if alive > 0 else 0.0), alive, deaths
+
+
 class PopulationPlant(Plant):
-    """The population model (biomass and a fish count), exactly :func:`fishlib.model.step_day`."""
+    """The population model (biomass and a fish count): :func:`fishlib.model.step_day`.
+
+    Integrated with :func:`step_day_scalar`, bit-identical to ``step_day`` and faster.
+    """
 
     def __init__(self, params: Params):
         if not isinstance(params, Params):
@@ -182,12 +207,12 @@ class PopulationPlant(Plant):
         self.params = params
 
     def reset(self, scenario, rng=None) -> None:
-        self.biomass, self.alive = scenario.w0 * scenario.n_fish, scenario.n_fish
+        self.biomass, self.alive = float(scenario.w0 * scenario.n_fish), int(scenario.n_fish)
 
     def step(self, f, T, DO, UIA) -> int:
-        xi, alive, deaths = model.step_day(self.biomass, self.alive, f, T, DO, UIA, self.params)
-        self.biomass, self.alive = float(xi), int(alive)
-        return int(deaths)
+        self.biomass, self.alive, deaths = step_day_scalar(self.biomass, self.alive, float(f), float(T), float(DO),
+                                                           float(UIA), self.params)
+        return deaths
 
     def __repr__(self) -> str:
         return f"PopulationPlant({self.params!r})"

@@ -23,9 +23,11 @@ number of workers (tests/test_sweep.py checks in-process, 2 processes and a 2-wo
 exception; they are measurements of the machine, not results.
 
 Cells are sent in chunks (``chunksize`` cells per task, default about four tasks per worker)
-to keep the per-task overhead small; a chunk's cells run one after the other, each
-controller reused across its cells (``setup`` resets a controller's season state, and
-MPC1 reuses its solver, see :class:`fishlib.controllers.MPC1`).
+to keep the per-task overhead small. In a chunk, the MPC1 cells of one controller run in
+lockstep with one solver call per day for all of them (:mod:`fishlib.batching`; identical
+plans), the others one after the other; each controller is reused across its cells
+(``setup`` resets a controller's season state, and MPC1 reuses its solver, see
+:class:`fishlib.controllers.MPC1`).
 
 The result is a tidy DataFrame, one row per cell: ``plant``, ``setting``, ``controller``,
 the plant's varied parameters as ``plant_<name>``, and the season summary of
@@ -38,6 +40,7 @@ from __future__ import annotations
 import concurrent.futures as cf
 import math
 from dataclasses import dataclass, fields
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -113,9 +116,30 @@ def run_cell(scenario, plant: Params, setting: Setting, controller, seed: np.ran
     return {k: r.summary[k] for k in RESULT_KEYS}
 
 
-def _run_chunk(scenario, cells):
-    """Run a list of (key, plant, setting, controller, seed) cells; return [(key, summary)]."""
-    return [(key, run_cell(scenario, plant, setting, ctrl, ss)) for key, plant, setting, ctrl, ss in cells]
+def _job(scenario, cell, controller):
+    _, plant, setting, _, ss = cell
+    return run_cell(scenario, plant, setting, controller, ss)
+
+
+def _run_chunk(scenario, cells, lockstep=True):
+    """Run a list of (key, plant, setting, controller, seed) cells; return [(key, summary)].
+
+    MPC1 cells of the same controller run in lockstep (:func:`fishlib.batching.run_lockstep`),
+    one mapped solver call per day for all of them; the others one after the other.
+    """
+    from .batching import run_lockstep
+    from .controllers import MPC1
+
+    out, groups = [], {}
+    for cell in cells:
+        if lockstep and type(cell[3]) is MPC1:
+            groups.setdefault(id(cell[3]), []).append(cell)
+        else:
+            out.append((cell[0], _job(scenario, cell, cell[3])))
+    for group in groups.values():
+        res = run_lockstep([partial(_job, scenario, c) for c in group], group[0][3], scenario.params)
+        out.extend((c[0], r) for c, r in zip(group, res))
+    return out
 
 
 def _varied(plants, nominal: Params) -> list[str]:
@@ -154,7 +178,7 @@ def _n_workers(executor) -> int:
 
 def run_study(scenario, plants, controllers: dict, settings=(Setting(),), seed: int = 0, *, executor=None,
               client=None, workers: int | None = None, chunksize: int | None = None,
-              progress: bool = True) -> pd.DataFrame:
+              lockstep: bool = True, progress: bool = True) -> pd.DataFrame:
     """Run every (plant, setting, controller) cell and return the tidy table.
 
     Parameters
@@ -177,7 +201,11 @@ def run_study(scenario, plants, controllers: dict, settings=(Setting(),), seed: 
     workers : int, optional
         Run on a ``ProcessPoolExecutor`` with this many local processes.
     chunksize : int, optional
-        Cells per task (default: about four tasks per worker, at most 64 cells).
+        Cells per task (default: about four tasks per worker, at most 64 cells; in
+        process, 64).
+    lockstep : bool
+        Run a chunk's MPC1 cells in lockstep, their daily NLPs in one solver call
+        (:mod:`fishlib.batching`); False runs them one by one. Same table either way.
     progress : bool
         Show a progress bar over the cells.
 
@@ -206,22 +234,24 @@ def run_study(scenario, plants, controllers: dict, settings=(Setting(),), seed: 
     n_s = len(settings)
     pair_seeds = np.random.SeedSequence(seed).spawn(len(plants) * n_s)
     labels = list(controllers)
+    # controller-major, so that a chunk holds many cells of one controller (lockstep batches)
     cells = [((i, s, c), plants[i], settings[s], controllers[labels[c]], pair_seeds[i * n_s + s])
-             for i in range(len(plants)) for s in range(n_s) for c in range(len(labels))]
+             for c in range(len(labels)) for i in range(len(plants)) for s in range(n_s)]
 
     ex, owned = _executor(executor, client, workers)
     results = {}
     bar = tqdm(total=len(cells), desc="study", unit="season", disable=not progress, leave=False)
     try:
         if ex is None:
-            for cell in cells:
-                key, summary = _run_chunk(scenario, [cell])[0]
-                results[key] = summary
-                bar.update(1)
+            size = check_int("chunksize", chunksize or 64, 1)
+            for k in range(0, len(cells), size):
+                for key, summary in _run_chunk(scenario, cells[k:k + size], lockstep):
+                    results[key] = summary
+                bar.update(min(size, len(cells) - k))
         else:
             size = chunksize or max(1, min(64, math.ceil(len(cells) / (4 * _n_workers(ex)))))
             size = check_int("chunksize", size, 1)
-            futures = {ex.submit(_run_chunk, scenario, cells[k:k + size]): min(size, len(cells) - k)
+            futures = {ex.submit(_run_chunk, scenario, cells[k:k + size], lockstep): min(size, len(cells) - k)
                        for k in range(0, len(cells), size)}
             for fut in cf.as_completed(futures):
                 for key, summary in fut.result():

@@ -59,6 +59,21 @@ def test_gaussian_plants_reject_invalid_draws_and_bad_input():
         gaussian_plants(3, ("k_min",), [-1.0], [[1e-6]], max_tries=2)
 
 
+def test_scalar_plant_step_is_bit_identical_to_step_day():
+    from fishlib.model import step_day
+    from fishlib.plants import step_day_scalar
+
+    rng = np.random.default_rng(0)
+    readings = [Params.for_cases(), _per_capita(), Params.for_cases(mortality_term="deaths")]
+    for _ in range(3000):
+        xi, n = rng.uniform(1, 5000), int(rng.integers(1, 40))
+        u = (rng.uniform(0, 1), rng.uniform(18, 42), rng.uniform(0, 6), rng.choice([rng.uniform(0, 1.5), 0.653]))
+        for p in readings:
+            a = step_day(xi, n, *u, p)
+            b = step_day_scalar(xi, n, *map(float, u), p)
+            assert (float(a[0]), int(a[1]), int(a[2])) == b
+
+
 # --- individual fish ------------------------------------------------------------------
 def _per_capita(**kw):
     return Params.for_cases(growth="per_capita", **kw)

@@ -101,3 +101,16 @@ def test_bad_arguments():
         run_study(SC, plants, _controllers(), executor="dask")
     with pytest.raises(ValueError, match="Setting.measurement"):
         Setting("x", measurement=5)
+
+
+def test_lockstep_mpc1_matches_one_by_one_including_failures():
+    # max_iter=1 makes the SQP fail on the days that need two iterations: those go through the
+    # ordinary path and its fallback in both runs
+    plants = box_plants(4, 0.1, seed=6)
+    ctrls = {"MPC1": MPC1(), "MPC1 max_iter=1": MPC1(solver_options={"max_iter": 1})}
+    settings = SETTINGS[:2]
+    a = run_study(SC, plants, ctrls, settings, seed=2, lockstep=False, progress=False)
+    b = run_study(SC, plants, ctrls, settings, seed=2, progress=False)
+    pd.testing.assert_frame_equal(_results(a), _results(b), check_exact=True)
+    assert (b.loc[b.controller == "MPC1", "failed_solves"] == 0).all()
+    assert (b.loc[b.controller == "MPC1 max_iter=1", "failed_solves"] > 0).all()

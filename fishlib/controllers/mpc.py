@@ -37,6 +37,7 @@ Readings of the paper we chose (paper Eqs. 8 and 9):
 """
 from __future__ import annotations
 
+import copy
 import math
 import time
 from dataclasses import dataclass
@@ -276,21 +277,49 @@ class MPC1(_MPC):
     def _cache_key(self, params):
         return (self.horizon, self.lam, self.f_min, self.f_max, self.solver_name, repr(self.solver_options), params)
 
-    def setup(self, scenario, params) -> None:
+    def _cached(self, params) -> dict:
+        """The solver (and friends) for this configuration and model, built on first use."""
+        import casadi as ca
+
         key = self._cache_key(params)
-        hit = _MPC1_CACHE.get(key)
-        if hit is None:
-            super().setup(scenario, params)
+        entry = _MPC1_CACHE.get(key)
+        if entry is None:
+            builder = copy.copy(self)
+            builder.params = params
+            x, p, f, _, lbx, ubx, lbg, ubg = builder._build()
+            entry = {"solver": ca.nlpsol("mpc", self.solver_name, {"x": x, "p": p, "f": f}, self.solver_options),
+                     "cost_function": ca.Function("cost", [x, p], [f]), "bounds": (lbx, ubx, lbg, ubg),
+                     "nlp": (x, p, f)}
             if len(_MPC1_CACHE) >= _MPC1_CACHE_SIZE:
                 _MPC1_CACHE.pop(next(iter(_MPC1_CACHE)))
-            _MPC1_CACHE[key] = (self.solver, self.cost_function, self._lbx, self._ubx, self._lbg, self._ubg)
-        else:
-            Controller.setup(self, scenario, params)
-            self.solver, self.cost_function, self._lbx, self._ubx, self._lbg, self._ubg = hit
-            self._plan = None
-            self._lam_x = np.zeros(self.horizon)
-            self._lam_g = np.zeros(0)
-            self.solve_log = []
+            _MPC1_CACHE[key] = entry
+        return entry
+
+    def lockstep_functions(self, params):
+        """(solver, KKT residual function, tol_du, tol_pr) for :mod:`fishlib.batching`."""
+        import casadi as ca
+
+        entry = self._cached(params)
+        if "kkt" not in entry:
+            x, p, f = entry["nlp"]
+            lam, lo, hi = (ca.SX.sym(k, x.numel()) for k in ("lam", "lo", "hi"))
+            du = ca.norm_inf(ca.gradient(f, x) + lam)
+            pr = ca.norm_inf(ca.fmax(ca.fmax(lo - x, x - hi), 0))
+            entry["kkt"] = ca.Function("kkt", [x, p, lam, lo, hi], [du, pr])
+        opts = self.solver_options
+        tol_du = float(opts.get("tol_du", opts.get("ipopt.tol", 1e-6)))
+        tol_pr = float(opts.get("tol_pr", opts.get("ipopt.tol", 1e-6)))
+        return entry["solver"], entry["kkt"], tol_du, tol_pr
+
+    def setup(self, scenario, params) -> None:
+        Controller.setup(self, scenario, params)
+        entry = self._cached(params)
+        self.solver, self.cost_function = entry["solver"], entry["cost_function"]
+        self._lbx, self._ubx, self._lbg, self._ubg = entry["bounds"]
+        self._plan = None
+        self._lam_x = np.zeros(self.horizon)
+        self._lam_g = np.zeros(0)
+        self.solve_log = []
         # the profiles padded once with their last value past the season (see _pad)
         N = self.horizon
         self._padded = {k: np.concatenate([np.asarray(getattr(scenario, k), float),
@@ -325,10 +354,26 @@ class MPC1(_MPC):
             return np.full((self.horizon, 1), self.f_max)
         return self._shifted()
 
+    def _solve_lockstep(self, obs, pvec, x0, batcher, pid):
+        """``_solve`` through a :class:`fishlib.batching.LockstepSolver`: same plan, same status."""
+        xs, lam_x, passed, dt = batcher.solve(pid, x0, pvec, self._lbx, self._ubx, self._lam_x)
+        if not passed:   # the ordinary path decides, with the solver's own status and fallback
+            with batcher.exclusive:   # CasADi calls never overlap (the batch uses the same solver)
+                return self._solve(obs, pvec, x0)
+        self._lam_x = lam_x.copy()
+        self._plan = np.clip(xs, self._lbx, self._ubx).reshape(1, self.horizon).T
+        self.solve_log.append(SolveRecord(obs.day, "ok", "Solve_Succeeded", -1, dt))
+        return self._plan, "ok", dt
+
     def make_step(self, obs: Observation) -> Decision:
         xi = self.state_estimate(obs)
         x0 = np.full(self.horizon, self.f_max) if self._plan is None else self._shifted()[:, 0]
-        plan, status, dt = self._solve(obs, self.parameters(obs, xi), x0)
+        pvec = self.parameters(obs, xi)
+        lockstep = getattr(self, "_lockstep", None)
+        if lockstep is None:
+            plan, status, dt = self._solve(obs, pvec, x0)
+        else:
+            plan, status, dt = self._solve_lockstep(obs, pvec, x0, *lockstep)
         f = float(plan[0, 0])
         self._estimate, self._applied = (xi, obs.alive), (f, obs.T, obs.DO, obs.UIA)
         return Decision(f=f, status=status, solve_time_s=dt)

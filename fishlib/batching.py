@@ -1,0 +1,141 @@
+"""Many MPC1 seasons in lockstep, their daily NLPs solved in one CasADi call.
+
+A season of MPC1 costs ~336 solver calls, and most of a call's time is the crossing from
+Python into CasADi, not the SQP's arithmetic. :func:`run_lockstep` runs B seasons at once,
+each in its own thread running the ordinary :func:`fishlib.simulate` loop (so the plant,
+weighing and water are exactly the sequential ones); each MPC1 hands its morning NLP to a
+shared :class:`LockstepSolver` and waits. When every season still running has handed one in,
+the last to arrive solves them all with one call of ``solver.map(B)`` -- CasADi's serial map,
+the same SQP from the same start on each problem, so each plan is bit-identical to a single
+call's -- and wakes the others. The threads never compute at the same time (the GIL and the
+lock serialise them); they only let B Python loops share one crossing per day.
+
+A mapped call reports no per-problem solver status, so success is checked on the answer:
+the KKT residuals of the bound-constrained NLP (``|grad J + lam_x|_inf`` and the bound
+violation), recomputed at the answer, must be below the SQP's own stopping tolerances
+(``tol_du``, ``tol_pr``, 1e-6) less a margin of 1e-12 relative. The SQP tests these same
+residuals at every iterate before it gives up, so a point it returned as a failure has them
+above its tolerance and is caught; measured, its accepted solves have du up to 9.94e-7. Any
+problem that fails the check, or is not finite, is solved again alone by the ordinary path,
+which records the solver's real status and applies the fallback (tests force failures
+and compare with the sequential path). In the solve log,
+batched solves have ``iterations = -1`` and ``solve_time_s`` = the batch's time / B.
+"""
+from __future__ import annotations
+
+import copy
+import threading
+import time
+
+import numpy as np
+
+
+class LockstepSolver:
+    """Collects one NLP per participating season and solves them together (see module docstring)."""
+
+    def __init__(self, solver, kkt, n_participants: int, tol_du: float = 1e-6, tol_pr: float = 1e-6):
+        self.solver, self.kkt = solver, kkt
+        self.active = int(n_participants)
+        # just inside the SQP's own tolerances: a problem the SQP accepted with a residual within
+        # 1e-12 of its tolerance is re-solved alone rather than risk a rounding difference
+        self.tol_du, self.tol_pr = tol_du * (1 - 1e-6), tol_pr * (1 - 1e-6)
+        self._cv = threading.Condition(threading.RLock())
+        #: held around every CasADi call, batched or not: CasADi may release the GIL, and the
+        #: batch and a lone re-solve share one solver's memory
+        self.exclusive = self._cv
+        self._pending: dict = {}
+        self._results: dict = {}
+        self._maps: dict = {}
+        self.calls = 0
+
+    def _map(self, n):
+        if n not in self._maps:
+            self._maps[n] = (self.solver.map(n), self.kkt.map(n))
+        return self._maps[n]
+
+    def _run(self):
+        ids = sorted(self._pending)
+        cols = [self._pending[i] for i in ids]
+        n = len(ids)
+        x0, p, lbx, ubx, lam = (np.column_stack([c[k] for c in cols]) for k in range(5))
+        t0 = time.perf_counter()
+        solve, kkt = self._map(n)
+        try:
+            sol = solve(x0=x0, p=p, lbx=lbx, ubx=ubx, lam_x0=lam)
+            xs, lx = np.asarray(sol["x"], float), np.asarray(sol["lam_x"], float)
+            du, pr = (np.asarray(v, float).ravel() for v in kkt(xs, p, lx, lbx, ubx))
+            good = np.isfinite(xs).all(0) & np.isfinite(lx).all(0) & (du < self.tol_du) & (pr < self.tol_pr)
+        except Exception:  # a batch that raises: every problem goes to the ordinary path
+            xs = lx = np.full(x0.shape, np.nan)
+            good = np.zeros(n, bool)
+        dt = (time.perf_counter() - t0) / n
+        self.calls += 1
+        for k, i in enumerate(ids):
+            self._results[i] = (xs[:, k], lx[:, k], bool(good[k]), dt)
+        self._pending.clear()
+        self._cv.notify_all()
+
+    def solve(self, pid, x0, p, lbx, ubx, lam_x0):
+        """Hand in one NLP; return (x, lam_x, passed_check, seconds) once the batch is solved."""
+        with self._cv:
+            self._pending[pid] = (x0, p, lbx, ubx, lam_x0)
+            if len(self._pending) >= self.active:
+                self._run()
+            while pid not in self._results:
+                self._cv.wait()
+            return self._results.pop(pid)
+
+    def leave(self):
+        """A season has ended: the others no longer wait for it."""
+        with self._cv:
+            self.active -= 1
+            if self._pending and len(self._pending) >= self.active:
+                self._run()
+
+
+def run_lockstep(jobs, prototype, params):
+    """Run seasons that share one MPC1 configuration and model in lockstep.
+
+    Parameters
+    ----------
+    jobs : sequence of callables
+        ``job(controller)`` runs one season with the given controller and returns its
+        result; each gets its own shallow copy of ``prototype``, set up by the season.
+    prototype : fishlib.controllers.MPC1
+        The configured controller.
+    params : Params
+        The controllers' model (what each season's ``setup`` will receive); its solver is
+        built once per process (and cached) for all jobs.
+
+    Returns
+    -------
+    list
+        The jobs' results, in order.
+    """
+    jobs = list(jobs)
+    if len(jobs) == 1:
+        return [jobs[0](prototype)]
+    solver, kkt, tol_du, tol_pr = prototype.lockstep_functions(params)
+    batcher = LockstepSolver(solver, kkt, len(jobs), tol_du, tol_pr)
+    results: list = [None] * len(jobs)
+    errors: list = [None] * len(jobs)
+
+    def worker(k):
+        ctrl = copy.copy(prototype)
+        ctrl._lockstep = (batcher, k)
+        try:
+            results[k] = jobs[k](ctrl)
+        except BaseException as exc:  # re-raised below, after every thread has ended
+            errors[k] = exc
+        finally:
+            batcher.leave()
+
+    threads = [threading.Thread(target=worker, args=(k,), daemon=True) for k in range(len(jobs))]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    for e in errors:
+        if e is not None:
+            raise e
+    return results
