@@ -99,3 +99,10 @@ def controller_sweep(scenario, variants: dict, key: str = "variant", progress: b
         rows.append(summary_row(r, **{key: label}, failed_solves=r.summary["failed_solves"], T_mean=t["T"].mean(),
                                 DO_mean=t["DO"].mean(), UIA_max=t["UIA"].max()))
     return pd.DataFrame(rows), results
+
+
+# The robustness study's sweep engine (issue 9), re-exported so the chapters call one module.
+from .measurement import Sampling  # noqa: E402
+from .plants import IndividualFish, box_plants, gaussian_plants  # noqa: E402
+from .sweep import Setting, load_study, run_study, save_study  # noqa: E402
+from .water import WaterModel  # noqa: E402

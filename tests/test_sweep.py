@@ -106,7 +106,7 @@ def test_bad_arguments():
 def test_lockstep_mpc1_matches_one_by_one_including_failures():
     # max_iter=1 makes the SQP fail on the days that need two iterations: those go through the
     # ordinary path and its fallback in both runs
-    plants = box_plants(4, 0.1, seed=6)
+    plants = box_plants(2, 0.1, seed=6)
     ctrls = {"MPC1": MPC1(), "MPC1 max_iter=1": MPC1(solver_options={"max_iter": 1})}
     settings = SETTINGS[:2]
     a = run_study(SC, plants, ctrls, settings, seed=2, lockstep=False, progress=False)

@@ -1,0 +1,126 @@
+"""Sweep throughput: seasons per second per controller, and scaling from 1 to 2 workers.
+
+Everything is measured in this run, on Case 1 with 10 fish and a +/- 10 % box of plants:
+
+1. Seasons/s in this process (one core) for bang-bang, PID and MPC1, MPC1 three ways:
+   *before* (the loop as it was: the NLP built every season, one solver call a day),
+   *cached* (solver built once per process, one call a day) and *lockstep* (the sweep's
+   default: a chunk's MPC1 seasons share one mapped solver call a day). The ratios to
+   *before* and the issue-9 target (20 MPC1 seasons/s per core) are printed.
+2. Scaling efficiency T(1 worker) / (2 T(2 workers)) of MPC1 cells with local processes
+   (``ProcessPoolExecutor``) and a Dask ``LocalCluster``; workers are started and warmed
+   before the clock starts (a real study amortises their start-up over many cells).
+
+On a shared machine the absolute numbers move with the load; the ratios of one run are the
+result. Returns 1 (failure) only if a study's tables differ between executors.
+"""
+import argparse
+import concurrent.futures as cf
+import os
+import sys
+import time
+
+import pandas as pd
+
+import fishlib
+from fishlib.controllers import MPC1, PID, BangBang
+from fishlib.controllers import mpc as mpc_module
+from fishlib.plants import box_plants
+from fishlib.sweep import TIMING_COLUMNS, run_study
+
+TARGET = 20.0          # MPC1 seasons per second per core (issue 9)
+SC = fishlib.case(1, n_fish=10)
+
+
+def _rate(fn, n):
+    t0 = time.perf_counter()
+    fn()
+    return n / (time.perf_counter() - t0)
+
+
+def per_controller(n_plants: int):
+    plants = box_plants(n_plants, 0.1, seed=11)
+    run_study(SC, plants[:2], {"MPC1": MPC1()}, progress=False)          # warm: solver built
+    rates = {}
+    for label, ctrl in (("bang-bang", BangBang()), ("PID", PID(anti_windup="clamping"))):
+        rates[label] = _rate(lambda: run_study(SC, plants, {label: ctrl}, progress=False), n_plants)
+
+    def before():
+        # the pre-sweep loop: a fresh NLP every season, one solver call per day
+        for p in plants[: max(4, n_plants // 8)]:
+            mpc_module._MPC1_CACHE.clear()
+            fishlib.simulate(SC, MPC1(), plant=p)
+    rates["MPC1 before"] = _rate(before, max(4, n_plants // 8))
+    rates["MPC1 cached"] = _rate(lambda: run_study(SC, plants, {"MPC1": MPC1()}, lockstep=False,
+                                                    progress=False), n_plants)
+    rates["MPC1 lockstep"] = _rate(lambda: run_study(SC, plants, {"MPC1": MPC1()}, progress=False), n_plants)
+    return rates
+
+
+def scaling(n_plants: int):
+    """T1 / (2 T2) for local processes and Dask, and whether the tables agree."""
+    plants = box_plants(n_plants, 0.1, seed=12)
+    ctrls = {"MPC1": MPC1()}
+    ref = run_study(SC, plants, ctrls, progress=False)
+    out, same = {}, True
+    chunk = max(1, n_plants // 8)   # same chunking for 1 and 2 workers: only the workers change
+
+    for workers in (1, 2):
+        with cf.ProcessPoolExecutor(workers) as ex:
+            list(ex.map(_warm, range(workers)))
+            t0 = time.perf_counter()
+            df = run_study(SC, plants, ctrls, executor=ex, chunksize=chunk, progress=False)
+            out[("processes", workers)] = time.perf_counter() - t0
+        same &= _results(df).equals(_results(ref))
+    try:
+        from distributed import Client, LocalCluster
+    except ImportError:  # pragma: no cover
+        return out, same
+    for workers in (1, 2):
+        with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None) as cl, \
+                Client(cl) as client:
+            client.run(_warm, 0)
+            t0 = time.perf_counter()
+            df = run_study(SC, plants, ctrls, client=client, chunksize=chunk, progress=False)
+            out[("dask", workers)] = time.perf_counter() - t0
+        same &= _results(df).equals(_results(ref))
+    return out, same
+
+
+def _warm(_):
+    """Import fishlib and build MPC1's solver in a worker before the clock starts."""
+    fishlib.simulate(fishlib.case(1, n_fish=10), MPC1())
+    return os.getpid()
+
+
+def _results(df):
+    return df.drop(columns=list(TIMING_COLUMNS)).reset_index(drop=True)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--plants", type=int, default=64, help="plants per controller (default 64)")
+    ap.add_argument("--scaling-plants", type=int, default=64, help="MPC1 cells of the scaling runs (default 64)")
+    args = ap.parse_args([] if argv is None else argv)
+    print(f"CPU load average at start: {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores (shared machine: "
+          "absolute rates move with the load, the ratios are measured in this run)")
+    rates = per_controller(args.plants)
+    base = rates["MPC1 before"]
+    print(f"{'controller':<16}{'seasons/s/core':>16}{'x MPC1 before':>16}")
+    for label, r in rates.items():
+        print(f"{label:<16}{r:>16.2f}{r / base:>16.2f}")
+    print(f"MPC1 lockstep: {rates['MPC1 lockstep']:.1f} seasons/s/core, target {TARGET:.0f} "
+          f"({'met' if rates['MPC1 lockstep'] >= TARGET else 'NOT met'} at this load)")
+    times, same = scaling(args.scaling_plants)
+    for kind in ("processes", "dask"):
+        if (kind, 1) in times:
+            t1, t2 = times[(kind, 1)], times[(kind, 2)]
+            n = args.scaling_plants
+            print(f"{kind:<10} 1 worker {n / t1:7.2f} seasons/s, 2 workers {n / t2:7.2f} seasons/s, "
+                  f"efficiency T1/(2 T2) = {t1 / (2 * t2):.0%}")
+    print(f"tables identical across executors: {same}")
+    return 0 if same else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
