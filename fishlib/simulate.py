@@ -86,6 +86,7 @@ def simulate(scenario: Scenario, controller: Controller, params: Params | None =
     deaths_col = np.zeros(nd, dtype=np.int64)
     status = np.full(nd, "ok", dtype=object)
     xi, alive = plant.biomass, plant.alive
+    stocked = xi
     for i in range(nd):
         w = xi / alive if alive > 0 else 0.0
         cols["weight_g"][i], cols["biomass_g"][i], alive_col[i] = w, xi, alive
@@ -122,7 +123,7 @@ def simulate(scenario: Scenario, controller: Controller, params: Params | None =
         "n_fish": int(scenario.n_fish),
         "rmse_pct": metrics.rmse_pct(traj["weight_g"], traj["reference_g"]),
         "food_g": metrics.food_g(traj["f"], traj["weight_g"], p.R),
-        "fcr": metrics.fcr(traj["f"], traj["weight_g"], traj["alive"], p.R, scenario.w0 * scenario.n_fish, xi),
+        "fcr": metrics.fcr(traj["f"], traj["weight_g"], traj["alive"], p.R, stocked, xi),
         "final_weight_g": float(final_w),
         "final_biomass_g": float(xi),
         "failed_solves": int(np.sum([s not in ("ok", "no fish") for s in status])),
