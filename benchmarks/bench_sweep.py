@@ -20,7 +20,6 @@ import os
 import sys
 import time
 
-import pandas as pd
 
 import fishlib
 from fishlib.controllers import MPC1, PID, BangBang

@@ -10,7 +10,7 @@ from fishlib.controllers import MPC1, BangBang, Controller, Decision
 from fishlib.controllers import mpc as mpc_module
 from fishlib.measurement import Sampling
 from fishlib.params import Params
-from fishlib.plants import (BOX_NAMES, IndividualFish, PopulationPlant, box_plants, day0_cv, gaussian_plants)
+from fishlib.plants import BOX_NAMES, IndividualFish, box_plants, day0_cv, gaussian_plants
 from fishlib.water import WaterModel, ar1, forecast, unionized_fraction
 
 

@@ -27,7 +27,11 @@ class Constant(Controller):
 
 
 class BangBang(Controller):
-    """f = f_on if w_ref - w > 0 else f_off (paper Eq. 4: 1 and 0.1)."""
+    """f = f_on if w_ref - w > 0 else f_off (paper Eq. 4: 1 and 0.1).
+
+    With weighing by sampling (:mod:`fishlib.measurement`) ``w`` is the last sample's mean,
+    held between weighings: bang-bang has no model to predict with.
+    """
 
     name = "Bang-bang"
 
@@ -52,6 +56,9 @@ class PID(Controller):
     clamps the integral, on days when the unsaturated output is beyond a limit, to the value
     that puts the output exactly at that limit: the integral stores no more than the
     saturated actuator can use, so the output leaves saturation as soon as the error turns.
+
+    With weighing by sampling (:mod:`fishlib.measurement`) the error uses the last sample,
+    held between weighings; the integral keeps adding that held error every day.
     """
 
     name = "PID"
