@@ -5,7 +5,8 @@ Everything is measured in this run, on Case 1 with 10 fish and a +/- 10 % box of
 1. Seasons/s in this process (one core) for bang-bang, PID and MPC1, MPC1 three ways:
    *before* (the loop as it was: the NLP built every season, one solver call a day),
    *cached* (solver built once per process, one call a day) and *lockstep* (the sweep's
-   default: a chunk's MPC1 seasons share one mapped solver call a day). The ratios to
+   default: a chunk's MPC1 seasons share one mapped solver call a day), and *compiled*
+   (lockstep with ``MPC1(compiled=True)``, the NLP's functions in C). The ratios to
    *before* and the issue-9 target (20 MPC1 seasons/s per core) are printed.
 2. Scaling efficiency T(1 worker) / (2 T(2 workers)) of MPC1 cells with local processes
    (``ProcessPoolExecutor``) and a Dask ``LocalCluster``; workers are started and warmed
@@ -53,6 +54,13 @@ def per_controller(n_plants: int):
     rates["MPC1 cached"] = _rate(lambda: run_study(SC, plants, {"MPC1": MPC1()}, lockstep=False,
                                                     progress=False), n_plants)
     rates["MPC1 lockstep"] = _rate(lambda: run_study(SC, plants, {"MPC1": MPC1()}, progress=False), n_plants)
+    try:   # compiled NLP functions: compiled once per machine (not timed), then reused
+        run_study(SC, plants[:1], {"MPC1": MPC1(compiled=True)}, progress=False)
+    except ValueError as exc:
+        print(f"MPC1 compiled skipped: {exc}")
+        return rates
+    rates["MPC1 compiled"] = _rate(lambda: run_study(SC, plants, {"MPC1": MPC1(compiled=True)}, progress=False),
+                                   n_plants)
     return rates
 
 
@@ -108,8 +116,9 @@ def main(argv=None):
     print(f"{'controller':<16}{'seasons/s/core':>16}{'x MPC1 before':>16}")
     for label, r in rates.items():
         print(f"{label:<16}{r:>16.2f}{r / base:>16.2f}")
-    print(f"MPC1 lockstep: {rates['MPC1 lockstep']:.1f} seasons/s/core, target {TARGET:.0f} "
-          f"({'met' if rates['MPC1 lockstep'] >= TARGET else 'NOT met'} at this load)")
+    best = max(v for k, v in rates.items() if k.startswith("MPC1"))
+    print(f"MPC1 best: {best:.1f} seasons/s/core, target {TARGET:.0f} "
+          f"({'met' if best >= TARGET else 'NOT met'} at this load)")
     times, same = scaling(args.scaling_plants)
     for kind in ("processes", "dask"):
         if (kind, 1) in times:

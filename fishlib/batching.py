@@ -30,6 +30,12 @@ import time
 import numpy as np
 
 
+#: Held around every call of a cached MPC1 solver: the solvers are shared by all MPC1s of a
+#: process, and CasADi releases the GIL inside a call, so two threads (a thread-pool executor,
+#: or a lockstep batch and a lone re-solve) must never run one at the same time.
+CASADI_LOCK = threading.RLock()
+
+
 class LockstepSolver:
     """Collects one NLP per participating season and solves them together (see module docstring)."""
 
@@ -40,9 +46,6 @@ class LockstepSolver:
         # 1e-12 of its tolerance is re-solved alone rather than risk a rounding difference
         self.tol_du, self.tol_pr = tol_du * (1 - 1e-6), tol_pr * (1 - 1e-6)
         self._cv = threading.Condition(threading.RLock())
-        #: held around every CasADi call, batched or not: CasADi may release the GIL, and the
-        #: batch and a lone re-solve share one solver's memory
-        self.exclusive = self._cv
         self._pending: dict = {}
         self._results: dict = {}
         self._maps: dict = {}
@@ -59,11 +62,12 @@ class LockstepSolver:
         n = len(ids)
         x0, p, lbx, ubx, lam = (np.column_stack([c[k] for c in cols]) for k in range(5))
         t0 = time.perf_counter()
-        solve, kkt = self._map(n)
         try:
-            sol = solve(x0=x0, p=p, lbx=lbx, ubx=ubx, lam_x0=lam)
-            xs, lx = np.asarray(sol["x"], float), np.asarray(sol["lam_x"], float)
-            du, pr = (np.asarray(v, float).ravel() for v in kkt(xs, p, lx, lbx, ubx))
+            with CASADI_LOCK:
+                solve, kkt = self._map(n)
+                sol = solve(x0=x0, p=p, lbx=lbx, ubx=ubx, lam_x0=lam)
+                xs, lx = np.asarray(sol["x"], float), np.asarray(sol["lam_x"], float)
+                du, pr = (np.asarray(v, float).ravel() for v in kkt(xs, p, lx, lbx, ubx))
             good = np.isfinite(xs).all(0) & np.isfinite(lx).all(0) & (du < self.tol_du) & (pr < self.tol_pr)
         except Exception:  # a batch that raises: every problem goes to the ordinary path
             xs = lx = np.full(x0.shape, np.nan)

@@ -38,6 +38,7 @@ final_biomass_g, failed_solves, solve_time_s). :func:`save_study` writes it as P
 from __future__ import annotations
 
 import concurrent.futures as cf
+import copy
 import math
 from dataclasses import dataclass, fields
 from functools import partial
@@ -130,14 +131,20 @@ def _run_chunk(scenario, cells, lockstep=True):
     from .batching import run_lockstep
     from .controllers import MPC1
 
+    # each chunk works on its own (shallow) copies: chunks may run at once in threads, and a
+    # controller's season state is created by its setup()
+    own = {}
+    for cell in cells:
+        own.setdefault(id(cell[3]), copy.copy(cell[3]))
     out, groups = [], {}
     for cell in cells:
-        if lockstep and type(cell[3]) is MPC1:
-            groups.setdefault(id(cell[3]), []).append(cell)
+        ctrl = own[id(cell[3])]
+        if lockstep and type(ctrl) is MPC1:
+            groups.setdefault(id(ctrl), []).append(cell)
         else:
-            out.append((cell[0], _job(scenario, cell, cell[3])))
+            out.append((cell[0], _job(scenario, cell, ctrl)))
     for group in groups.values():
-        res = run_lockstep([partial(_job, scenario, c) for c in group], group[0][3], scenario.params)
+        res = run_lockstep([partial(_job, scenario, c) for c in group], own[id(group[0][3])], scenario.params)
         out.extend((c[0], r) for c, r in zip(group, res))
     return out
 

@@ -114,3 +114,28 @@ def test_lockstep_mpc1_matches_one_by_one_including_failures():
     pd.testing.assert_frame_equal(_results(a), _results(b), check_exact=True)
     assert (b.loc[b.controller == "MPC1", "failed_solves"] == 0).all()
     assert (b.loc[b.controller == "MPC1 max_iter=1", "failed_solves"] > 0).all()
+
+
+def test_compiled_mpc1_gives_the_same_table():
+    import shutil
+
+    if shutil.which("cc") is None and shutil.which("gcc") is None:
+        pytest.skip("no C compiler")
+    plants = box_plants(2, 0.1, seed=9)
+    a = run_study(SC, plants, {"MPC1": MPC1()}, SETTINGS[:2], seed=4, progress=False)
+    b = run_study(SC, plants, {"MPC1": MPC1(compiled=True)}, SETTINGS[:2], seed=4, progress=False)
+    pd.testing.assert_frame_equal(_results(a), _results(b), check_exact=True)
+    with pytest.raises(ValueError, match="compiled"):
+        MPC1(compiled=1)
+
+
+def test_mpc1_on_a_thread_pool_shares_its_solver_safely():
+    plants = box_plants(2, 0.1, seed=3)
+    ctrls = {"MPC1": MPC1(), "MPC1 persistence": MPC1(forecast="persistence")}
+    a = run_study(SC, plants, ctrls, SETTINGS[:2], seed=5, progress=False)
+    with cf.ThreadPoolExecutor(2) as ex:
+        b = run_study(SC, plants, ctrls, SETTINGS[:2], seed=5, executor=ex, chunksize=2, progress=False)
+        c = run_study(SC, plants, ctrls, SETTINGS[:2], seed=5, executor=ex, chunksize=1, lockstep=False,
+                      progress=False)
+    pd.testing.assert_frame_equal(_results(a), _results(b), check_exact=True)
+    pd.testing.assert_frame_equal(_results(a), _results(c), check_exact=True)

@@ -47,6 +47,7 @@ import numpy as np
 
 from .. import model
 from ..checks import check_real
+from ..batching import CASADI_LOCK
 from .base import Controller, Decision, Observation
 
 #: Solver options; both solvers silenced through their options (never through output capture).
@@ -206,6 +207,40 @@ class _MPC(Controller):
         return pd.DataFrame([r.__dict__ for r in self.solve_log])
 
 
+def _compiled_solver(solver, solver_name: str, options: dict, key):
+    """``solver``'s NLP compiled to a shared library (cached on disk), as a new nlpsol."""
+    import hashlib
+    import os
+    import shutil
+    import subprocess
+    import tempfile
+    from pathlib import Path
+
+    import casadi as ca
+
+    cc = shutil.which("cc") or shutil.which("gcc")
+    if cc is None:
+        raise ValueError("MPC1(compiled=True) needs a C compiler (cc or gcc) on the PATH")
+    cache = Path(os.environ.get("FISHLIB_CACHE", Path.home() / ".cache" / "fishlib"))
+    cache.mkdir(parents=True, exist_ok=True)
+    tag = hashlib.sha256(f"{ca.__version__}|{key!r}".encode()).hexdigest()[:20]
+    lib = cache / f"mpc1_{tag}.so"
+    if not lib.is_file():
+        with tempfile.TemporaryDirectory(dir=cache) as tmp:
+            cwd = os.getcwd()
+            try:
+                os.chdir(tmp)
+                solver.generate_dependencies(f"mpc1_{tag}.c")
+            finally:
+                os.chdir(cwd)
+            src, out = Path(tmp) / f"mpc1_{tag}.c", Path(tmp) / "lib.so"
+            subprocess.run([cc, "-fPIC", "-shared", "-O1", str(src), "-o", str(out), "-lm"], check=True,
+                           capture_output=True)
+            os.replace(out, lib)   # atomic: concurrent builders never see a half-written library
+    opts = {k: v for k, v in options.items() if k != "expand"}   # the NLP is external now
+    return ca.nlpsol("mpc", solver_name, str(lib), opts)
+
+
 #: Solvers built by MPC1.setup, reused by every later MPC1 with the same configuration and
 #: model in this process (building the NLP costs ~0.1-0.25 s, a whole season's solves less).
 #: Keyed by everything the NLP depends on; bounded (oldest dropped first).
@@ -238,13 +273,21 @@ class MPC1(_MPC):
       On a weighing day the estimate restarts from the sample.
     * The NLP solver is built once per process for a given configuration and model and
       reused (``_MPC1_CACHE``); a reused solver gives bit-identical seasons (tests check it).
+    * ``compiled=True`` evaluates the NLP's functions (cost, gradient, Hessian) from C code
+      that CasADi generates and the system's C compiler (``cc``, ``-O1``) builds once per
+      machine into ``$FISHLIB_CACHE`` (default ``~/.cache/fishlib``), instead of CasADi's
+      SX virtual machine: about 2x the seasons per second in a sweep, after a one-off
+      compilation of ~10-20 s. Same SQP, same arithmetic order: the tests find bit-identical
+      seasons; we promise only agreement within the solver's tolerance. Without a C compiler
+      it raises a ValueError saying so.
     """
 
     name = "MPC1"
     inputs = ("f",)
 
     def __init__(self, horizon: int = 6, lam: float = 0.002, f_min: float = 0.1, f_max: float = 1.0,
-                 solver: str = "sqpmethod", solver_options: dict | None = None, forecast: str = "profile"):
+                 solver: str = "sqpmethod", solver_options: dict | None = None, forecast: str = "profile",
+                 compiled: bool = False):
         if solver == "sqpmethod" and (solver_options is None or isinstance(solver_options, dict)):
             # MPC1 has bounds only: eigenvalue reflection convexifies its QPs more reliably than
             # regularisation (with one fast-growing fish, "regularize" hit max_iter on 9 days of
@@ -259,6 +302,9 @@ class MPC1(_MPC):
         if forecast not in FORECASTS:
             raise ValueError(f"forecast must be one of {FORECASTS}, got {forecast!r}")
         self.forecast = forecast
+        if not isinstance(compiled, bool):
+            raise ValueError(f"compiled must be True or False, got {compiled!r}")
+        self.compiled = compiled
 
     def _build(self):
         import casadi as ca
@@ -275,7 +321,8 @@ class MPC1(_MPC):
         return F, P, J, None, np.full(N, self.f_min), np.full(N, self.f_max), np.zeros(0), np.zeros(0)
 
     def _cache_key(self, params):
-        return (self.horizon, self.lam, self.f_min, self.f_max, self.solver_name, repr(self.solver_options), params)
+        return (self.horizon, self.lam, self.f_min, self.f_max, self.solver_name, repr(self.solver_options), params,
+                self.compiled)
 
     def _cached(self, params) -> dict:
         """The solver (and friends) for this configuration and model, built on first use."""
@@ -287,7 +334,10 @@ class MPC1(_MPC):
             builder = copy.copy(self)
             builder.params = params
             x, p, f, _, lbx, ubx, lbg, ubg = builder._build()
-            entry = {"solver": ca.nlpsol("mpc", self.solver_name, {"x": x, "p": p, "f": f}, self.solver_options),
+            solver = ca.nlpsol("mpc", self.solver_name, {"x": x, "p": p, "f": f}, self.solver_options)
+            if self.compiled:
+                solver = _compiled_solver(solver, self.solver_name, self.solver_options, key)
+            entry = {"solver": solver,
                      "cost_function": ca.Function("cost", [x, p], [f]), "bounds": (lbx, ubx, lbg, ubg),
                      "nlp": (x, p, f)}
             if len(_MPC1_CACHE) >= _MPC1_CACHE_SIZE:
@@ -358,7 +408,7 @@ class MPC1(_MPC):
         """``_solve`` through a :class:`fishlib.batching.LockstepSolver`: same plan, same status."""
         xs, lam_x, passed, dt = batcher.solve(pid, x0, pvec, self._lbx, self._ubx, self._lam_x)
         if not passed:   # the ordinary path decides, with the solver's own status and fallback
-            with batcher.exclusive:   # CasADi calls never overlap (the batch uses the same solver)
+            with CASADI_LOCK:
                 return self._solve(obs, pvec, x0)
         self._lam_x = lam_x.copy()
         self._plan = np.clip(xs, self._lbx, self._ubx).reshape(1, self.horizon).T
@@ -371,7 +421,8 @@ class MPC1(_MPC):
         pvec = self.parameters(obs, xi)
         lockstep = getattr(self, "_lockstep", None)
         if lockstep is None:
-            plan, status, dt = self._solve(obs, pvec, x0)
+            with CASADI_LOCK:   # the cached solver may be shared with other threads
+                plan, status, dt = self._solve(obs, pvec, x0)
         else:
             plan, status, dt = self._solve_lockstep(obs, pvec, x0, *lockstep)
         f = float(plan[0, 0])
@@ -380,6 +431,7 @@ class MPC1(_MPC):
 
     def __repr__(self) -> str:
         extra = "" if self.forecast == "profile" else f", forecast={self.forecast!r}"
+        extra += ", compiled=True" if self.compiled else ""
         return f"MPC1(horizon={self.horizon}, lam={self.lam}{extra})"
 
 
