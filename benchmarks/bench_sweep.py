@@ -10,7 +10,8 @@ Everything is measured in this run, on Case 1 with 10 fish and a +/- 10 % box of
    *before* and the issue-9 target (20 MPC1 seasons/s per core) are printed.
 2. Scaling efficiency T(1 worker) / (2 T(2 workers)) of MPC1 cells with local processes
    (``ProcessPoolExecutor``) and a Dask ``LocalCluster``; workers are started and warmed
-   before the clock starts (a real study amortises their start-up over many cells).
+   before the clock starts (a real study amortises their start-up over many cells), and
+   each time is the shorter of two runs.
 
 On a shared machine the absolute numbers move with the load; the ratios of one run are the
 result. Returns 1 (failure) only if a study's tables differ between executors.
@@ -75,9 +76,8 @@ def scaling(n_plants: int):
     for workers in (1, 2):
         with cf.ProcessPoolExecutor(workers) as ex:
             list(ex.map(_warm, range(workers)))
-            t0 = time.perf_counter()
-            df = run_study(SC, plants, ctrls, executor=ex, chunksize=chunk, progress=False)
-            out[("processes", workers)] = time.perf_counter() - t0
+            out[("processes", workers)], df = _best_of(2, lambda: run_study(SC, plants, ctrls, executor=ex,
+                                                                            chunksize=chunk, progress=False))
         same &= _results(df).equals(_results(ref))
     try:
         from distributed import Client, LocalCluster
@@ -87,11 +87,20 @@ def scaling(n_plants: int):
         with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None) as cl, \
                 Client(cl) as client:
             client.run(_warm, 0)
-            t0 = time.perf_counter()
-            df = run_study(SC, plants, ctrls, client=client, chunksize=chunk, progress=False)
-            out[("dask", workers)] = time.perf_counter() - t0
+            out[("dask", workers)], df = _best_of(2, lambda: run_study(SC, plants, ctrls, client=client,
+                                                                       chunksize=chunk, progress=False))
         same &= _results(df).equals(_results(ref))
     return out, same
+
+
+def _best_of(n, fn):
+    """(shortest wall time of n runs, last result): load spikes on a shared machine only add time."""
+    best = float("inf")
+    for _ in range(n):
+        t0 = time.perf_counter()
+        res = fn()
+        best = min(best, time.perf_counter() - t0)
+    return best, res
 
 
 def _warm(_):

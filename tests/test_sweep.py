@@ -66,7 +66,11 @@ def test_bit_identical_across_executors(reference):
             distributed.Client(cl) as client:
         dask = run_study(SC, plants, _controllers(), SETTINGS, seed=7, client=client, progress=False)
         assert len(client.scheduler_info()["workers"]) == 2
+        # a scheduler address instead of a client: run_study opens and closes its own client
+        by_address = run_study(SC, plants, _controllers(), SETTINGS, seed=7, client=cl.scheduler_address,
+                               progress=False)
     pd.testing.assert_frame_equal(_results(reference), _results(dask), check_exact=True)
+    pd.testing.assert_frame_equal(_results(reference), _results(by_address), check_exact=True)
 
 
 def test_mpc1_cells_identical_in_process_and_on_processes():
