@@ -48,6 +48,7 @@ Readings of the paper we chose (paper Eqs. 8 and 9):
 """
 from __future__ import annotations
 
+import copy
 import math
 import time
 import warnings
@@ -58,6 +59,7 @@ import numpy as np
 
 from .. import model
 from ..checks import check_real
+from ..batching import CASADI_LOCK
 from .base import Controller, Decision, Observation
 
 #: Solver options; both solvers silenced through their options (never through output capture).
@@ -277,6 +279,48 @@ class _MPC(Controller):
         return pd.DataFrame([r.__dict__ for r in self.solve_log])
 
 
+def _compiled_solver(solver, solver_name: str, options: dict, key):
+    """``solver``'s NLP compiled to a shared library (cached on disk), as a new nlpsol."""
+    import hashlib
+    import os
+    import shutil
+    import subprocess
+    import tempfile
+    from pathlib import Path
+
+    import casadi as ca
+
+    cc = shutil.which("cc") or shutil.which("gcc")
+    if cc is None:
+        raise ValueError("MPC1(compiled=True) needs a C compiler (cc or gcc) on the PATH")
+    cache = Path(os.environ.get("FISHLIB_CACHE", Path.home() / ".cache" / "fishlib"))
+    cache.mkdir(parents=True, exist_ok=True)
+    tag = hashlib.sha256(f"{ca.__version__}|{key!r}".encode()).hexdigest()[:20]
+    lib = cache / f"mpc1_{tag}.so"
+    if not lib.is_file():
+        with tempfile.TemporaryDirectory(dir=cache) as tmp:
+            cwd = os.getcwd()
+            try:
+                os.chdir(tmp)
+                solver.generate_dependencies(f"mpc1_{tag}.c")
+            finally:
+                os.chdir(cwd)
+            src, out = Path(tmp) / f"mpc1_{tag}.c", Path(tmp) / "lib.so"
+            subprocess.run([cc, "-fPIC", "-shared", "-O1", str(src), "-o", str(out), "-lm"], check=True,
+                           capture_output=True)
+            os.replace(out, lib)   # atomic: concurrent builders never see a half-written library
+    opts = {k: v for k, v in options.items() if k != "expand"}   # the NLP is external now
+    return ca.nlpsol("mpc", solver_name, str(lib), opts)
+
+
+#: Solvers built by MPC1.setup, reused by every later MPC1 with the same configuration and
+#: model in this process (building the NLP costs ~0.1-0.25 s, a whole season's solves less).
+#: Keyed by everything the NLP depends on; bounded (oldest dropped first).
+_MPC1_CACHE: dict = {}
+_MPC1_CACHE_SIZE = 32
+FORECASTS = ("profile", "persistence")
+
+
 class MPC1(_MPC):
     """MPC of the feeding rate alone (paper Eq. 8), N = 6, lambda = 0.002.
 
@@ -287,13 +331,35 @@ class MPC1(_MPC):
 
     ``solver_options`` are merged into ``SOLVER_OPTIONS[solver]`` (e.g.
     ``{"max_iter": 0}``, or ``{"ipopt.max_iter": 0}`` with IPOPT, to force failures in tests).
+
+    For the robustness study (issue 9):
+
+    * ``forecast="profile"`` (default, the paper's MPC1) takes the water of later horizon days
+      from the scenario's profile: the truth when the plant meets the scenario's water, the
+      seasonal mean when ``simulate(..., water=...)`` gives the plant other water.
+      ``"persistence"`` holds today's measured water over the whole horizon.
+    * Between weighings (``Observation.sampled`` False, see :mod:`fishlib.measurement`) MPC1
+      does not use the held sample: it steps its own model (:func:`fishlib.model.step_day`,
+      its ``params``) from yesterday's estimate with the feeding it applied and the water it
+      measured yesterday, and solves from that mean weight times today's fish count.
+      On a weighing day the estimate restarts from the sample.
+    * The NLP solver is built once per process for a given configuration and model and
+      reused (``_MPC1_CACHE``); a reused solver gives bit-identical seasons (tests check it).
+    * ``compiled=True`` evaluates the NLP's functions (cost, gradient, Hessian) from C code
+      that CasADi generates and the system's C compiler (``cc``, ``-O1``) builds once per
+      machine into ``$FISHLIB_CACHE`` (default ``~/.cache/fishlib``), instead of CasADi's
+      SX virtual machine: about 2x the seasons per second in a sweep, after a one-off
+      compilation of ~10-20 s. Same SQP, same arithmetic order: the tests find bit-identical
+      seasons; we promise only agreement within the solver's tolerance. Without a C compiler
+      it raises a ValueError saying so.
     """
 
     name = "MPC1"
     inputs = ("f",)
 
     def __init__(self, horizon: int = 6, lam: float = 0.002, f_min: float = 0.1, f_max: float = 1.0,
-                 solver: str = "sqpmethod", solver_options: dict | None = None):
+                 solver: str = "sqpmethod", solver_options: dict | None = None, forecast: str = "profile",
+                 compiled: bool = False):
         if solver == "sqpmethod" and (solver_options is None or isinstance(solver_options, dict)):
             # MPC1 has bounds only: eigenvalue reflection convexifies its QPs more reliably than
             # regularisation (with one fast-growing fish, "regularize" hit max_iter on 9 days of
@@ -305,6 +371,12 @@ class MPC1(_MPC):
         self.f_max = check_real("f_max", f_max, 0.0, 1.0)
         if not self.f_min < self.f_max:
             raise ValueError(f"f_min must be < f_max, got f_min={f_min}, f_max={f_max}")
+        if forecast not in FORECASTS:
+            raise ValueError(f"forecast must be one of {FORECASTS}, got {forecast!r}")
+        self.forecast = forecast
+        if not isinstance(compiled, bool):
+            raise ValueError(f"compiled must be True or False, got {compiled!r}")
+        self.compiled = compiled
 
     def _build(self):
         import casadi as ca
@@ -320,26 +392,119 @@ class MPC1(_MPC):
             J += ((xi / n - ref[k]) / ref[k]) ** 2
         return F, P, J, None, np.full(N, self.f_min), np.full(N, self.f_max), np.zeros(0), np.zeros(0)
 
-    def parameters(self, obs: Observation) -> np.ndarray:
+    def _cache_key(self, params):
+        return (self.horizon, self.lam, self.f_min, self.f_max, self.solver_name, repr(self.solver_options), params,
+                self.compiled)
+
+    def _cached(self, params) -> dict:
+        """The solver (and friends) for this configuration and model, built on first use."""
+        import casadi as ca
+
+        key = self._cache_key(params)
+        entry = _MPC1_CACHE.get(key)
+        if entry is None:
+            builder = copy.copy(self)
+            builder.params = params
+            x, p, f, _, lbx, ubx, lbg, ubg = builder._build()
+            solver = ca.nlpsol("mpc", self.solver_name, {"x": x, "p": p, "f": f}, self.solver_options)
+            if self.compiled:
+                solver = _compiled_solver(solver, self.solver_name, self.solver_options, key)
+            entry = {"solver": solver,
+                     "cost_function": ca.Function("cost", [x, p], [f]), "bounds": (lbx, ubx, lbg, ubg),
+                     "nlp": (x, p, f)}
+            if len(_MPC1_CACHE) >= _MPC1_CACHE_SIZE:
+                _MPC1_CACHE.pop(next(iter(_MPC1_CACHE)))
+            _MPC1_CACHE[key] = entry
+        return entry
+
+    def lockstep_functions(self, params):
+        """(solver, KKT residual function, tol_du, tol_pr) for :mod:`fishlib.batching`."""
+        import casadi as ca
+
+        entry = self._cached(params)
+        if "kkt" not in entry:
+            x, p, f = entry["nlp"]
+            lam, lo, hi = (ca.SX.sym(k, x.numel()) for k in ("lam", "lo", "hi"))
+            du = ca.norm_inf(ca.gradient(f, x) + lam)
+            pr = ca.norm_inf(ca.fmax(ca.fmax(lo - x, x - hi), 0))
+            entry["kkt"] = ca.Function("kkt", [x, p, lam, lo, hi], [du, pr])
+        opts = self.solver_options
+        tol_du = float(opts.get("tol_du", opts.get("ipopt.tol", 1e-6)))
+        tol_pr = float(opts.get("tol_pr", opts.get("ipopt.tol", 1e-6)))
+        return entry["solver"], entry["kkt"], tol_du, tol_pr
+
+    def setup(self, scenario, params) -> None:
+        Controller.setup(self, scenario, params)
+        entry = self._cached(params)
+        self.solver, self.cost_function = entry["solver"], entry["cost_function"]
+        self._lbx, self._ubx, self._lbg, self._ubg = entry["bounds"]
+        self._plan = None
+        self._lam_x = np.zeros(self.horizon)
+        self._lam_g = np.zeros(0)
+        self.solve_log = []
+        # the profiles padded once with their last value past the season (see _pad)
+        N = self.horizon
+        self._padded = {k: np.concatenate([np.asarray(getattr(scenario, k), float),
+                                           np.full(N + 1, float(getattr(scenario, k)[-1]))])
+                        for k in ("T", "DO", "UIA", "reference")}
+        self._estimate = None     # (biomass, fish) the model predicted for this morning
+        self._applied = None      # yesterday's (f, T, DO, UIA)
+
+    def parameters(self, obs: Observation, biomass_g: float | None = None) -> np.ndarray:
         """The NLP parameter vector of a morning: state, water forecast, reference."""
-        N, s, i = self.horizon, self.scenario, obs.index
-        T, DO, UIA = (self._pad(getattr(s, k), i, N) for k in ("T", "DO", "UIA"))
-        T[0], DO[0], UIA[0] = obs.T, obs.DO, obs.UIA
-        ref = self._pad(s.reference, i + 1, N)
-        return np.concatenate([[obs.biomass_g, obs.alive], T, DO, UIA, ref])
+        N, i, pad = self.horizon, obs.index, self._padded
+        if self.forecast == "persistence":
+            T, DO, UIA = np.full(N, obs.T), np.full(N, obs.DO), np.full(N, obs.UIA)
+        else:
+            T, DO, UIA = pad["T"][i:i + N].copy(), pad["DO"][i:i + N].copy(), pad["UIA"][i:i + N].copy()
+            T[0], DO[0], UIA[0] = obs.T, obs.DO, obs.UIA
+        xi = obs.biomass_g if biomass_g is None else biomass_g
+        return np.concatenate([[xi, obs.alive], T, DO, UIA, pad["reference"][i + 1:i + 1 + N]])
+
+    def state_estimate(self, obs: Observation) -> float:
+        """This morning's biomass as MPC1 sees it: the sample's, or its model's between weighings."""
+        if obs.sampled or self._estimate is None or self._applied is None:
+            return obs.biomass_g
+        xi, n = self._estimate
+        xi_new, n_new, _ = model.step_day(xi, n, *self._applied, self.params)
+        n_new = int(n_new)
+        w = float(xi_new) / n_new if n_new > 0 else obs.weight_g
+        return w * obs.alive
 
     def _fallback_plan(self, obs):
         if self._plan is None:
             return np.full((self.horizon, 1), self.f_max)
         return self._shifted()
 
+    def _solve_lockstep(self, obs, pvec, x0, batcher, pid):
+        """``_solve`` through a :class:`fishlib.batching.LockstepSolver`: same plan, same status."""
+        xs, lam_x, passed, dt = batcher.solve(pid, x0, pvec, self._lbx, self._ubx, self._lam_x)
+        if not passed:   # the ordinary path decides, with the solver's own status and fallback
+            with CASADI_LOCK:
+                return self._solve(obs, pvec, x0)
+        self._lam_x = lam_x.copy()
+        self._plan = np.clip(xs, self._lbx, self._ubx).reshape(1, self.horizon).T
+        self.solve_log.append(SolveRecord(obs.day, "ok", "Solve_Succeeded", -1, dt))
+        return self._plan, "ok", dt
+
     def make_step(self, obs: Observation) -> Decision:
+        xi = self.state_estimate(obs)
         x0 = np.full(self.horizon, self.f_max) if self._plan is None else self._shifted()[:, 0]
-        plan, status, dt = self._solve(obs, self.parameters(obs), x0)
-        return Decision(f=float(plan[0, 0]), status=status, solve_time_s=dt)
+        pvec = self.parameters(obs, xi)
+        lockstep = getattr(self, "_lockstep", None)
+        if lockstep is None:
+            with CASADI_LOCK:   # the cached solver may be shared with other threads
+                plan, status, dt = self._solve(obs, pvec, x0)
+        else:
+            plan, status, dt = self._solve_lockstep(obs, pvec, x0, *lockstep)
+        f = float(plan[0, 0])
+        self._estimate, self._applied = (xi, obs.alive), (f, obs.T, obs.DO, obs.UIA)
+        return Decision(f=f, status=status, solve_time_s=dt)
 
     def __repr__(self) -> str:
-        return f"MPC1(horizon={self.horizon}, lam={self.lam})"
+        extra = "" if self.forecast == "profile" else f", forecast={self.forecast!r}"
+        extra += ", compiled=True" if self.compiled else ""
+        return f"MPC1(horizon={self.horizon}, lam={self.lam}{extra})"
 
 
 #: MPC2's default water targets, bounds and daily rate limits (our choices; the paper gives none).
