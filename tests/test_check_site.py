@@ -103,12 +103,13 @@ def test_browser_finds_runtime_defects_and_passes_clean_site(tmp_path, capsys):
     (html / "_images" / "bad.png").write_bytes(b"not a png")
     (html / "book" / "ch.html").write_text(page(
         '<p>Cited {cite:p}`x`.</p><img src="../_images/bad.png"><figure id="f"></figure>'
-        '<script src="https://cdn.example/lib.js"></script><script>null.x</script>'))
+        '<script src="https://cdn.example/lib.js"></script><script>null.x</script>'
+        '<script>console.error("seeded")</script>'))
     capsys.readouterr()
     assert check_site.main([str(html), *args]) == 1
     out = capsys.readouterr().out
     for expected in ["raw MyST", "naturalWidth 0", "<figure> without an image",
-                     "uncaught exception", "figure"]:
+                     "uncaught exception", "console.error", "figure"]:
         assert expected in out
     # The blocked CDN script is a warning, not an error.
     assert "warning (book/ch.html): failed to load https://cdn.example/lib.js" in out

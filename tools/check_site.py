@@ -8,11 +8,12 @@ Two passes over ``_build/html``:
 1. Static (stdlib only): every page in ``_toc.yml`` was built, no stray HTML page exists,
    and every internal ``href``/``src`` (and ``#anchor``) resolves to a file (an id) in the build.
 2. Browser: the site is served on 127.0.0.1 (a random free port) and every page is opened in
-   Debian's ``chromium`` driven over the Chrome DevTools Protocol (``websocket-client``).
-   Fails on uncaught exceptions / console errors from site scripts, site resources that fail
-   to load, images that did not decode (naturalWidth 0), ``<figure>`` elements without an
-   image, "**Figure: ...**" captions with no image right above them, and raw MyST syntax left
-   in the rendered text.
+   Debian's ``chromium`` driven by Playwright (``executable_path``, so Playwright downloads no
+   browser of its own; never run ``playwright install``), one tab with the cache off.
+   Fails on uncaught exceptions / console errors from site scripts, site
+   resources that fail to load, images that did not decode (naturalWidth 0), ``<figure>``
+   elements without an image, "**Figure: ...**" captions with no image right above them, and
+   raw MyST syntax left in the rendered text.
 
 Off-site resources (MathJax, require.js, the ipywidget embed manager from CDNs) are made to fail
 fast and deterministically with ``--host-resolver-rules`` (every host but 127.0.0.1 resolves to
@@ -25,19 +26,14 @@ Exit status: 0 clean, 1 defects found, 2 could not run (no build, no chromium).
 from __future__ import annotations
 
 import argparse
-import base64
 import functools
 import http.server
 import json
 import os
 import posixpath
-import queue
 import re
 import shutil
-import signal
-import subprocess
 import sys
-import tempfile
 import threading
 import time
 from dataclasses import dataclass, field
@@ -73,8 +69,7 @@ KNOWN_ISSUES = [
 CHROMIUM_FLAGS = [
     "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
     "--disable-background-networking", "--disable-component-update", "--disable-sync",
-    "--disable-dev-shm-usage", "--disable-extensions", "--no-default-browser-check",
-    "--hide-scrollbars", "--mute-audio", "--window-size=1280,900",
+    "--disable-dev-shm-usage",
     # Closed network: off-site hosts fail at once instead of waiting for DNS time-outs.
     "--host-resolver-rules=MAP * ~NOTFOUND , EXCLUDE 127.0.0.1",
 ]
@@ -218,121 +213,10 @@ def serve(directory: Path) -> tuple[http.server.ThreadingHTTPServer, str]:
 
 # --------------------------------------------------------------------------- browser
 
-class Browser:
-    """Minimal synchronous CDP client over one websocket (flattened target sessions)."""
-
-    def __init__(self, executable: str, timeout: float):
-        import websocket  # websocket-client
-
-        self._profile = tempfile.TemporaryDirectory(prefix="check-site-chromium-")
-        self.proc = subprocess.Popen(
-            [executable, *CHROMIUM_FLAGS, f"--user-data-dir={self._profile.name}",
-             "--remote-debugging-address=127.0.0.1", "--remote-debugging-port=0", "about:blank"],
-            stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-            text=True, start_new_session=True)
-        self.stderr_tail: list[str] = []
-        found: queue.Queue[str] = queue.Queue()
-
-        def read_stderr():
-            for line in self.proc.stderr:
-                m = re.search(r"DevTools listening on (ws://\S+)", line)
-                if m:
-                    found.put(m.group(1))
-                self.stderr_tail = (self.stderr_tail + [line.rstrip()])[-20:]
-
-        threading.Thread(target=read_stderr, daemon=True).start()
-        try:
-            ws_url = found.get(timeout=timeout)
-        except queue.Empty:
-            self.close()
-            raise RuntimeError("chromium did not start:\n" + "\n".join(self.stderr_tail))
-        self.ws = websocket.create_connection(ws_url, timeout=timeout, suppress_origin=True)
-        self._id = 0
-        self.events: list[dict] = []
-        target = self.call("Target.createTarget", {"url": "about:blank"})["targetId"]
-        self.session = self.call("Target.attachToTarget",
-                                 {"targetId": target, "flatten": True})["sessionId"]
-
-    def _recv(self, timeout: float) -> dict | None:
-        import websocket
-
-        self.ws.settimeout(max(timeout, 0.01))
-        try:
-            return json.loads(self.ws.recv())
-        except websocket.WebSocketTimeoutException:
-            return None
-
-    def call(self, method: str, params: dict | None = None, session: str | None = None,
-             timeout: float = 30.0) -> dict:
-        self._id += 1
-        msg = {"id": self._id, "method": method, "params": params or {}}
-        if session:
-            msg["sessionId"] = session
-        self.ws.send(json.dumps(msg))
-        deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
-            reply = self._recv(deadline - time.monotonic())
-            if reply is None:
-                continue
-            if reply.get("id") == self._id:
-                if "error" in reply:
-                    raise RuntimeError(f"{method}: {reply['error']}")
-                return reply.get("result", {})
-            if "method" in reply:
-                self.events.append(reply)
-        raise TimeoutError(f"{method}: no reply in {timeout} s")
-
-    def page(self, method: str, params: dict | None = None, timeout: float = 30.0) -> dict:
-        return self.call(method, params, session=self.session, timeout=timeout)
-
-    def wait_for(self, method: str, timeout: float) -> bool:
-        """Read events until ``method`` arrives (True) or the timeout passes (False)."""
-        seen = len(self.events)
-        deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
-            if any(e["method"] == method for e in self.events[seen:]):
-                return True
-            event = self._recv(deadline - time.monotonic())
-            if event and "method" in event:
-                self.events.append(event)
-        return any(e["method"] == method for e in self.events[seen:])
-
-    def settle(self, quiet: float = 0.5, cap: float = 4.0):
-        """Read events until no request is in flight for ``quiet`` seconds (at most ``cap``)."""
-        inflight: set[str] = set()
-        for e in self.events:
-            self._track(e, inflight)
-        deadline = time.monotonic() + cap
-        last = time.monotonic()
-        while time.monotonic() < deadline:
-            if not inflight and time.monotonic() - last >= quiet:
-                return
-            event = self._recv(min(0.1, deadline - time.monotonic()))
-            if event and "method" in event:
-                self.events.append(event)
-                self._track(event, inflight)
-                last = time.monotonic()
-
-    @staticmethod
-    def _track(event: dict, inflight: set[str]):
-        p = event.get("params", {})
-        if event["method"] == "Network.requestWillBeSent":
-            inflight.add(p["requestId"])
-        elif event["method"] in ("Network.loadingFinished", "Network.loadingFailed"):
-            inflight.discard(p["requestId"])
-
-    def close(self):
-        try:
-            self.ws.close()
-        except Exception:
-            pass
-        if self.proc.poll() is None:
-            try:
-                os.killpg(self.proc.pid, signal.SIGTERM)  # our own process group only
-                self.proc.wait(timeout=10)
-            except (ProcessLookupError, subprocess.TimeoutExpired):
-                os.killpg(self.proc.pid, signal.SIGKILL)
-        self._profile.cleanup()
+def launch(playwright, executable: str, timeout: float):
+    """Debian's chromium under Playwright (``executable_path``: no browser download)."""
+    return playwright.chromium.launch(executable_path=executable, args=CHROMIUM_FLAGS,
+                                      timeout=timeout * 1000)
 
 
 # Runs in the page: images, figures, captions and the rendered text of the article.
@@ -363,61 +247,95 @@ PAGE_PROBE = r"""
 """
 
 
-def classify_events(events: list[dict], site: str, report: PageReport):
-    urls: dict[str, str] = {}
-
-    def add(url: str, message: str):
-        (report.warnings if url and not url.startswith(site) and not url.startswith(("data:", "blob:"))
-         else report.errors).append(message)
-
-    for e in events:
-        p = e.get("params", {})
-        m = e["method"]
-        if m == "Network.requestWillBeSent":
-            urls[p["requestId"]] = p["request"]["url"]
-        elif m == "Network.loadingFailed" and not p.get("canceled"):
-            url = urls.get(p["requestId"], "")
-            add(url, f"failed to load {url}: {p.get('errorText')}")
-        elif m == "Network.responseReceived" and p["response"]["status"] >= 400:
-            url = p["response"]["url"]
-            add(url, f"HTTP {p['response']['status']} for {url}")
-        elif m == "Runtime.exceptionThrown":
-            d = p["exceptionDetails"]
-            frames = (d.get("stackTrace") or {}).get("callFrames") or []
-            url = d.get("url") or (frames[0]["url"] if frames else "")
-            text = (d.get("exception") or {}).get("description") or d.get("text", "")
-            add(url, f"uncaught exception ({url or 'no url'}:{d.get('lineNumber', '?')}): "
-                     f"{text.splitlines()[0] if text else ''}")
-        elif m == "Runtime.consoleAPICalled" and p.get("type") in ("error", "assert"):
-            frames = (p.get("stackTrace") or {}).get("callFrames") or []
-            url = frames[0]["url"] if frames else ""
-            text = " ".join(str(a.get("value", a.get("description", ""))) for a in p.get("args", []))
-            add(url, f"console.error ({url or 'no url'}): {text[:200]}")
-        elif m == "Log.entryAdded" and p["entry"]["level"] == "error":
-            entry = p["entry"]
-            if entry.get("source") == "network":
-                continue  # the same failure is reported by the Network events above
-            add(entry.get("url", ""), f"browser log ({entry.get('source')}): {entry.get('text')}")
+def _stack_url(stack: str) -> tuple[str, str]:
+    """(url, line) of the first frame of a JavaScript stack, ("", "?") when it has none."""
+    m = re.search(r"\bat (?:.*? \()?((?:https?|file|data|blob):[^\s)]*?):(\d+):\d+\)?\s*$",
+                  stack or "", re.M)
+    return (m.group(1), m.group(2)) if m else ("", "?")
 
 
-def check_page(browser: Browser, site: str, page: str, timeout: float,
+class PageEvents:
+    """What a page reports while it loads: failed requests, HTTP errors, exceptions, console errors.
+
+    Each finding is kept with the URL of its source, so that :func:`classify` can tell the
+    site's own defects (errors) from off-site ones (warnings).
+    """
+
+    def __init__(self, page):
+        self.found: list[tuple[str, str]] = []  # (source url, message)
+        page.on("requestfailed", self._failed)
+        page.on("response", self._response)
+        page.on("pageerror", self._exception)
+        page.on("console", self._console)
+
+    def _failed(self, request):
+        error = request.failure or ""
+        if "ERR_ABORTED" in error:
+            return  # cancelled by the page itself (navigation, a superseded request)
+        self.found.append((request.url, f"failed to load {request.url}: {error}"))
+
+    def _response(self, response):
+        if response.status >= 400:
+            self.found.append((response.url, f"HTTP {response.status} for {response.url}"))
+
+    def _exception(self, error):
+        url, line = _stack_url(error.stack)
+        first = (error.message or error.name or "").splitlines()
+        self.found.append((url, f"uncaught exception ({url or 'no url'}:{line}): "
+                                f"{error.name + ': ' if error.name else ''}{first[0] if first else ''}"))
+
+    def _console(self, message):
+        if message.type not in ("error", "assert"):
+            return
+        url = message.location.get("url", "") if message.location else ""
+        if not message.args:
+            # Playwright forwards the browser's own log entries (no arguments) as console
+            # messages; its network entries repeat the request failures reported above.
+            if message.text.startswith("Failed to load resource"):
+                return
+            self.found.append((url, f"browser log: {message.text}"))
+            return
+        self.found.append((url, f"console.error ({url or 'no url'}): {message.text[:200]}"))
+
+
+def classify(found: list[tuple[str, str]], site: str, report: PageReport):
+    """Errors for findings from the site (or from nowhere), warnings for off-site ones."""
+    for url, message in dict.fromkeys(found):  # a request retried by the page is one finding
+        offsite = url and not url.startswith(site) and not url.startswith(("data:", "blob:"))
+        (report.warnings if offsite else report.errors).append(message)
+
+
+def open_page(browser, timeout: float):
+    """One tab for every page, with the browser cache off (each page loads all it needs)."""
+    context = browser.new_context(viewport={"width": 1280, "height": 900})
+    page = context.new_page()
+    page.set_default_timeout(timeout * 1000)
+    context.new_cdp_session(page).send("Network.setCacheDisabled", {"cacheDisabled": True})
+    return page, PageEvents(page)
+
+
+def check_page(page, events: PageEvents, site: str, page_path: str, timeout: float,
                screenshot: Path | None) -> PageReport:
-    report = PageReport(page)
+    """Open one page of the site in ``page`` and probe it; ``events`` collects what it reports."""
+    from playwright.sync_api import Error as PlaywrightError
+    from playwright.sync_api import TimeoutError as PlaywrightTimeout
+
+    report = PageReport(page_path)
     start = time.monotonic()
-    browser.events.clear()
-    nav = browser.page("Page.navigate", {"url": site + page})
-    if nav.get("errorText"):
-        report.errors.append(f"navigation failed: {nav['errorText']}")
-        return report
-    if not browser.wait_for("Page.loadEventFired", timeout):
+    events.found.clear()
+    try:
+        page.goto(site + page_path, wait_until="load", timeout=timeout * 1000)
+    except PlaywrightTimeout:
         report.errors.append(f"load event not fired within {timeout} s")
-    browser.settle()
-    probe = browser.page("Runtime.evaluate", {"expression": PAGE_PROBE, "awaitPromise": True,
-                                              "returnByValue": True}, timeout=timeout)
-    if "exceptionDetails" in probe:
-        report.errors.append(f"page probe failed: {probe['exceptionDetails'].get('text')}")
+    except PlaywrightError as e:
+        report.errors.append(f"navigation failed: {e.message.splitlines()[0]}")
+        return report
+    settle(page, cap=4.0)
+    try:
+        result = page.evaluate(PAGE_PROBE)
+    except PlaywrightError as e:
+        report.errors.append(f"page probe failed: {e.message.splitlines()[0]}")
     else:
-        result = probe["result"]["value"]
         for img in result["images"]:
             if not img["ok"]:
                 (report.warnings if is_offsite(img["src"]) and not img["src"].startswith(site)
@@ -428,8 +346,9 @@ def check_page(browser: Browser, site: str, page: str, timeout: float,
             report.errors.append(f"figure caption with no image right above it: {cap!r}")
         for snippet in raw_myst(result["text"]):
             report.errors.append(f"raw MyST in rendered text: {snippet!r}")
-    browser.settle(quiet=0.2, cap=1.0)  # late errors (e.g. from timers) still count
-    classify_events(browser.events, site, report)
+    page.wait_for_timeout(200)  # late errors (e.g. from timers) still count
+    settle(page, cap=1.0)
+    classify(events.found, site, report)
     for message in list(report.errors):
         for pattern, reason in KNOWN_ISSUES:
             match = pattern.search(message)
@@ -438,17 +357,22 @@ def check_page(browser: Browser, site: str, page: str, timeout: float,
                 report.warnings.append(f"known issue, {match.group(0)!r}: {reason}")
                 break
     if screenshot is not None:
-        metrics = browser.page("Page.getLayoutMetrics")
-        height = int(min(metrics["cssContentSize"]["height"], 8000))
-        browser.page("Emulation.setDeviceMetricsOverride",
-                     {"width": 1280, "height": max(height, 900), "deviceScaleFactor": 1,
-                      "mobile": False})
-        shot = browser.page("Page.captureScreenshot", {"format": "png"}, timeout=timeout)
-        browser.page("Emulation.clearDeviceMetricsOverride")
+        height = page.evaluate("document.documentElement.scrollHeight")
         screenshot.parent.mkdir(parents=True, exist_ok=True)
-        screenshot.write_bytes(base64.b64decode(shot["data"]))
+        page.screenshot(path=screenshot, full_page=True, timeout=timeout * 1000,
+                        clip={"x": 0, "y": 0, "width": 1280, "height": max(900, min(height, 8000))})
     report.seconds = time.monotonic() - start
     return report
+
+
+def settle(page, cap: float):
+    """Wait until no request has been in flight for 0.5 s, or ``cap`` seconds have passed."""
+    from playwright.sync_api import TimeoutError as PlaywrightTimeout
+
+    try:
+        page.wait_for_load_state("networkidle", timeout=cap * 1000)
+    except PlaywrightTimeout:
+        pass
 
 
 def find_chromium(explicit: str | None) -> str | None:
@@ -484,28 +408,32 @@ def main(argv: list[str] | None = None) -> int:
         if chromium is None:
             print("check_site: chromium not found (apt-get install chromium)", file=sys.stderr)
             return 2
+        from playwright.sync_api import Error as PlaywrightError
+        from playwright.sync_api import sync_playwright
+
         server, site = serve(args.build)
-        browser = None
         try:
-            browser = Browser(chromium, timeout=args.page_timeout)
-            for domain in ("Page", "Runtime", "Log", "Network"):
-                browser.page(f"{domain}.enable")
-            browser.page("Network.setCacheDisabled", {"cacheDisabled": True})
-            shots = dict(SCREENSHOT_PAGES, **{expected[0]: "index.png"} if expected else {})
-            for page in to_open:
-                if time.monotonic() - t0 > args.total_timeout:
-                    reports.setdefault(page, PageReport(page)).errors.append(
-                        f"not opened: the check ran past --total-timeout {args.total_timeout} s")
-                    continue
-                shot = args.screenshots / shots[page] if page in shots else None
-                r = check_page(browser, site, page, args.page_timeout, shot)
-                old = reports.setdefault(page, PageReport(page))
-                old.errors += r.errors
-                old.warnings += r.warnings
-                old.seconds = r.seconds
-        finally:
-            if browser is not None:
+            with sync_playwright() as playwright:
+                try:
+                    browser = launch(playwright, chromium, timeout=args.page_timeout)
+                except PlaywrightError as e:
+                    print(f"check_site: chromium did not start: {e.message}", file=sys.stderr)
+                    return 2
+                tab, events = open_page(browser, args.page_timeout)
+                shots = dict(SCREENSHOT_PAGES, **{expected[0]: "index.png"} if expected else {})
+                for page in to_open:
+                    if time.monotonic() - t0 > args.total_timeout:
+                        reports.setdefault(page, PageReport(page)).errors.append(
+                            f"not opened: the check ran past --total-timeout {args.total_timeout} s")
+                        continue
+                    shot = args.screenshots / shots[page] if page in shots else None
+                    r = check_page(tab, events, site, page, args.page_timeout, shot)
+                    old = reports.setdefault(page, PageReport(page))
+                    old.errors += r.errors
+                    old.warnings += r.warnings
+                    old.seconds = r.seconds
                 browser.close()
+        finally:
             server.shutdown()
             server.server_close()
 
