@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: book test unit nbval site chromium bench lab clean
+.PHONY: book test lint unit nbval site chromium bench lab clean
 
 $(BIN)/python:
 	$(PY) -m venv $(VENV)
@@ -30,6 +30,10 @@ book: $(STAMP) $(MATHJAX)
 	FISHLIB_PROGRESS=off $(BIN)/jupyter-book build . -W -n --keep-going
 	@echo "Book: _build/html/index.html"
 
+# Lint (rules in pyproject.toml); ruff reads the notebooks too.
+lint: $(STAMP)
+	$(BIN)/ruff check fishlib tests tools benchmarks book
+
 unit: $(STAMP)
 	$(BIN)/python -m pytest -q tests
 
@@ -53,7 +57,7 @@ site: $(STAMP) chromium
 	  --screenshots _build/screenshots --json _build/site-check.json
 
 # chromium first, so the browser test in `unit` runs rather than skips on a fresh machine.
-test: chromium unit nbval book site
+test: chromium lint unit nbval book site
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/run_all.py

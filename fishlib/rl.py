@@ -30,15 +30,16 @@ Two implementations share this definition and are tested to agree:
 """
 from __future__ import annotations
 
-import numpy as np
 import gymnasium as gym
+import numpy as np
 from gymnasium import spaces
 
 from .checks import check_real
 from .metrics import stage_cost
 from .model import step_day
 from .params import Params
-from .scenarios import Scenario, case as make_case
+from .scenarios import Scenario
+from .scenarios import case as make_case
 
 ENV_ID = "fishlib/FishFeeding-v0"
 W_MAX = 1.0e4  #: upper bound of the weight observations, g
