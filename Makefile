@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: book test lint unit nbval site chromium bench lab clean
+.PHONY: book book-inputs test lint unit nbval site chromium bench lab clean
 
 $(BIN)/python:
 	$(PY) -m venv $(VENV)
@@ -24,10 +24,26 @@ $(MATHJAX):
 	cd .mathjax/npm/node_modules/mathjax/es5 && cp -r tex-mml-chtml.js input output ui a11y adaptors sre ../../../../mathjax/
 	rm -rf .mathjax/npm
 
-# A fresh html folder: pages dropped from the toc must not linger for the site check.
-book: $(STAMP) $(MATHJAX)
+# The book executes each notebook once per change. The build keeps the executed notebooks
+# (jupyter-cache), Sphinx's pickled environment and the trained agents (fishlib/cache.py)
+# only while fishlib/, data/ and the pinned packages are byte for byte those they were made
+# from; any change there clears them all, and the next `make book` or `make nbval` executes
+# every chapter again. Unchanged, a chapter runs again only when its own code cells change
+# (jupyter-cache hashes them), and `make book` after `make nbval` renders nbval's outputs.
+BOOK_INPUTS := fishlib data requirements.txt pyproject.toml tools/nbval_record.py
+BOOK_STAMP := _build/.book-inputs
+JCACHE := _build/.jupyter_cache
+DOCTREES := _build/.doctrees
+QL_CACHE := _build/.fishlib_cache
+NB_ENV := FISHLIB_PROGRESS=off FISHLIB_CACHE_DIR=$(abspath $(QL_CACHE))
+book-inputs: $(STAMP)
+	@$(BIN)/python fishlib/cache.py stamp $(BOOK_STAMP) $(BOOK_INPUTS) --clear $(JCACHE) $(DOCTREES) $(QL_CACHE)
+
+# A fresh html folder: pages dropped from the toc must not linger for the site check. A failed
+# build drops the stamp, so the next one starts from scratch rather than from its leftovers.
+book: $(STAMP) $(MATHJAX) book-inputs
 	rm -rf _build/html
-	FISHLIB_PROGRESS=off $(BIN)/jupyter-book build . -W -n --keep-going
+	$(NB_ENV) $(BIN)/jupyter-book build . -W -n --keep-going || { rm -f $(BOOK_STAMP); exit 1; }
 	@echo "Book: _build/html/index.html"
 
 # Lint (rules in pyproject.toml); ruff reads the notebooks too.
@@ -37,8 +53,14 @@ lint: $(STAMP)
 unit: $(STAMP)
 	$(BIN)/python -m pytest -q tests
 
-nbval: $(STAMP)
-	FISHLIB_PROGRESS=off $(BIN)/python -m pytest -q --nbval-lax -p no:randomly book/
+# nbval executes every notebook and compares the cells marked NBVAL_CHECK_OUTPUT; each notebook
+# that passes whole is handed to the book build (tools/nbval_record.py), which renders it
+# without executing it again. pytest-xdist spreads the notebooks over NBVAL_WORKERS processes
+# (one notebook stays on one worker: --dist loadscope); NBVAL_WORKERS=0 runs them in one.
+NBVAL_WORKERS ?= 2
+nbval: $(STAMP) book-inputs
+	$(NB_ENV) PYTHONPATH=tools $(BIN)/python -m pytest -q --nbval-lax -p no:randomly \
+	  -n $(NBVAL_WORKERS) --dist loadscope -p nbval_record --nbval-record $(JCACHE) book/
 
 # Headless Chromium (Debian's package) for `make site`; the emoji font makes the status marks
 # readable in the screenshots. Installed once, as root (CI runs as root on a fresh machine).
@@ -56,7 +78,8 @@ site: $(STAMP) chromium
 	$(BIN)/python tools/check_site.py _build/html --toc _toc.yml \
 	  --screenshots _build/screenshots --json _build/site-check.json
 
-# chromium first, so the browser test in `unit` runs rather than skips on a fresh machine.
+# chromium first, so the browser test in `unit` runs rather than skips on a fresh machine;
+# nbval before book, so the book renders the notebooks nbval executed.
 test: chromium lint unit nbval book site
 
 bench: $(STAMP)

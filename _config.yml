@@ -5,8 +5,10 @@ only_build_toc_files: true
 exclude_patterns: [_build, .venv, .mathjax, .pytest_cache, .hypothesis, "**.ipynb_checkpoints", README.md, tests, benchmarks, data, tools]
 
 execute:
-  # CI executes everything: the cache would not notice changes to fishlib.
-  execute_notebooks: force
+  # jupyter-cache (in _build/.jupyter_cache) keys a notebook by its code cells only; the
+  # Makefile clears it whenever fishlib/, data/ or the pinned packages change (book-inputs),
+  # and nbval fills it with the notebooks it executed, so `make test` runs each notebook once.
+  execute_notebooks: cache
   timeout: 600
   allow_errors: false
 

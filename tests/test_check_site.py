@@ -113,3 +113,14 @@ def test_browser_finds_runtime_defects_and_passes_clean_site(tmp_path, capsys):
         assert expected in out
     # The blocked CDN script is a warning, not an error.
     assert "warning (book/ch.html): failed to load https://cdn.example/lib.js" in out
+
+
+@pytest.mark.parametrize("stack, expected", [
+    ("TypeError: x\n    at http://127.0.0.1:8000/book/ch.html:1:20", ("http://127.0.0.1:8000/book/ch.html", "1")),
+    ("Error: y\n    at f (https://cdn.example/lib.js:12:3)\n    at http://127.0.0.1:1/a.js:1:1",
+     ("https://cdn.example/lib.js", "12")),
+    ("Error: z", ("", "?")),
+])
+def test_stack_url_names_the_first_frame(stack, expected):
+    # the source of an exception decides whether it is the site's error or an off-site warning
+    assert check_site._stack_url(stack) == expected

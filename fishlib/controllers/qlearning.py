@@ -361,6 +361,7 @@ def train_table(runs=((1, 10), (2, 10), (3, 10), (3, 25)), episodes: int = 4096,
     """
     import pandas as pd
 
+    from ..cache import cached
     from ..results import summary_row
     from ..scenarios import case
     from ..simulate import simulate
@@ -368,7 +369,9 @@ def train_table(runs=((1, 10), (2, 10), (3, 10), (3, 25)), episodes: int = 4096,
     rows, results, agents = [], {}, {}
     for number, n_fish in runs:
         sc = case(number, n_fish=n_fish)
-        ql = QLearning(**options).train(sc, episodes=episodes, seed=seed, progress=progress)
+        # trained once per build: the book sets FISHLIB_CACHE_DIR (see fishlib.cache)
+        ql = cached("qlearning", dict(scenario=sc, episodes=episodes, seed=seed, options=options),
+                    lambda: QLearning(**options).train(sc, episodes=episodes, seed=seed, progress=progress))
         r = simulate(sc, ql)
         key = (sc.name, label, n_fish)
         results[key], agents[key] = r, ql

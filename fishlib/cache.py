@@ -1,0 +1,187 @@
+"""Caches that can only serve what the current code would compute: keyed by fishlib's source.
+
+What fishlib computes depends on its arguments, on fishlib's own source and the data it
+reads (``fishlib/`` and ``data/``) and on the numeric packages. :func:`fingerprint` hashes
+the files, and every cache here is keyed by it, so a change to any of them is a miss:
+
+* :func:`cached` keeps one expensive result (e.g. a trained Q-learning agent) on disk under
+  a key made of its configuration and the fingerprint. It is off unless the environment
+  variable ``FISHLIB_CACHE_DIR`` names a folder (the Makefile sets it for the book build and
+  nbval, so each configuration is trained once per build); the unit tests never see it.
+* :func:`clear_if_changed` (also run as ``python fishlib/cache.py stamp ...`` by ``make``)
+  clears the book's executed notebooks and Sphinx's pickled environment when the
+  fingerprint of the book's inputs differs from the one they were built with.
+
+This module imports nothing from fishlib, so it can run as a script before fishlib imports.
+"""
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import os
+import pickle
+import platform
+import shutil
+import sys
+import tempfile
+from pathlib import Path
+from typing import Any, Callable, Iterable, TypeVar
+
+T = TypeVar("T")
+
+PACKAGE_DIR = Path(__file__).resolve().parent
+#: What fishlib's results depend on besides their arguments: its source and ``data/``
+#: (the folder ``fishlib.data.DATA_DIR`` reads).
+SOURCES = (PACKAGE_DIR, PACKAGE_DIR.parent / "data")
+#: The environment variable naming the folder of :func:`cached` (unset: no caching).
+CACHE_ENV = "FISHLIB_CACHE_DIR"
+
+
+def _files(paths: Iterable[Path]) -> list[tuple[str, Path]]:
+    found = []
+    for root in map(Path, paths):
+        if root.is_file():
+            found.append((root.name, root))
+        elif root.is_dir():
+            found += [(f"{root.name}/{f.relative_to(root).as_posix()}", f) for f in root.rglob("*")
+                      if f.is_file() and "__pycache__" not in f.parts and f.suffix != ".pyc"]
+        else:
+            found.append((f"{root.name} (missing)", root))
+    return sorted(found)
+
+
+def fingerprint(paths: Iterable[Path] = SOURCES) -> str:
+    """SHA-256 over the names and bytes of every file under ``paths`` (default: fishlib, data).
+
+    Compiled ``__pycache__`` files are left out; a missing path counts as a distinct state.
+
+    Examples
+    --------
+    >>> fingerprint() == fingerprint()
+    True
+    """
+    h = hashlib.sha256()
+    for name, path in _files(paths):
+        h.update(name.encode() + b"\0")
+        h.update(path.read_bytes() if path.is_file() else b"\1missing")
+        h.update(b"\0")
+    return h.hexdigest()
+
+
+def _digest(obj, h) -> None:
+    """Feed a canonical form of ``obj`` (scalars, strings, arrays, dataclasses, containers) to ``h``."""
+    if obj is None or isinstance(obj, (bool, int, float, complex, str, bytes)):
+        h.update(f"{type(obj).__name__}:{obj!r};".encode())
+    elif hasattr(obj, "dtype") and hasattr(obj, "tobytes"):  # numpy arrays and scalars
+        h.update(f"array:{obj.dtype.str}:{getattr(obj, 'shape', ())};".encode())
+        h.update(obj.tobytes())
+    elif dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+        h.update(f"{type(obj).__module__}.{type(obj).__qualname__}(".encode())
+        for f in dataclasses.fields(obj):
+            h.update(f.name.encode() + b"=")
+            _digest(getattr(obj, f.name), h)
+        h.update(b")")
+    elif isinstance(obj, dict):
+        h.update(b"{")
+        for k in sorted(obj, key=repr):
+            _digest(k, h)
+            _digest(obj[k], h)
+        h.update(b"}")
+    elif isinstance(obj, (list, tuple)):
+        h.update(f"{type(obj).__name__}[".encode())
+        for v in obj:
+            _digest(v, h)
+        h.update(b"]")
+    else:
+        raise TypeError(f"cannot key a cache on a {type(obj).__name__}: {obj!r}")
+
+
+def key(name: str, config: dict[str, Any]) -> str:
+    """The cache key of ``name`` under ``config``, fishlib's fingerprint and the numeric stack.
+
+    Examples
+    --------
+    >>> key("x", {"seed": 0}) == key("x", {"seed": 0}) != key("x", {"seed": 1})
+    True
+    """
+    import numpy
+    import pandas
+
+    h = hashlib.sha256()
+    _digest({"name": name, "config": config, "fishlib": fingerprint(),
+             "python": sys.version, "machine": platform.machine(),
+             "numpy": numpy.__version__, "pandas": pandas.__version__}, h)
+    return h.hexdigest()
+
+
+def cache_dir() -> Path | None:
+    """The folder of :func:`cached` (``$FISHLIB_CACHE_DIR``), or None when caching is off."""
+    folder = os.environ.get(CACHE_ENV, "")
+    return Path(folder) if folder else None
+
+
+def cached(name: str, config: dict[str, Any], compute: Callable[[], T]) -> T:
+    """``compute()``, or its result stored under (``name``, ``config``, fingerprint) by an earlier call.
+
+    ``config`` holds everything that the result depends on besides fishlib's source (a
+    scenario, the seed, the options): values, arrays, dataclasses and containers of them.
+    Without ``$FISHLIB_CACHE_DIR`` this is just ``compute()``. A stored result is a pickle
+    written by this same source; one that cannot be read is computed again and replaced.
+    """
+    folder = cache_dir()
+    if folder is None:
+        return compute()
+    path = folder / name / f"{key(name, config)}.pickle"
+    try:
+        with open(path, "rb") as f:
+            return pickle.load(f)
+    except FileNotFoundError:
+        pass
+    except Exception:  # a truncated or foreign file: recompute and overwrite it
+        pass
+    result = compute()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    # Written next to its place and renamed: a reader never sees half a file, and two
+    # processes computing the same result at once both leave a whole one.
+    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp")
+    with os.fdopen(fd, "wb") as f:
+        pickle.dump(result, f, protocol=pickle.HIGHEST_PROTOCOL)
+    os.replace(tmp, path)
+    return result
+
+
+def clear_if_changed(stamp: Path, inputs: Iterable[Path], outputs: Iterable[Path]) -> bool:
+    """Remove ``outputs`` unless ``stamp`` holds the current fingerprint of ``inputs``; True if removed.
+
+    The stamp is then (re)written, so the next call with unchanged inputs keeps the outputs.
+    A missing stamp counts as a change.
+    """
+    stamp = Path(stamp)
+    current = fingerprint(inputs)
+    if stamp.is_file() and stamp.read_text().strip() == current:
+        return False
+    for out in map(Path, outputs):
+        if out.is_dir():
+            shutil.rmtree(out)
+        elif out.exists():
+            out.unlink()
+    stamp.parent.mkdir(parents=True, exist_ok=True)
+    stamp.write_text(current + "\n")
+    return True
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``cache.py stamp STAMP INPUT... --clear OUTPUT...``: :func:`clear_if_changed` for make."""
+    args = sys.argv[1:] if argv is None else argv
+    if len(args) < 4 or args[0] != "stamp" or "--clear" not in args:
+        print("usage: python fishlib/cache.py stamp STAMP INPUT... --clear OUTPUT...", file=sys.stderr)
+        return 2
+    split = args.index("--clear")
+    stamp, inputs, outputs = Path(args[1]), [Path(p) for p in args[2:split]], [Path(p) for p in args[split + 1:]]
+    if clear_if_changed(stamp, inputs, outputs):
+        print(f"{', '.join(map(str, inputs))} changed: cleared {', '.join(map(str, outputs))}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
