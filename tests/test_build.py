@@ -162,8 +162,11 @@ def test_cache_key_reads_arrays_and_dataclasses():
 
 
 def test_train_table_trains_each_configuration_once(tmp_path, monkeypatch):
+    from fishlib import results
     from fishlib.controllers import qlearning
 
+    # train_table lives in qlearning.py today, in results.py once the import circle is broken
+    train_table = getattr(results, "train_table", None) or qlearning.train_table
     trained = []
     real_train = qlearning.QLearning.train
 
@@ -173,9 +176,9 @@ def test_train_table_trains_each_configuration_once(tmp_path, monkeypatch):
 
     monkeypatch.setattr(qlearning.QLearning, "train", counting_train)
     monkeypatch.setenv(cache.CACHE_ENV, str(tmp_path))
-    first = qlearning.train_table(runs=((1, 10),), episodes=16, progress=False, n_envs=16)
-    second = qlearning.train_table(runs=((1, 10),), episodes=16, progress=False, n_envs=16)
-    other = qlearning.train_table(runs=((1, 10),), episodes=32, progress=False, n_envs=16)
+    first = train_table(runs=((1, 10),), episodes=16, progress=False, n_envs=16)
+    second = train_table(runs=((1, 10),), episodes=16, progress=False, n_envs=16)
+    other = train_table(runs=((1, 10),), episodes=32, progress=False, n_envs=16)
     assert trained == [("Case 1", 16), ("Case 1", 32)]
     q1, q2 = (t[2][("Case 1", "Q-learning", 10)].Q for t in (first, second))
     np.testing.assert_array_equal(q1, q2)
