@@ -135,9 +135,7 @@ def cached(name: str, config: dict[str, Any], compute: Callable[[], T]) -> T:
     try:
         with open(path, "rb") as f:
             return pickle.load(f)
-    except FileNotFoundError:
-        pass
-    except Exception:  # a truncated or foreign file: recompute and overwrite it
+    except Exception:  # missing, truncated or foreign: compute it (again) and overwrite
         pass
     result = compute()
     path.parent.mkdir(parents=True, exist_ok=True)
