@@ -35,8 +35,8 @@ every reachable observation lies in it.
 """
 from __future__ import annotations
 
-import numpy as np
 import gymnasium as gym
+import numpy as np
 from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
@@ -45,7 +45,8 @@ from .checks import check_int, check_real
 from .metrics import stage_cost
 from .model import psi_max, step_day
 from .params import Params
-from .scenarios import Scenario, case as make_case
+from .scenarios import Scenario
+from .scenarios import case as make_case
 
 ENV_ID = "fishlib/FishFeeding-v0"
 
