@@ -53,7 +53,7 @@ site: $(STAMP) chromium
 	  --screenshots _build/screenshots --json _build/site-check.json
 
 # chromium first, so the browser test in `unit` runs rather than skips on a fresh machine.
-test: chromium unit nbval book site
+test: chromium unit prose nbval book site
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/run_all.py
@@ -69,3 +69,9 @@ clean:
 .PHONY: calibrate
 calibrate: $(STAMP)
 	FISHLIB_PROGRESS=text $(BIN)/python -m fishlib.estimation
+
+# Typed result-like numbers in the chapters' prose (issue 8 section 6, tools/check_prose_numbers.py).
+# Report-only until the chapters are glued: drop --report to make it fail the build.
+.PHONY: prose
+prose: $(STAMP)
+	$(BIN)/python tools/check_prose_numbers.py --report
