@@ -22,6 +22,7 @@ parts:
   - caption: Assumptions and deviations
     chapters:
       - file: book/assumptions
+      - file: book/authors_code
   - caption: References
     chapters:
       - file: book/references
