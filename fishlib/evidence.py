@@ -193,7 +193,7 @@ def spike_scenario(width: int, height: float, n_fish: int = 10, centre: int = SP
 
     Outside the spike the UIA is Case 2's (0.035 + 0.02 sin(2 pi d / 56) mg/L), as in
     :func:`fishlib.scenarios.case`. ``keep_peak`` (default): the centre day keeps Case 3's
-    one-day peak (``uia_for_mortality(18)`` = 0.653 mg/L, or ``height`` if higher), so the
+    one-day peak (``uia_for_mortality(18)`` = 0.654 mg/L, or ``height`` if higher), so the
     widened spike is a shoulder around the book's peak, and the deaths of 1/10 and 4/25 stay
     as long as the shoulder kills no one (k1 < 10 %/day at 10 fish, below about 0.59 mg/L).
     ``keep_peak=False``: a flat spike at ``height``. ``width = 1`` with ``keep_peak`` and a
