@@ -82,6 +82,9 @@ site: $(STAMP) chromium
 # nbval before book, so the book renders the notebooks nbval executed.
 test: chromium lint unit nbval book site
 
+# chromium first, so the browser test in `unit` runs rather than skips on a fresh machine.
+test: chromium unit prose nbval book site
+
 bench: $(STAMP)
 	$(BIN)/python benchmarks/run_all.py
 
@@ -121,3 +124,9 @@ calibrate: $(STAMP)
 test-extra: $(STAMP)
 	$(BIN)/python -m pip install --quiet -r requirements-extra.txt
 	FISHLIB_PROGRESS=off $(BIN)/python -m pytest -q -m sb3 tests
+
+# Typed result-like numbers in the chapters' prose (issue 8 section 6, tools/check_prose_numbers.py).
+# Report-only until the chapters are glued: drop --report to make it fail the build.
+.PHONY: prose
+prose: $(STAMP)
+	$(BIN)/python tools/check_prose_numbers.py --report
