@@ -80,10 +80,7 @@ site: $(STAMP) chromium
 
 # chromium first, so the browser test in `unit` runs rather than skips on a fresh machine;
 # nbval before book, so the book renders the notebooks nbval executed.
-test: chromium lint unit nbval book site
-
-# chromium first, so the browser test in `unit` runs rather than skips on a fresh machine.
-test: chromium unit prose nbval book site
+test: chromium lint unit prose nbval book site
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/run_all.py
