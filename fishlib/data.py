@@ -11,6 +11,8 @@ GROWTH_FILE = "tilapia_growth_dampin2012.csv"
 POND_FILE = "tilapia_pond_conditions_dampin2012.csv"
 PARAMS_FILE = "bioenergetic_parameters_tilapia.csv"
 SEASON_DAYS = 336
+#: The stored calibration (written by ``make calibrate``, see :mod:`fishlib.estimation`).
+CALIBRATED_FILE = DATA_DIR / "calibrated_parameters.csv"
 
 
 def _read(path: Path, columns: list[str]) -> pd.DataFrame:
@@ -60,3 +62,12 @@ def load_pond_conditions(path: str | Path | None = None) -> pd.DataFrame:
     """Measured pond water quality (mean and std per quantity), indexed by quantity."""
     path = Path(path) if path is not None else DATA_DIR / POND_FILE
     return _read(path, ["quantity", "mean", "std", "unit"]).set_index("quantity")
+
+
+def read_calibration(path=None) -> pd.DataFrame:
+    """The stored calibration table (data/calibrated_parameters.csv): parameter, estimate, ...
+
+    Lives here, not in :mod:`fishlib.estimation` (which re-exports it), so that
+    ``Params.calibrated`` reads it without importing the estimator that imports ``Params``.
+    """
+    return _read(CALIBRATED_FILE if path is None else Path(path), ["parameter", "estimate"])

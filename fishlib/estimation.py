@@ -42,10 +42,9 @@ import numpy as np
 import pandas as pd
 
 from . import model
-from .data import DATA_DIR, load_growth, load_pond_conditions
+from .data import CALIBRATED_FILE, DATA_DIR, load_growth, load_pond_conditions, read_calibration  # noqa: F401
 from .params import Params
 
-CALIBRATED_FILE = DATA_DIR / "calibrated_parameters.csv"
 #: Parameters that change the growth of one fish in constant water.
 CANDIDATES = ("h", "b", "a", "rho", "m", "n", "k_min", "j")
 #: The estimated parameters (chosen by the identifiability analysis, see the chapter).
@@ -460,13 +459,6 @@ def write_calibration(path=None, refits: int = BOOTSTRAP_REFITS, seed: int = BOO
     df = to_frame(calibrate(refits=refits, seed=seed, progress=progress), seed)
     df.to_csv(CALIBRATED_FILE if path is None else path, index=False, float_format="%.12g")
     return df
-
-
-def read_calibration(path=None) -> pd.DataFrame:
-    """The stored calibration table (data/calibrated_parameters.csv)."""
-    from .data import _read
-
-    return _read(CALIBRATED_FILE if path is None else path, ["parameter", "estimate"])
 
 
 if __name__ == "__main__":  # make calibrate

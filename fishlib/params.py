@@ -188,7 +188,7 @@ class Params:
         few percent lighter than the fitted one). Pass
         ``mortality_term="continuous"`` for the printed term.
         """
-        from .estimation import read_calibration
+        from .data import read_calibration
 
         table = read_calibration(path)
         values = {str(r.parameter): float(r.estimate) for r in table.itertuples()}

@@ -10,7 +10,7 @@ from typing import Callable, Iterable
 import numpy as np
 import pandas as pd
 
-from .controllers import PID, BangBang, Controller
+from .controllers import PID, BangBang, Controller, QLearning
 from .data import DATA_DIR
 from .scenarios import case
 from .simulate import Result, simulate
@@ -66,6 +66,27 @@ def run_table(controllers: dict[str, Callable[[], Controller]], runs: Iterable[t
     return pd.DataFrame(rows), results
 
 
+def train_table(runs=TABLE2_RUNS, episodes: int = 4096, seed: int = 0,
+                progress: bool = True, label: str = "Q-learning", **options):
+    """Train one agent per (case, fish) run from ``seed`` and simulate it there.
+
+    Returns ``(table, results, agents)`` shaped like :func:`run_table`: ``table`` has
+    columns case, controller, deaths, n_fish, rmse_pct, food_g; ``results`` and ``agents``
+    map (case name, label, fish) to the Result and the trained QLearning. ``options`` go to
+    :class:`fishlib.controllers.QLearning`. (Moved here from
+    ``fishlib.controllers.qlearning``, which keeps an alias.)
+    """
+    rows, results, agents = [], {}, {}
+    for number, n_fish in runs:
+        sc = case(number, n_fish=n_fish)
+        ql = QLearning(**options).train(sc, episodes=episodes, seed=seed, progress=progress)
+        r = simulate(sc, ql)
+        key = (sc.name, label, n_fish)
+        results[key], agents[key] = r, ql
+        rows.append(summary_row(r, case=sc.name, controller=label))
+    return pd.DataFrame(rows), results, agents
+
+
 def performance_table(controllers: dict[str, Callable[[], Controller]] | None = None, qlearning: bool = True,
                       seed: int = 0, progress: bool = True) -> pd.DataFrame:
     """The paper's Table 2: Cases 1-3 at 10 fish and Case 3 at 25 fish, every controller.
@@ -76,8 +97,6 @@ def performance_table(controllers: dict[str, Callable[[], Controller]] | None = 
     """
     table = run_table(default_controllers() if controllers is None else controllers, progress=progress)[0]
     if qlearning:
-        from .controllers.qlearning import train_table
-
         ql = train_table(TABLE2_RUNS, seed=seed, progress=progress)[0]
         # Q-learning's row goes last within each run, as in the paper
         run_index = {(f"Case {c}", n): i for i, (c, n) in enumerate(TABLE2_RUNS)}
@@ -202,8 +221,6 @@ def calibrated_tables(params=None, water=None, qlearning: bool = True, seed: int
     water = calibrated_water(params) if water is None else water
     table2 = run_table(default_controllers(), progress=progress, water=water, params=params)[0]
     if qlearning:
-        from .controllers.qlearning import QLearning
-
         rows = []
         for c, n in TABLE2_RUNS:
             sc = case(c, n_fish=n, water=water, params=params)

@@ -68,6 +68,22 @@ def reward(weight, reference, f, lam):
     return -stage_cost(weight, reference, f, lam)
 
 
+def mean_reward(result, lam: float | None = None) -> float:
+    """Mean per-day reward of a ``simulate`` Result, the paper's (no shaping), as the env pays it.
+
+    r_d = -[e_{d+1}**2 + lam f_d**2] with e of the next morning (after the last day: the
+    final weight against the last day's reference); ``lam`` defaults to ``DEFAULT_LAM``.
+    This is the criterion Q-learning optimises, so any two controllers can be compared on it.
+    (Moved here from ``fishlib.controllers.qlearning``, which keeps an alias.)
+    """
+    lam = check_lam(DEFAULT_LAM if lam is None else lam)
+    t, sc = result.trajectory, result.scenario
+    w = np.append(t["weight_g"].to_numpy()[1:], result.summary["final_weight_g"])
+    ref = np.append(sc.reference[1:], sc.reference[-1])
+    f = t["f"].to_numpy()
+    return float(np.mean(reward(w, ref, f, lam)))
+
+
 def check_levels(levels) -> np.ndarray:
     """Feeding levels as a sorted float array in [0.1, 1] (ValueError otherwise)."""
     arr = np.asarray(levels, dtype=float)

@@ -7,7 +7,8 @@ from gymnasium.utils.env_checker import check_env
 import fishlib as fl
 from fishlib import rl
 from fishlib.controllers import QLearning
-from fishlib.controllers.qlearning import Grid, mean_reward, td_update
+from fishlib.controllers.qlearning import Grid, td_update
+from fishlib.rl import mean_reward
 
 SMALL = dict(n_error=10, n_time=4, n_envs=32)  # a quick training configuration
 

@@ -335,43 +335,12 @@ class QLearning(Controller):
                 f"alpha={self.alpha}, gamma={self.gamma}, lam={self.lam}, n_envs={self.n_envs})")
 
 
-def mean_reward(result, lam: float | None = None) -> float:
-    """Mean per-day reward of a ``simulate`` Result, the paper's (no shaping), as the env pays it.
-
-    r_d = -[e_{d+1}**2 + lam f_d**2] with e of the next morning (after the last day: the
-    final weight against the last day's reference); ``lam`` defaults to ``rl.DEFAULT_LAM``.
-    This is the criterion Q-learning optimises, so any two controllers can be compared on it.
-    """
-    from ..rl import DEFAULT_LAM, check_lam, reward
-
-    lam = check_lam(DEFAULT_LAM if lam is None else lam)
-    t, sc = result.trajectory, result.scenario
-    w = np.append(t["weight_g"].to_numpy()[1:], result.summary["final_weight_g"])
-    ref = np.append(sc.reference[1:], sc.reference[-1])
-    f = t["f"].to_numpy()
-    return float(np.mean(reward(w, ref, f, lam)))
-
-
-def train_table(runs=((1, 10), (2, 10), (3, 10), (3, 25)), episodes: int = 4096, seed: int = 0,
-                progress: bool = True, label: str = "Q-learning", **options):
-    """Train one agent per (case, fish) run from ``seed`` and simulate it there.
-
-    Returns ``(table, results, agents)`` shaped like :func:`fishlib.results.run_table`:
-    ``table`` has columns case, controller, deaths, n_fish, rmse_pct, food_g; ``results`` and
-    ``agents`` map (case name, label, fish) to the Result and the trained QLearning.
-    """
-    import pandas as pd
-
-    from ..results import summary_row
-    from ..scenarios import case
-    from ..simulate import simulate
-
-    rows, results, agents = [], {}, {}
-    for number, n_fish in runs:
-        sc = case(number, n_fish=n_fish)
-        ql = QLearning(**options).train(sc, episodes=episodes, seed=seed, progress=progress)
-        r = simulate(sc, ql)
-        key = (sc.name, label, n_fish)
-        results[key], agents[key] = r, ql
-        rows.append(summary_row(r, case=sc.name, controller=label))
-    return pd.DataFrame(rows), results, agents
+def __getattr__(name):
+    # moved in 0.2 (issue 12, import cycle): kept here as aliases for one release
+    if name == "mean_reward":
+        from ..rl import mean_reward
+        return mean_reward
+    if name == "train_table":
+        from ..results import train_table
+        return train_table
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
