@@ -26,8 +26,7 @@ def _probe(label: str, reading: str, number: int = 1, n_fish: int = 10, params: 
     r = simulate(sc, controller())
     first = metrics.full_ration_runs(r.trajectory["f"])
     return {"assumption": label, "reading": reading, "run": f"{r.controller}, Case {number}, {n_fish} fish",
-            "deaths": f"{r.summary['deaths']}/{n_fish}", "rmse_pct": r.summary["rmse_pct"],
-            "food_g": r.summary["food_g"], "final_weight_g": r.summary["final_weight_g"],
+            "deaths": f"{r.summary['deaths']}/{n_fish}", **r.row(("rmse_pct", "food_g", "final_weight_g")),
             "first f = 1 stretch ends": first[0][1] if first else 0}
 
 

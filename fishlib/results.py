@@ -5,7 +5,7 @@ ours: nothing here copies them into a result.
 """
 from __future__ import annotations
 
-from typing import Callable, Iterable
+from typing import Callable, Iterable, NamedTuple
 
 import numpy as np
 import pandas as pd
@@ -42,16 +42,27 @@ def default_controllers() -> dict[str, Callable[[], Controller]]:
     return ctrls
 
 
+class RunKey(NamedTuple):
+    """The key of a run in the tables' ``results`` dicts: ("Case 3", "MPC1", 10).
+
+    A NamedTuple, so a plain tuple finds the same entry: ``results[("Case 3", "MPC1", 10)]``.
+    """
+
+    case: str
+    controller: str
+    n_fish: int
+
+
 def summary_row(result: Result, **keys) -> dict:
-    s = result.summary
-    return {**keys, "deaths": s["deaths"], "n_fish": s["n_fish"], "rmse_pct": s["rmse_pct"], "food_g": s["food_g"]}
+    """``result.row(**keys)``: the labels, then deaths, n_fish, rmse_pct, food_g (:meth:`Result.row`)."""
+    return result.row(**keys)
 
 
 def run_table(controllers: dict[str, Callable[[], Controller]], runs: Iterable[tuple[int, int]] = TABLE2_RUNS,
               progress: bool = True, **case_options) -> tuple[pd.DataFrame, dict]:
     """Simulate every (case, fish) run with every controller; returns (table, results).
 
-    ``results`` maps (case name, controller label, fish) to the :class:`Result`, so figures
+    ``results`` maps a :class:`RunKey` (case name, controller label, fish) to the :class:`Result`, so figures
     read the same seasons as the table. ``case_options`` (``water``, ``params``) go to
     :func:`fishlib.case`.
     """
@@ -61,8 +72,8 @@ def run_table(controllers: dict[str, Callable[[], Controller]], runs: Iterable[t
     rows, results = [], {}
     for c, n, label, make in tqdm(jobs, desc="closed loops", disable=not progress, leave=False):
         r = simulate(case(c, n_fish=n, **case_options), make())
-        results[(f"Case {c}", label, n)] = r
-        rows.append(summary_row(r, case=f"Case {c}", controller=label))
+        results[RunKey(f"Case {c}", label, n)] = r
+        rows.append(r.row(case=f"Case {c}", controller=label))
     return pd.DataFrame(rows), results
 
 
@@ -81,9 +92,9 @@ def train_table(runs=TABLE2_RUNS, episodes: int = 4096, seed: int = 0,
         sc = case(number, n_fish=n_fish)
         ql = QLearning(**options).train(sc, episodes=episodes, seed=seed, progress=progress)
         r = simulate(sc, ql)
-        key = (sc.name, label, n_fish)
+        key = RunKey(sc.name, label, n_fish)
         results[key], agents[key] = r, ql
-        rows.append(summary_row(r, case=sc.name, controller=label))
+        rows.append(r.row(case=sc.name, controller=label))
     return pd.DataFrame(rows), results, agents
 
 
@@ -225,7 +236,7 @@ def calibrated_tables(params=None, water=None, qlearning: bool = True, seed: int
         for c, n in TABLE2_RUNS:
             sc = case(c, n_fish=n, water=water, params=params)
             r = simulate(sc, QLearning().train(sc, seed=seed, progress=progress))
-            rows.append(summary_row(r, case=sc.name, controller="Q-learning"))
+            rows.append(r.row(case=sc.name, controller="Q-learning"))
         run_index = {(f"Case {c}", n): i for i, (c, n) in enumerate(TABLE2_RUNS)}
         table2 = pd.concat([table2, pd.DataFrame(rows)], ignore_index=True)
         key = [run_index[k] for k in zip(table2["case"], table2["n_fish"])]

@@ -14,6 +14,10 @@ from .plants import as_plant
 from .scenarios import Scenario
 
 
+#: The summary keys of a table row (the paper's Tables 2-3), see :meth:`Result.row`.
+ROW_KEYS = ("deaths", "n_fish", "rmse_pct", "food_g")
+
+
 @dataclass(frozen=True, eq=False)
 class Result:
     """Everything a closed-loop season produced; tables and plots only read it.
@@ -26,6 +30,15 @@ class Result:
     controller: str
     trajectory: pd.DataFrame
     summary: dict = field(default_factory=dict)
+
+    def row(self, keys=None, **labels) -> dict:
+        """The season as one table row: ``labels`` first, then the summary's ``keys``.
+
+        ``keys`` defaults to :data:`ROW_KEYS` (deaths, n_fish, rmse_pct, food_g, the columns
+        of the paper's Tables 2-3); the one place tables pick summary keys.
+        """
+        keys = ROW_KEYS if keys is None else keys
+        return {**labels, **{k: self.summary[k] for k in keys}}
 
     def __repr__(self) -> str:
         s = self.summary

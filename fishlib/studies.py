@@ -88,16 +88,15 @@ def controller_sweep(scenario, variants: dict, key: str = "variant", progress: b
     Results by label. Used by the MPC chapters' lambda and target sweeps.
     """
     from .progress import tqdm
-    from .results import summary_row
-    from .simulate import simulate
+    from .simulate import ROW_KEYS, simulate
 
     rows, results = [], {}
     for label, make in tqdm(variants.items(), desc="sweep", disable=not progress, leave=False):
         r = simulate(scenario, make())
         t = r.trajectory
         results[label] = r
-        rows.append(summary_row(r, **{key: label}, failed_solves=r.summary["failed_solves"], T_mean=t["T"].mean(),
-                                DO_mean=t["DO"].mean(), UIA_max=t["UIA"].max()))
+        rows.append({**r.row(ROW_KEYS + ("failed_solves",), **{key: label}), "T_mean": t["T"].mean(),
+                     "DO_mean": t["DO"].mean(), "UIA_max": t["UIA"].max()})
     return pd.DataFrame(rows), results
 
 

@@ -114,7 +114,7 @@ def run_cell(scenario, plant: Params, setting: Setting, controller, seed: np.ran
         plant_obj = PopulationPlant(plant)
     r = simulate(ctrl_scenario, controller, scenario.params, plant=plant_obj, measurement=setting.measurement,
                  water=water, seed=sim_ss)
-    return {k: r.summary[k] for k in RESULT_KEYS}
+    return r.row(RESULT_KEYS)
 
 
 def _job(scenario, cell, controller):

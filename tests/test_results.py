@@ -70,3 +70,19 @@ def test_controller_sweep_matches_direct_simulation():
     assert row.food_g == direct["food_g"] and row.rmse_pct == direct["rmse_pct"]
     assert row.T_mean == pytest.approx(sc.T.mean()) and row.UIA_max == pytest.approx(sc.UIA.max())
     assert set(res) == {"f=0.5", "bb"}
+
+
+def test_rows_have_one_builder_and_a_typed_key(classic):
+    table, res = classic
+    assert all(isinstance(k, results.RunKey) for k in res)
+    key = results.RunKey("Case 3", "PID", 10)
+    assert key == ("Case 3", "PID", 10) and res[("Case 3", "PID", 10)] is res[key]
+    r = res[key]
+    s = r.summary
+    assert r.row(case="x") == {"case": "x", "deaths": s["deaths"], "n_fish": 10, "rmse_pct": s["rmse_pct"],
+                               "food_g": s["food_g"]}
+    assert results.summary_row(r, case="x") == r.row(case="x")
+    assert r.row(("fcr",), a=1) == {"a": 1, "fcr": s["fcr"]}
+    assert list(table.columns) == ["case", "controller", "deaths", "n_fish", "rmse_pct", "food_g"]
+    got = table.set_index(["case", "controller", "n_fish"]).loc[key]
+    assert got.rmse_pct == s["rmse_pct"] and got.food_g == s["food_g"] and got.deaths == s["deaths"]

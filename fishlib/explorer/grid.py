@@ -114,20 +114,22 @@ def run_grid(levels=GRID_LEVELS, spike_heights=GRID_SPIKE_HEIGHTS, spike_days=GR
     return GridRuns(levels, heights, days, fish, names, results, len(jobs))
 
 
+#: The summary keys the page shows, and the digits the floats are stored with in the JSON.
+SUMMARY_KEYS = ("deaths", "n_fish", "rmse_pct", "food_g", "final_weight_g", "failed_solves")
+_DIGITS = {"rmse_pct": 2, "food_g": 1, "final_weight_g": 1}
+
+
 def _run_json(r: Result, idx: np.ndarray) -> dict:
     t = r.trajectory
     alive = t["alive"].to_numpy()
     change = np.flatnonzero(np.diff(alive)) + 1
     steps = [[int(t["day"].iloc[0]), int(alive[0])]] + [[int(t["day"].iloc[c]), int(alive[c])] for c in change]
-    s = r.summary
     jump = survivor_jump(r)
     return {
         "w": [round(float(x), 1) for x in t["weight_g"].to_numpy()[idx]],
         "f": [int(round(100 * float(x))) for x in t["f"]],          # percent, daily
         "alive": steps,                                               # [day, fish] where it changes
-        "s": {"deaths": int(s["deaths"]), "n_fish": int(s["n_fish"]), "rmse_pct": round(s["rmse_pct"], 2),
-              "food_g": round(s["food_g"], 1), "final_weight_g": round(s["final_weight_g"], 1),
-              "failed_solves": int(s["failed_solves"])},
+        "s": {k: round(v, _DIGITS[k]) if k in _DIGITS else int(v) for k, v in r.row(SUMMARY_KEYS).items()},
         "jump": None if jump is None else {**jump, "w_before": round(jump["w_before"], 1),
                                            "w_after": round(jump["w_after"], 1)},
     }
@@ -200,7 +202,7 @@ def grid_summary(grid: dict, level: int = 0, spike: int = 1, fish: int | None = 
     rows = [{"controller": c, **grid_run(grid, c, level, spike, k)["s"]} for k in fish_idx
             for c in grid["controllers"]]
     cols = ["controller", "n_fish", "deaths", "rmse_pct", "food_g", "final_weight_g", "failed_solves"]
-    return pd.DataFrame(rows)[cols]
+    return pd.DataFrame(rows)[cols]  # the chapter's printed column order (SUMMARY_KEYS reordered)
 
 
 def _nearest(values, target) -> int:
