@@ -27,3 +27,82 @@ def check_int(name: str, value, lo: float = -math.inf, hi: float = math.inf) -> 
     if not ok:
         raise ValueError(f"{name} must be an integer in [{lo}, {hi}], got {value!r}")
     return int(value)
+
+
+def check_choice(name: str, value, choices):
+    """``value`` if it is one of ``choices``, else ValueError listing them."""
+    if not any(value is c or (type(value) is type(c) and value == c) for c in choices):
+        raise ValueError(f"{name} must be one of {tuple(choices)}, got {value!r}")
+    return value
+
+
+def check_bool(name: str, value) -> bool:
+    """``value`` as a bool if it is True or False (numpy's too), else ValueError."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise ValueError(f"{name} must be True or False, got {value!r}")
+    return bool(value)
+
+
+def check_instance(name: str, value, cls, what: str | None = None):
+    """``value`` if it is an instance of ``cls``, else ValueError naming its type."""
+    if not isinstance(value, cls):
+        raise ValueError(f"{name} must be {what or 'a ' + cls.__name__}, got {type(value).__name__}")
+    return value
+
+
+def check_seed(name: str, value) -> int:
+    """A seed: an integer >= 0 (not a bool), else ValueError."""
+    return check_int(name, value, 0)
+
+
+def check_pair(name: str, pair, lo: float = -math.inf, hi: float = math.inf) -> tuple[float, float]:
+    """A (low, high) pair of finite numbers in [lo, hi] with low < high, else ValueError."""
+    if not (isinstance(pair, (tuple, list)) and len(pair) == 2):
+        raise ValueError(f"{name} must be a (low, high) pair, got {pair!r}")
+    a = check_real(f"{name}[0]", pair[0], lo, hi)
+    b = check_real(f"{name}[1]", pair[1], lo, hi)
+    if not a < b:
+        raise ValueError(f"{name} must have low < high, got {pair!r}")
+    return (a, b)
+
+
+def check_reals(name: str, values, n: int, lo: float = -math.inf, hi: float = math.inf) -> tuple[float, ...]:
+    """A tuple or list of exactly ``n`` finite numbers in [lo, hi], as a tuple of floats."""
+    if not (isinstance(values, (tuple, list)) and len(values) == n):
+        raise ValueError(f"{name} must be {n} numbers, got {values!r}")
+    return tuple(check_real(f"{name}[{i}]", v, lo, hi) for i, v in enumerate(values))
+
+
+def check_keys(name: str, given, allowed) -> dict:
+    """``given`` as a dict if it is None or a dict with keys among ``allowed``, else ValueError."""
+    if given is not None and not (isinstance(given, dict) and set(given) <= set(allowed)):
+        raise ValueError(f"{name} must be a dict with keys among {tuple(allowed)}, got {given!r}")
+    return dict(given or {})
+
+
+def check_increasing(name: str, values, lo: float = -math.inf, hi: float = math.inf, min_size: int = 1,
+                     lo_open: bool = False) -> np.ndarray:
+    """A strictly increasing 1-D float array of at least ``min_size`` finite values in the interval."""
+    arr = np.asarray(values, dtype=float)
+    if arr.ndim != 1 or arr.size < min_size:
+        raise ValueError(f"{name} must be a 1-D sequence of at least {min_size} values, got {values!r}")
+    tol = 1e-12
+    inside = (arr > lo if lo_open else arr >= lo - tol).all() and (arr <= hi + tol).all()
+    if not np.isfinite(arr).all() or not inside:
+        raise ValueError(f"{name} must lie in {_interval(lo, hi, lo_open, False)}, got {values!r}")
+    if np.any(np.diff(arr) <= 0):
+        raise ValueError(f"{name} must be strictly increasing, got {values!r}")
+    return arr
+
+
+def check_profile(name: str, values, n: int, lo: float | None = None) -> np.ndarray:
+    """One finite value per day (shape ``(n,)``, ``>= lo`` if given) as a read-only float array."""
+    arr = np.array(values, dtype=float)
+    if arr.shape != (n,):
+        raise ValueError(f"{name} must have one value per day ({n}), got shape {arr.shape}")
+    if not np.isfinite(arr).all():
+        raise ValueError(f"{name} must be finite on every day (found NaN or inf)")
+    if lo is not None and (arr < lo).any():
+        raise ValueError(f"{name} must be >= {lo:g} on every day")
+    arr.setflags(write=False)
+    return arr

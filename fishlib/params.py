@@ -24,8 +24,9 @@ in the book's "Assumptions and deviations" chapter):
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field, fields, replace
+
+from .checks import check_choice, check_real
 
 GROWTH_FORMS = ("printed", "per_capita")
 MORTALITY_TERMS = ("continuous", "deaths")
@@ -112,20 +113,13 @@ class Params:
         for f in fields(self):
             if f.name in ("growth", "mortality_term"):
                 continue
-            value = getattr(self, f.name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-                raise ValueError(f"Params.{f.name} must be a finite number, got {value!r}")
-        positive = ("h", "b", "m", "n", "k_min", "rho", "kappa", "Z", "beta")
-        for name in positive:
-            if getattr(self, name) <= 0:
-                raise ValueError(f"Params.{name} must be > 0, got {getattr(self, name)!r}")
-        for name in ("a", "j", "DO_min", "UIA_crit", "eta"):
-            if getattr(self, name) < 0:
-                raise ValueError(f"Params.{name} must be >= 0, got {getattr(self, name)!r}")
-        if not (0 <= self.a < 1):
-            raise ValueError(f"Params.a must be in [0, 1), got {self.a!r}")
-        if not (0 < self.b <= 1):
-            raise ValueError(f"Params.b must be in (0, 1], got {self.b!r}")
+            check_real(f"Params.{f.name}", getattr(self, f.name))
+        for name in ("h", "m", "n", "k_min", "rho", "kappa", "Z", "beta"):
+            check_real(f"Params.{name}", getattr(self, name), 0.0, lo_open=True)
+        for name in ("j", "DO_min", "UIA_crit", "eta"):
+            check_real(f"Params.{name}", getattr(self, name), 0.0)
+        check_real("Params.a", self.a, 0.0, 1.0, hi_open=True)
+        check_real("Params.b", self.b, 0.0, 1.0, lo_open=True)
         if not (self.T_min < self.T_opt < self.T_max):
             raise ValueError(
                 f"Params needs T_min < T_opt < T_max, got T_min={self.T_min}, T_opt={self.T_opt}, T_max={self.T_max}"
@@ -134,12 +128,9 @@ class Params:
             raise ValueError(f"Params needs DO_min < DO_crit, got DO_min={self.DO_min}, DO_crit={self.DO_crit}")
         if not (self.UIA_crit < self.UIA_max):
             raise ValueError(f"Params needs UIA_crit < UIA_max, got UIA_crit={self.UIA_crit}, UIA_max={self.UIA_max}")
-        if not (0 < self.R <= 1):
-            raise ValueError(f"Params.R must be in (0, 1], got {self.R!r}")
-        if self.mortality_term not in MORTALITY_TERMS:
-            raise ValueError(f"Params.mortality_term must be one of {MORTALITY_TERMS}, got {self.mortality_term!r}")
-        if self.growth not in GROWTH_FORMS:
-            raise ValueError(f"Params.growth must be one of {GROWTH_FORMS}, got {self.growth!r}")
+        check_real("Params.R", self.R, 0.0, 1.0, lo_open=True)
+        check_choice("Params.mortality_term", self.mortality_term, MORTALITY_TERMS)
+        check_choice("Params.growth", self.growth, GROWTH_FORMS)
 
     @classmethod
     def for_cases(cls, **overrides) -> "Params":

@@ -41,7 +41,7 @@ from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from .checks import check_int, check_real
+from .checks import check_choice, check_increasing, check_instance, check_int, check_real
 from .metrics import stage_cost
 from .model import psi_max, step_day
 from .params import Params
@@ -86,14 +86,7 @@ def mean_reward(result, lam: float | None = None) -> float:
 
 def check_levels(levels) -> np.ndarray:
     """Feeding levels as a sorted float array in [0.1, 1] (ValueError otherwise)."""
-    arr = np.asarray(levels, dtype=float)
-    if arr.ndim != 1 or arr.size < 2:
-        raise ValueError(f"feed_levels must be a 1-D sequence of at least 2 levels, got {levels!r}")
-    if not np.isfinite(arr).all() or arr.min() < 0.1 - 1e-12 or arr.max() > 1.0 + 1e-12:
-        raise ValueError(f"feed_levels must lie in [0.1, 1], got {levels!r}")
-    if np.any(np.diff(arr) <= 0):
-        raise ValueError(f"feed_levels must be strictly increasing, got {levels!r}")
-    return arr
+    return check_increasing("feed_levels", levels, 0.1, 1, min_size=2)
 
 
 def check_lam(lam) -> float:
@@ -150,19 +143,15 @@ def _params(params) -> Params | None:
 
 def _scenario(scenario, case, n_fish, case_options=None) -> Scenario:
     if scenario is None:
-        if case_options is not None and not isinstance(case_options, dict):
-            raise ValueError(f"case_options must be a dict of fishlib.case options or None, got {case_options!r}")
+        if case_options is not None:
+            check_instance("case_options", case_options, dict, "a dict of fishlib.case options or None")
         case = check_int("case", case, 1, 3)
         return make_case(case, n_fish=n_fish, **(case_options or {}))
-    if not isinstance(scenario, Scenario):
-        raise ValueError(f"scenario must be a fishlib Scenario or None, got {type(scenario).__name__}")
-    return scenario
+    return check_instance("scenario", scenario, Scenario, "a fishlib Scenario or None")
 
 
 def _check_render_mode(render_mode, modes):
-    if render_mode is not None and render_mode not in modes:
-        raise ValueError(f"render_mode must be None or one of {tuple(modes)}, got {render_mode!r}")
-    return render_mode
+    return check_choice("render_mode", render_mode, (None, *modes))
 
 
 class FishFeedingEnv(gym.Env):

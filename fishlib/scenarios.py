@@ -16,10 +16,12 @@ UIA in the Cases (all in mg/L, UIA_crit = 0.06):
 """
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from .checks import check_int, check_profile, check_real
 from .data import SEASON_DAYS, load_reference
 from .model import uia_for_mortality
 from .params import Params
@@ -64,25 +66,15 @@ class Scenario:
     params: Params = field(default_factory=Params.for_cases)
 
     def __post_init__(self) -> None:
-        if isinstance(self.n_fish, bool) or not isinstance(self.n_fish, (int, np.integer)) or self.n_fish < 1:
-            raise ValueError(f"n_fish must be a positive integer, got {self.n_fish!r}")
-        if not (isinstance(self.w0, (int, float)) and np.isfinite(self.w0) and self.w0 > 0):
-            raise ValueError(f"w0 must be a finite weight > 0 g, got {self.w0!r}")
+        check_int("n_fish", self.n_fish, 1)
+        check_real("w0", self.w0, 0.0, lo_open=True)  # g
         ref = np.asarray(self.reference, dtype=float)
         if ref.ndim != 1 or ref.size < 1:
             raise ValueError("reference must be a 1-D array with one weight per day")
-        object.__setattr__(self, "reference", ref)
         for name in ("T", "DO", "UIA", "reference"):
-            arr = np.asarray(getattr(self, name), dtype=float)
-            if arr.shape != ref.shape:
-                raise ValueError(f"{name} must have one value per day ({ref.size}), got shape {arr.shape}")
-            if not np.isfinite(arr).all():
-                raise ValueError(f"{name} must be finite on every day (found NaN or inf)")
-            if name != "T" and (arr < 0).any():
-                raise ValueError(f"{name} must be >= 0 on every day")
-            arr.setflags(write=False)
-            object.__setattr__(self, name, arr)
-        if (ref <= 0).any():
+            object.__setattr__(self, name, check_profile(name, getattr(self, name), ref.size,
+                                                         None if name == "T" else 0.0))
+        if (self.reference <= 0).any():
             raise ValueError("reference must be > 0 g on every day")
 
     @property
@@ -93,12 +85,13 @@ class Scenario:
     def days(self) -> np.ndarray:
         return np.arange(1, self.n_days + 1)
 
-    def with_(self, **changes) -> "Scenario":
-        """A copy with some fields changed (validated again)."""
-        kw = dict(name=self.name, T=self.T, DO=self.DO, UIA=self.UIA, reference=self.reference,
-                  n_fish=self.n_fish, w0=self.w0, params=self.params)
-        kw.update(changes)
-        return Scenario(**kw)
+    def replace(self, **changes) -> "Scenario":
+        """A copy with some fields changed, validated again (:func:`dataclasses.replace`), as
+        :meth:`Params.replace`."""
+        return dataclasses.replace(self, **changes)
+
+    #: The old name of :meth:`replace`, kept as an alias for the chapters that call it.
+    with_ = replace
 
 
 def case_uia(number: int, days: np.ndarray, spike_day: int = SPIKE_DAY, spike_height: float | None = None,

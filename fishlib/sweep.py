@@ -107,7 +107,7 @@ def run_cell(scenario, plant: Params, setting: Setting, controller, seed: np.ran
     ctrl_scenario = scenario
     if setting.water is not None:
         water = setting.water.sample(scenario, np.random.default_rng(water_ss))
-        ctrl_scenario = scenario.with_(**setting.water.seasonal_mean(scenario))
+        ctrl_scenario = scenario.replace(**setting.water.seasonal_mean(scenario))
     if setting.individual:
         plant_obj = IndividualFish(plant.replace(growth="per_capita"), cv0=setting.cv0)
     else:

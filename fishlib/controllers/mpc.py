@@ -58,7 +58,7 @@ from types import SimpleNamespace
 import numpy as np
 
 from .. import model
-from ..checks import check_real
+from ..checks import check_bool, check_choice, check_int, check_keys, check_pair, check_real, check_reals
 from ..batching import CASADI_LOCK
 from .base import Controller, Decision, Observation
 
@@ -89,9 +89,7 @@ SOLVERS = tuple(SOLVER_OPTIONS)
 
 
 def _check_horizon(horizon):
-    if isinstance(horizon, bool) or not isinstance(horizon, (int, np.integer)) or not (1 <= horizon <= 60):
-        raise ValueError(f"horizon must be a positive integer in [1, 60] days, got {horizon!r}")
-    return int(horizon)
+    return check_int("horizon", horizon, 1, 60)
 
 
 def _check_solver_options(solver, options):
@@ -118,14 +116,7 @@ class SolverFailureWarning(RuntimeWarning):
 FAILURE_WARN_FRACTION = 0.01
 
 
-def _check_pair(name, pair, lo=-math.inf, hi=math.inf):
-    if not (isinstance(pair, (tuple, list)) and len(pair) == 2):
-        raise ValueError(f"{name} must be a (low, high) pair, got {pair!r}")
-    a = check_real(f"{name}[0]", pair[0], lo, hi)
-    b = check_real(f"{name}[1]", pair[1], lo, hi)
-    if not a < b:
-        raise ValueError(f"{name} must have low < high, got {pair!r}")
-    return (a, b)
+_check_pair = check_pair  # moved to fishlib.checks
 
 
 def smooth_ops(eps: float):
@@ -167,8 +158,7 @@ class _MPC(Controller):
 
     def __init__(self, horizon, solver, solver_options):
         self.horizon = _check_horizon(horizon)
-        if solver not in SOLVERS:
-            raise ValueError(f"solver must be one of {SOLVERS}, got {solver!r}")
+        check_choice("solver", solver, SOLVERS)
         if solver_options is not None and not isinstance(solver_options, dict):
             raise ValueError(f"solver_options must be a dict of CasADi/IPOPT options, got {solver_options!r}")
         self.solver_name = solver
@@ -371,12 +361,8 @@ class MPC1(_MPC):
         self.f_max = check_real("f_max", f_max, 0.0, 1.0)
         if not self.f_min < self.f_max:
             raise ValueError(f"f_min must be < f_max, got f_min={f_min}, f_max={f_max}")
-        if forecast not in FORECASTS:
-            raise ValueError(f"forecast must be one of {FORECASTS}, got {forecast!r}")
-        self.forecast = forecast
-        if not isinstance(compiled, bool):
-            raise ValueError(f"compiled must be True or False, got {compiled!r}")
-        self.compiled = compiled
+        self.forecast = check_choice("forecast", forecast, FORECASTS)
+        self.compiled = check_bool("compiled", compiled)
 
     def _build(self):
         import casadi as ca
@@ -560,30 +546,19 @@ class MPC2(_MPC):
             # a day that needs more goes to the IPOPT retry instead of burning 100 iterations
             solver_options = {"max_iter": MPC2_SQP_MAX_ITER, **(solver_options or {})}
         super().__init__(horizon, solver, solver_options)
-        if not isinstance(retry, (bool, np.bool_)):
-            raise ValueError(f"retry must be True (retry a failed day with the other solver) or False, got {retry!r}")
-        self.retry = bool(retry)
+        self.retry = check_bool("retry", retry)  # retry a failed day with the other solver
         self._retry_name = next(k for k in SOLVERS if k != solver) if retry else None
-        if not (isinstance(lams, (tuple, list)) and len(lams) == 4):
-            raise ValueError(f"lams must be 4 weights (lam1..lam4), got {lams!r}")
-        self.lams = tuple(check_real(f"lams[{i}]", v, 0.0) for i, v in enumerate(lams))
-        for name, given in (("targets", targets), ("bounds", bounds), ("rates", rates)):
-            if given is not None and not (isinstance(given, dict) and set(given) <= set(self.inputs)):
-                raise ValueError(f"{name} must be a dict with keys among {self.inputs}, got {given!r}")
-        b = dict(MPC2_BOUNDS, **(bounds or {}))
-        self.bounds = {k: _check_pair(f"bounds['{k}']", b[k]) for k in self.inputs}
-        if not (0.0 <= self.bounds["f"][0] and self.bounds["f"][1] <= 1.0):
-            raise ValueError(f"bounds['f'] must lie in [0, 1], got {self.bounds['f']!r}")
-        if self.bounds["DO"][0] < 0 or self.bounds["UIA"][0] < 0:
-            raise ValueError("bounds['DO'] and bounds['UIA'] must be >= 0")
-        t = dict(MPC2_TARGETS, **(targets or {}))
-        self.targets = {}
-        for k in ("T", "DO", "UIA"):
-            lo, hi = self.bounds[k]
-            self.targets[k] = check_real(f"targets['{k}']", t[k], lo, hi)
-        if self.targets["UIA"] <= 0:
-            raise ValueError(f"targets['UIA'] must be > 0 (the cost divides by it), got {self.targets['UIA']!r}")
-        r = dict(MPC2_RATES, **(rates or {}))
+        self.lams = check_reals("lams", lams, 4, 0.0)  # lam1..lam4
+        targets, bounds, rates = (check_keys(k, v, self.inputs) for k, v in
+                                  (("targets", targets), ("bounds", bounds), ("rates", rates)))
+        b = dict(MPC2_BOUNDS, **bounds)
+        limits = {"f": (0.0, 1.0), "DO": (0.0, math.inf), "UIA": (0.0, math.inf)}
+        self.bounds = {k: check_pair(f"bounds['{k}']", b[k], *limits.get(k, (-math.inf, math.inf)))
+                       for k in self.inputs}
+        t = dict(MPC2_TARGETS, **targets)
+        self.targets = {k: check_real(f"targets['{k}']", t[k], *self.bounds[k]) for k in ("T", "DO", "UIA")}
+        check_real("targets['UIA']", self.targets["UIA"], 0.0, lo_open=True)  # the cost divides by it
+        r = dict(MPC2_RATES, **rates)
         self.rates = {k: (None if r[k] is None else check_real(f"rates['{k}']", r[k], 0.0, lo_open=True))
                       for k in self.inputs}
         self.smooth = None if smooth is None else check_real("smooth", smooth, 0.0, 1.0, lo_open=True)

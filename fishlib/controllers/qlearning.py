@@ -52,7 +52,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..checks import check_int, check_real
+from ..checks import check_bool, check_choice, check_increasing, check_instance, check_int, check_real, check_seed
 from .base import Controller, Decision, Observation
 
 GRIDS = ("uniform", "variable")
@@ -73,18 +73,13 @@ class Grid:
                  n_time: int = 1, n_days: int = 336, pop_edges=POP_EDGES):
         self.n_error = check_int("n_error", n_error, 2)
         self.error_range = check_real("error_range", error_range, 0.0, 10.0, lo_open=True)
-        if kind not in GRIDS:
-            raise ValueError(f"grid must be one of {GRIDS}, got {kind!r}")
-        self.kind = kind
+        self.kind = check_choice("grid", kind, GRIDS)
         self.power = check_real("power", power, 1.0, 10.0)
         self.n_time = check_int("n_time", n_time, 1)
         self.n_days = check_int("n_days", n_days, 1)
         if self.n_time > self.n_days:
             raise ValueError(f"n_time must be in [1, n_days={self.n_days}], got {n_time!r}")
-        pe = np.asarray(pop_edges, dtype=float)
-        if pe.ndim != 1 or (pe.size and (np.any(np.diff(pe) <= 0) or pe.min() <= 0 or pe.max() > 1)):
-            raise ValueError(f"pop_edges must be increasing fractions in (0, 1], got {pop_edges!r}")
-        self.pop_edges = pe
+        self.pop_edges = pe = check_increasing("pop_edges", pop_edges, 0.0, 1.0, min_size=0, lo_open=True)
         u = np.linspace(-1.0, 1.0, self.n_error + 1)
         if kind == "variable":
             u = np.sign(u) * np.abs(u) ** self.power
@@ -180,9 +175,7 @@ class QLearning(Controller):
             raise ValueError(f"eps_end must be in [0, eps_start={eps_start}], got {eps_end!r}")
         self.explore_fraction = check_real("explore_fraction", explore_fraction, 0.0, 1.0, lo_open=True)
         self.n_envs = check_int("n_envs", n_envs, 1)
-        if not isinstance(shaping, bool):
-            raise ValueError(f"shaping must be True or False, got {shaping!r}")
-        self.shaping = shaping
+        self.shaping = check_bool("shaping", shaping)
         self._phi_scale = 1.0 / (1.0 - self.gamma)
         self.Q = None
         self.grid = None
@@ -207,11 +200,9 @@ class QLearning(Controller):
         from ..rl import FishFeedingBatch
         from ..scenarios import Scenario
 
-        if not isinstance(scenario, Scenario):
-            raise ValueError(f"scenario must be a fishlib Scenario, got {type(scenario).__name__}")
+        check_instance("scenario", scenario, Scenario, "a fishlib Scenario")
         episodes = check_int("episodes", episodes, 1)
-        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-            raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
+        seed = check_seed("seed", seed)
         grid = Grid(**self.grid_config, n_days=scenario.n_days)
         n_a = self.levels.size
         Q = np.zeros((grid.n_states, n_a))
