@@ -9,7 +9,6 @@ import pandas as pd
 DATA_DIR = Path(__file__).resolve().parent.parent / "data"
 GROWTH_FILE = "tilapia_growth_dampin2012.csv"
 POND_FILE = "tilapia_pond_conditions_dampin2012.csv"
-PARAMS_FILE = "bioenergetic_parameters_tilapia.csv"
 SEASON_DAYS = 336
 #: The stored calibration (written by ``make calibrate``, see :mod:`fishlib.estimation`).
 CALIBRATED_FILE = DATA_DIR / "calibrated_parameters.csv"

@@ -10,7 +10,7 @@ from typing import Callable, Iterable, NamedTuple
 import numpy as np
 import pandas as pd
 
-from .controllers import PID, BangBang, Controller, QLearning
+from .controllers import MPC1, PID, BangBang, Controller, QLearning
 from .data import DATA_DIR
 from .scenarios import case
 from .simulate import Result, simulate
@@ -32,14 +32,8 @@ def paper_table(table: int) -> pd.DataFrame:
 
 def default_controllers() -> dict[str, Callable[[], Controller]]:
     """Factories of the feeding controllers of Table 2 available in this installation."""
-    ctrls: dict[str, Callable[[], Controller]] = {"Bang-bang": BangBang, "PID": PID}
-    try:
-        from .controllers import MPC1  # noqa: F401
-
-        ctrls["MPC1"] = MPC1
-    except ImportError:  # pragma: no cover - MPC needs casadi
-        pass
-    return ctrls
+    # (casadi is a requirement and controllers imports MPC1 unconditionally: no ImportError guard)
+    return {"Bang-bang": BangBang, "PID": PID, "MPC1": MPC1}
 
 
 class RunKey(NamedTuple):

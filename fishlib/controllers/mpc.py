@@ -116,7 +116,6 @@ class SolverFailureWarning(RuntimeWarning):
 FAILURE_WARN_FRACTION = 0.01
 
 
-_check_pair = check_pair  # moved to fishlib.checks
 
 
 def smooth_ops(eps: float):

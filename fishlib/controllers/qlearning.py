@@ -90,19 +90,12 @@ class Grid:
         self.shape = (self.n_error, self.n_pop, self.n_time)
         self.n_states = int(np.prod(self.shape))
 
-    def time_cell(self, index):
-        return np.searchsorted(self.time_edges, index, side="right")
-
     def index(self, error, alive_fraction, day_index):
         """Flat state index (numpy arrays or scalars): error, fraction alive, 0-based day."""
         ie = np.searchsorted(self.error_edges, error, side="right")
         ip = np.searchsorted(self.pop_edges, alive_fraction, side="right")
         it = np.searchsorted(self.time_edges, day_index, side="right")
         return (ie * self.n_pop + ip) * self.n_time + it
-
-    def error_centres(self) -> np.ndarray:
-        b = self.error_bounds
-        return 0.5 * (b[1:] + b[:-1])
 
     def config(self) -> dict:
         return dict(n_error=self.n_error, error_range=self.error_range, kind=self.kind, power=self.power,
