@@ -115,7 +115,7 @@ def test_the_graph_is_read():
     # known edges of each kind, so an empty (broken) graph cannot pass
     assert "fishlib.controllers.qlearning" in top["fishlib.controllers"]
     assert "fishlib.checks" in top["fishlib.rl"]
-    assert "fishlib.results" in top["fishlib.studies"] | lazy["fishlib.studies"]
+    assert "fishlib.calibration" in lazy["fishlib.results"] and "fishlib.data" in lazy["fishlib.params"]
     assert any(lazy.values())
 
 
