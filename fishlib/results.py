@@ -133,10 +133,14 @@ def _fmt_dev(d: float) -> str:
 
 
 def beside_paper(ours: pd.DataFrame, table: int, metrics=None) -> pd.DataFrame:
-    """Ours beside the paper's values, with the relative deviation (cells over 10 % marked ``*``).
+    """Ours beside the paper's values, with the relative deviation: a numeric table.
 
     ``ours`` needs the key columns of the table (``case``, and for Tables 2-3 ``controller``
-    and ``n_fish``) and the metric columns. Returns a DataFrame of formatted strings.
+    and ``n_fish``) and the metric columns. Returns the keys, then per metric ``m`` the
+    columns ``m`` (ours), ``"m (paper)"`` (NaN where the paper has no value) and, except for
+    deaths, ``"m dev"``, the relative deviation (ours - paper) / |paper|. Numbers stay
+    numbers: :func:`styled` formats them and marks deviations over :data:`FLAG_ABOVE`,
+    :func:`as_text` prints the same formatting as plain text.
     """
     paper = paper_table(table)
     keys = ["case"] if table == 1 else ["case", "controller", "n_fish"]
@@ -146,16 +150,58 @@ def beside_paper(ours: pd.DataFrame, table: int, metrics=None) -> pd.DataFrame:
     out = merged[keys].copy()
     for m in metrics:
         o, p = merged[m].astype(float), merged[m + "_paper"].astype(float)
-        if m == "deaths":
-            n = merged["n_fish"] if "n_fish" in merged else 10
-            out["deaths"] = [f"{int(a)}/{int(k)}" for a, k in zip(o, np.broadcast_to(n, o.shape))]
-            out["deaths (paper)"] = [f"{int(b)}/{int(k)}" if np.isfinite(b) else ""
-                                     for b, k in zip(p, np.broadcast_to(n, o.shape))]
-            continue
-        out[m] = [f"{a:.3f}" for a in o]
-        out[f"{m} (paper)"] = [f"{b:.3f}" if np.isfinite(b) else "" for b in p]
-        out[f"{m} dev"] = [_fmt_dev(_dev(a, b)) for a, b in zip(o, p)]
+        out[m], out[f"{m} (paper)"] = o, p
+        if m != "deaths":
+            out[f"{m} dev"] = [_dev(a, b) for a, b in zip(o, p)]
+    if "n_fish" not in out:  # the deaths are printed out of the stock (Table 1: 10 fish)
+        out.attrs["n_fish"] = merged["n_fish"].tolist() if "n_fish" in merged else [10] * len(out)
     return out
+
+
+def _formatters(beside: pd.DataFrame) -> dict:
+    """Column -> f(value, row position) -> str, the one formatting of a :func:`beside_paper` table."""
+    n = beside["n_fish"].tolist() if "n_fish" in beside else beside.attrs.get("n_fish", [10] * len(beside))
+
+    def deaths(v, i):
+        return f"{int(v)}/{int(n[i])}" if np.isfinite(v) else ""
+
+    def value(v, i):
+        return f"{v:.3f}"
+
+    def paper(v, i):
+        return f"{v:.3f}" if np.isfinite(v) else ""
+
+    out = {}
+    for c in beside.columns:
+        if c in ("deaths", "deaths (paper)"):
+            out[c] = deaths
+        elif c.endswith(" dev"):
+            out[c] = lambda v, i: _fmt_dev(v)
+        elif c.endswith(" (paper)"):
+            out[c] = paper
+        elif c not in ("case", "controller", "n_fish") and pd.api.types.is_float_dtype(beside[c]):
+            out[c] = value
+    return out
+
+
+def flagged(beside: pd.DataFrame) -> pd.DataFrame:
+    """Booleans shaped like ``beside``: the deviations over :data:`FLAG_ABOVE` (the marked cells)."""
+    dev = [c for c in beside.columns if c.endswith(" dev")]
+    out = pd.DataFrame(False, index=beside.index, columns=beside.columns)
+    out[dev] = beside[dev].abs().to_numpy() > FLAG_ABOVE  # inf counts, NaN (no paper value) does not
+    return out
+
+
+def as_text(beside: pd.DataFrame) -> str:
+    """A :func:`beside_paper` table as plain text, formatted as :func:`styled` shows it.
+
+    Deaths as "d/n", metrics with 3 decimals, deviations in percent with ``" *"`` beyond
+    :data:`FLAG_ABOVE`; other columns as they are.
+    """
+    text = beside.copy()
+    for c, fmt in _formatters(beside).items():
+        text[c] = [fmt(v, i) for i, v in enumerate(beside[c])]
+    return text.to_string(index=False)
 
 
 def deviations(ours: pd.DataFrame, table: int, metrics=None) -> pd.DataFrame:
@@ -174,15 +220,17 @@ def deviations(ours: pd.DataFrame, table: int, metrics=None) -> pd.DataFrame:
 
 
 def styled(beside: pd.DataFrame):
-    """A pandas Styler of a :func:`beside_paper` table with the cells over 10 % highlighted."""
-    def mark(col):
-        return ["background-color: #ffd6d6" if isinstance(v, str) and v.endswith("*") else "" for v in col]
-
+    """A pandas Styler of a :func:`beside_paper` table: formatted, and the cells over 10 % highlighted."""
     import hashlib
 
     # a content-derived id keeps the HTML identical from build to build (pandas draws a random one)
     uid = hashlib.sha1(beside.to_csv().encode()).hexdigest()[:10]
-    return beside.style.set_uuid(uid).apply(mark).hide(axis="index")
+    st = beside.style.set_uuid(uid).hide(axis="index")
+    for c, fmt in _formatters(beside).items():
+        for i, label in enumerate(beside.index):
+            st = st.format(lambda v, fmt=fmt, i=i: fmt(v, i), subset=pd.IndexSlice[[label], [c]])
+    marks = flagged(beside)
+    return st.apply(lambda _: np.where(marks, "background-color: #ffd6d6", ""), axis=None)
 
 
 # --- the tables on the calibrated model (fishlib.estimation, Params.calibrated) -------------

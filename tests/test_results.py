@@ -1,3 +1,4 @@
+import numpy as np
 import pandas as pd
 import pytest
 
@@ -28,14 +29,32 @@ def test_beside_paper_values_and_flags(classic):
     out = results.beside_paper(classic[0], table=2)
     row = out[(out.case == "Case 1") & (out.controller == "Bang-bang")].iloc[0]
     ours = classic[0].query("case == 'Case 1' and controller == 'Bang-bang'").iloc[0]
-    assert row["food_g (paper)"] == "3479.700"
+    # numbers stay numbers
+    assert row["food_g (paper)"] == 3479.7 and row["food_g"] == ours.food_g
     dev = (ours.food_g - 3479.7) / 3479.7
-    assert row["food_g dev"] == f"{100 * dev:+.1f} %" + (" *" if abs(dev) > 0.10 else "")
-    assert row["deaths (paper)"] == "0/10"
-    flagged = out[out["rmse_pct dev"].str.endswith("*")]
+    assert row["food_g dev"] == pytest.approx(dev, rel=1e-12)
+    assert row["deaths (paper)"] == 0
     numeric = results.deviations(classic[0], table=2)
     big = numeric[(numeric.metric == "rmse_pct") & (numeric.rel_dev.abs() > 0.10)]
-    assert len(flagged) == len(big)
+    marks = results.flagged(out)
+    assert marks["rmse_pct dev"].sum() == len(big) > 0 and not marks.drop(columns=["rmse_pct dev", "food_g dev"]).any().any()
+    # the text and the Styler format them the same way, and mark the same cells
+    text = results.as_text(out).splitlines()
+    i = out.index.get_loc(row.name)
+    assert f"{100 * dev:+.1f} %" + (" *" if abs(dev) > 0.10 else "") in text[1 + i]
+    assert "0/10" in text[1 + i] and "3479.700" in text[1 + i]
+    assert sum(line.count(" *") for line in text[1:]) == marks.to_numpy().sum()
+    html = results.styled(out).to_html()
+    import re
+
+    css = re.search(r"\{\s*background-color: #ffd6d6;\s*\}", html)
+    rule = html[:css.start()].rsplit("}", 1)[-1]
+    styled_ids = set(re.findall(r"#T_\w+_(row\d+_col\d+)", rule))
+    starred = {f"row{r}_col{c}" for r, c in zip(*np.nonzero(marks.to_numpy()))}
+    assert styled_ids == starred
+    cells = dict(re.findall(r'id="T_\w+_(row\d+_col\d+)"[^>]*>([^<]*)<', html))
+    assert all(cells[k].endswith(" *") for k in starred)
+    assert sum(v.endswith(" *") for v in cells.values()) == len(starred)
 
 
 def test_paper_table_is_data_not_results():
