@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: book test unit nbval site chromium bench lab clean pdf tex
+.PHONY: book test unit doctest nbval site chromium bench lab clean pdf tex
 
 $(BIN)/python:
 	$(PY) -m venv $(VENV)
@@ -33,6 +33,10 @@ book: $(STAMP) $(MATHJAX)
 unit: $(STAMP)
 	$(BIN)/python -m pytest -q tests
 
+# The docstrings' examples (numpydoc "Examples" sections) run as doctests.
+doctest: $(STAMP)
+	$(BIN)/python -m pytest -q --doctest-modules fishlib
+
 nbval: $(STAMP)
 	FISHLIB_PROGRESS=off $(BIN)/python -m pytest -q --nbval-lax -p no:randomly book/
 
@@ -53,7 +57,7 @@ site: $(STAMP) chromium
 	  --screenshots _build/screenshots --json _build/site-check.json
 
 # chromium first, so the browser test in `unit` runs rather than skips on a fresh machine.
-test: chromium unit nbval book site
+test: chromium unit doctest nbval book site
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/run_all.py

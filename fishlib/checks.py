@@ -12,7 +12,17 @@ def _interval(lo, hi, lo_open, hi_open) -> str:
 
 def check_real(name: str, value, lo: float = -math.inf, hi: float = math.inf, lo_open: bool = False,
                hi_open: bool = False) -> float:
-    """``value`` as a float if it is a finite real number in the interval, else ValueError."""
+    """``value`` as a float if it is a finite real number in the interval, else ValueError.
+
+    Examples
+    --------
+    >>> check_real("alpha", 0.5, 0, 1)
+    0.5
+    >>> check_real("alpha", 2, 0, 1)
+    Traceback (most recent call last):
+    ...
+    ValueError: alpha must be a finite number in [0, 1], got 2
+    """
     ok = isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
     ok = ok and math.isfinite(value)
     ok = ok and (value > lo if lo_open else value >= lo) and (value < hi if hi_open else value <= hi)
@@ -22,7 +32,13 @@ def check_real(name: str, value, lo: float = -math.inf, hi: float = math.inf, lo
 
 
 def check_int(name: str, value, lo: float = -math.inf, hi: float = math.inf) -> int:
-    """``value`` as an int if it is an integer (not a bool) in [lo, hi], else ValueError."""
+    """``value`` as an int if it is an integer (not a bool) in [lo, hi], else ValueError.
+
+    Examples
+    --------
+    >>> check_int("n", 3, 1, 10)
+    3
+    """
     ok = isinstance(value, (int, np.integer)) and not isinstance(value, bool) and lo <= value <= hi
     if not ok:
         raise ValueError(f"{name} must be an integer in [{lo}, {hi}], got {value!r}")
@@ -30,7 +46,13 @@ def check_int(name: str, value, lo: float = -math.inf, hi: float = math.inf) -> 
 
 
 def check_choice(name: str, value, choices):
-    """``value`` if it is one of ``choices``, else ValueError listing them."""
+    """``value`` if it is one of ``choices``, else ValueError listing them.
+
+    Examples
+    --------
+    >>> check_choice("solver", "ipopt", ("ipopt", "sqpmethod"))
+    'ipopt'
+    """
     if not any(value is c or (type(value) is type(c) and value == c) for c in choices):
         raise ValueError(f"{name} must be one of {tuple(choices)}, got {value!r}")
     return value

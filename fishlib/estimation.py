@@ -102,7 +102,13 @@ class PondWater:
 
 
 def pond_water(path=None) -> PondWater:
-    """The pond's measured mean water (data/tilapia_pond_conditions_dampin2012.csv)."""
+    """The pond's measured mean water (data/tilapia_pond_conditions_dampin2012.csv).
+
+    Examples
+    --------
+    >>> pond_water()
+    PondWater(T=29.7, DO=9.6, total_ammonia=0.83, pH=8.3)
+    """
     c = load_pond_conditions(path)["mean"]
     return PondWater(T=float(c["temperature"]), DO=float(c["dissolved_oxygen"]),
                      total_ammonia=float(c["ammonia"]), pH=float(c["pH"]))
@@ -128,7 +134,13 @@ class GrowthData:
 
 
 def growth_data(path=None) -> GrowthData:
-    """The 13 measured 4-weekly means of Dampin et al. (2012)."""
+    """The 13 measured 4-weekly means of Dampin et al. (2012).
+
+    Examples
+    --------
+    >>> growth_data().w0  # g, the first measured mean
+    5.57
+    """
     g = load_growth(path)
     return GrowthData(g["day"].to_numpy(int), g["mean_weight_g"].to_numpy(float), g["std_weight_g"].to_numpy(float))
 

@@ -65,7 +65,13 @@ def _p(params: Params | None) -> Params:
 
 
 def tau(T, params: Params | None = None, ops=NUMPY):
-    """Temperature factor in (0, 1]; 1 at T_opt, exp(-kappa) at T_min and T_max."""
+    """Temperature factor in (0, 1]; 1 at T_opt, exp(-kappa) at T_min and T_max.
+
+    Examples
+    --------
+    >>> float(tau(Params().T_opt))  # best at the optimum
+    1.0
+    """
     p = _p(params)
     hi = (T - p.T_opt) / (p.T_max - p.T_opt)
     lo = (p.T_opt - T) / (p.T_opt - p.T_min)
@@ -74,37 +80,73 @@ def tau(T, params: Params | None = None, ops=NUMPY):
 
 
 def sigma(DO, params: Params | None = None, ops=NUMPY):
-    """Dissolved-oxygen factor in [0, 1]: 0 below DO_min, linear, 1 above DO_crit."""
+    """Dissolved-oxygen factor in [0, 1]: 0 below DO_min, linear, 1 above DO_crit.
+
+    Examples
+    --------
+    >>> float(sigma(8.0)), float(sigma(0.0))
+    (1.0, 0.0)
+    """
     p = _p(params)
     return ops.fmin(ops.fmax((DO - p.DO_min) / (p.DO_crit - p.DO_min), 0.0), 1.0)
 
 
 def v(UIA, params: Params | None = None, ops=NUMPY):
-    """Unionized-ammonia factor in [0, 1]: 1 below UIA_crit, linear, 0 above UIA_max."""
+    """Unionized-ammonia factor in [0, 1]: 1 below UIA_crit, linear, 0 above UIA_max.
+
+    Examples
+    --------
+    >>> float(v(0.0))
+    1.0
+    """
     p = _p(params)
     return ops.fmin(ops.fmax((p.UIA_max - UIA) / (p.UIA_max - p.UIA_crit), 0.0), 1.0)
 
 
 def catabolism(T, params: Params | None = None, ops=NUMPY):
-    """Fasting catabolism coefficient k(T) = k_min exp(j (T - T_min)), g^(1-n)/day."""
+    """Fasting catabolism coefficient k(T) = k_min exp(j (T - T_min)), g^(1-n)/day.
+
+    Examples
+    --------
+    >>> round(float(catabolism(33.0)), 6)
+    0.001498
+    """
     p = _p(params)
     return p.k_min * ops.exp(p.j * (T - p.T_min))
 
 
 def mortality(UIA, params: Params | None = None, ops=NUMPY):
-    """Mortality k1(UIA) in percent of the population per day (logistic fit to Sink 2010)."""
+    """Mortality k1(UIA) in percent of the population per day (logistic fit to Sink 2010).
+
+    Examples
+    --------
+    >>> round(float(mortality(0.0)), 6)  # k_min, percent a day
+    0.024997
+    """
     p = _p(params)
     return p.Z / (1.0 + ops.exp(-p.beta * (UIA - p.eta)))
 
 
 def anabolism(f, T, DO, params: Params | None = None, ops=NUMPY):
-    """Anabolism coefficient Psi = h rho f b (1-a) tau(T) sigma(DO), g^(1-m)/day."""
+    """Anabolism coefficient Psi = h rho f b (1-a) tau(T) sigma(DO), g^(1-m)/day.
+
+    Examples
+    --------
+    >>> round(float(anabolism(1.0, 33.0, 8.0)), 5)
+    0.23312
+    """
     p = _p(params)
     return p.h * p.rho * f * p.b * (1.0 - p.a) * tau(T, p, ops) * sigma(DO, p, ops)
 
 
 def individual_rate(w, f, T, DO, UIA, params: Params | None = None, ops=NUMPY):
-    """dw/dt of one fish (paper Eq. 1), g/day. Negative weights are treated as zero."""
+    """dw/dt of one fish (paper Eq. 1), g/day. Negative weights are treated as zero.
+
+    Examples
+    --------
+    >>> round(float(individual_rate(10.0, 1.0, 33.0, 8.0, 0.0)), 4)  # g/day
+    1.0807
+    """
     p = _p(params)
     w = ops.fmax(w, 0.0)
     return anabolism(f, T, DO, p, ops) * v(UIA, p, ops) * w**p.m - catabolism(T, p, ops) * w**p.n
@@ -115,6 +157,11 @@ def biomass_rate(xi, n_alive, f, T, DO, UIA, params: Params | None = None, ops=N
 
     ``n_alive`` is held constant within the day; deaths are applied once a day by
     :func:`daily_deaths`. The mortality term p (k1/100) xi_a equals (k1/100) xi.
+
+    Examples
+    --------
+    >>> round(float(biomass_rate(100.0, 10, 1.0, 33.0, 8.0, 0.0)), 4)  # g/day, ten 10 g fish
+    5.0127
     """
     p = _p(params)
     xi = ops.fmax(xi, 0.0)
@@ -132,7 +179,13 @@ def biomass_rate(xi, n_alive, f, T, DO, UIA, params: Params | None = None, ops=N
 
 
 def daily_deaths(n_alive, UIA, params: Params | None = None):
-    """Fish that die on a day: floor(p k1(UIA) / 100), our reading of the paper's INT(p k1)."""
+    """Fish that die on a day: floor(p k1(UIA) / 100), our reading of the paper's INT(p k1).
+
+    Examples
+    --------
+    >>> int(daily_deaths(10, 0.0)), int(daily_deaths(10, uia_for_mortality(10.0)))
+    (0, 1)
+    """
     k1 = mortality(UIA, params)
     # the 1e-9 keeps a product that is a whole number in exact arithmetic from flooring one lower
     deaths = np.floor(np.asarray(n_alive) * k1 / 100.0 + 1e-9)
@@ -163,6 +216,12 @@ def step_day(xi, n_alive, f, T, DO, UIA, params: Params | None = None, substeps=
 
     Growth and the continuous mortality term act over the day with the day's inputs; then
     floor(p k1/100) fish die. A population that reaches zero has zero biomass.
+
+    Examples
+    --------
+    >>> xi, n, dead = step_day(62.4, 10, 1.0, 29.7, 8.0, 0.04, Params.for_cases())
+    >>> round(float(xi), 3), int(n), int(dead)
+    (66.126, 10, 0)
     """
     p = _p(params)
     xi_new = step_biomass(xi, n_alive, f, T, DO, UIA, p, NUMPY, substeps)
@@ -175,7 +234,13 @@ def step_day(xi, n_alive, f, T, DO, UIA, params: Params | None = None, substeps=
 
 
 def step_individual(w, f, T, DO, UIA, params: Params | None = None, substeps=SUBSTEPS):
-    """One day of the individual model (Eq. 1), RK4, never negative."""
+    """One day of the individual model (Eq. 1), RK4, never negative.
+
+    Examples
+    --------
+    >>> round(float(step_individual(6.24, 1.0, 29.7, 8.0, 0.04, Params.for_cases())), 3)
+    7.062
+    """
     p = _p(params)
     return np.fmax(rk4(lambda x: individual_rate(x, f, T, DO, UIA, p), w, 1.0, substeps), 0.0)
 
@@ -185,6 +250,14 @@ def simulate_open_loop(w0, f, T, DO, UIA, n_fish=1, params: Params | None = None
 
     Arrays of length ``n_days`` give the inputs; the outputs have ``n_days + 1`` entries
     (the initial state and the state after each day). ``individual=True`` runs Eq. 1.
+
+    Examples
+    --------
+    >>> days = np.ones(3)
+    >>> w, alive = simulate_open_loop(6.24, days, 29.7 * days, 8.0 * days, 0.04 * days, n_fish=10,
+    ...                               params=Params.for_cases())
+    >>> np.round(w, 3).tolist(), alive.tolist()
+    ([6.24, 6.613, 7.0, 7.402], [10, 10, 10, 10])
     """
     p = _p(params)
     f, T, DO, UIA = (np.asarray(x, float) for x in np.broadcast_arrays(f, T, DO, UIA))
@@ -206,13 +279,25 @@ def simulate_open_loop(w0, f, T, DO, UIA, n_fish=1, params: Params | None = None
 
 
 def psi_max(params: Params | None = None) -> float:
-    """Psi at f = 1 and optimal water (tau = sigma = 1)."""
+    """Psi at f = 1 and optimal water (tau = sigma = 1).
+
+    Examples
+    --------
+    >>> psi_max()
+    0.23312
+    """
     p = _p(params)
     return p.h * p.rho * p.b * (1.0 - p.a)
 
 
 def uia_for_mortality(k1_percent: float, params: Params | None = None) -> float:
-    """Inverse of :func:`mortality`: the UIA (mg/L) at which k1 equals ``k1_percent``."""
+    """Inverse of :func:`mortality`: the UIA (mg/L) at which k1 equals ``k1_percent``.
+
+    Examples
+    --------
+    >>> round(uia_for_mortality(10.0), 4)  # mg/L that kills 10 % a day
+    0.5885
+    """
     p = _p(params)
     if not (0 < k1_percent < p.Z):
         raise ValueError(f"k1_percent must be in (0, Z={p.Z}), got {k1_percent!r}")

@@ -40,7 +40,18 @@ _READING = "our reading of the printed model (Assumptions)"
 
 @dataclass(frozen=True)
 class Params:
-    """Model parameters (grams, days, degC, mg/L). Frozen: use ``replace`` to vary one."""
+    """Model parameters (grams, days, degC, mg/L). Frozen: use ``replace`` to vary one.
+
+    Examples
+    --------
+    >>> p = Params()
+    >>> p.T_opt, p.R
+    (33.0, 0.1)
+    >>> Params(R=0.0)
+    Traceback (most recent call last):
+    ...
+    ValueError: Params.R must be a finite number in (0.0, 1.0], got 0.0
+    """
 
     h: float = field(default=0.8, metadata={
         "symbol": "h", "source": _TABLE,
@@ -134,11 +145,24 @@ class Params:
 
     @classmethod
     def for_cases(cls, **overrides) -> "Params":
-        """Parameters of the paper's Cases 1-3: T_opt = 29.7 degC (the pond's measured mean)."""
+        """Parameters of the paper's Cases 1-3: T_opt = 29.7 degC (the pond's measured mean).
+
+        Examples
+        --------
+        >>> Params.for_cases().T_opt
+        29.7
+        """
         overrides.setdefault("T_opt", 29.7)
         return cls(**overrides)
 
     def replace(self, **changes) -> "Params":
+        """A copy with some fields changed, validated again (:func:`dataclasses.replace`).
+
+        Examples
+        --------
+        >>> Params().replace(h=1.0).h
+        1.0
+        """
         return replace(self, **changes)
 
     def table(self):
@@ -147,6 +171,11 @@ class Params:
         Columns: ``name`` (the field), ``symbol`` (LaTeX, without dollars; empty for the
         model-reading switches), ``value``, ``unit``, ``meaning`` and ``source``, all taken
         from the fields' metadata, so the table cannot drift from the code.
+
+        Examples
+        --------
+        >>> Params().table().columns.tolist()
+        ['name', 'symbol', 'value', 'unit', 'meaning', 'source']
         """
         import pandas as pd
 
@@ -178,6 +207,12 @@ class Params:
         about 0.04 % of the biomass a day at the Cases' UIA, and the fish would end a season a
         few percent lighter than the fitted one). Pass
         ``mortality_term="continuous"`` for the printed term.
+
+        Examples
+        --------
+        >>> p = Params.calibrated()
+        >>> p.T_opt, p.mortality_term, p.growth
+        (29.7, 'deaths', 'per_capita')
         """
         from .data import read_calibration
 

@@ -23,7 +23,13 @@ FLAG_ABOVE = 0.10
 
 
 def paper_table(table: int) -> pd.DataFrame:
-    """The paper's published Table 1, 2 or 3 (from data/paper_tables.csv)."""
+    """The paper's published Table 1, 2 or 3 (from data/paper_tables.csv).
+
+    Examples
+    --------
+    >>> paper_table(3)["food_g"].tolist()
+    [2487.9, 3311.4]
+    """
     if table not in (1, 2, 3):
         raise ValueError(f"table must be 1, 2 or 3, got {table!r}")
     df = pd.read_csv(PAPER_FILE)
@@ -40,6 +46,11 @@ class RunKey(NamedTuple):
     """The key of a run in the tables' ``results`` dicts: ("Case 3", "MPC1", 10).
 
     A NamedTuple, so a plain tuple finds the same entry: ``results[("Case 3", "MPC1", 10)]``.
+
+    Examples
+    --------
+    >>> RunKey("Case 3", "MPC1", 10) == ("Case 3", "MPC1", 10)
+    True
     """
 
     case: str
@@ -59,6 +70,14 @@ def run_table(controllers: dict[str, Callable[[], Controller]], runs: Iterable[t
     ``results`` maps a :class:`RunKey` (case name, controller label, fish) to the :class:`Result`, so figures
     read the same seasons as the table. ``case_options`` (``water``, ``params``) go to
     :func:`fishlib.case`.
+
+    Examples
+    --------
+    >>> table, res = run_table({"Bang-bang": BangBang}, runs=((1, 10),), progress=False)
+    >>> table[["case", "controller", "deaths", "n_fish"]].values.tolist()
+    [['Case 1', 'Bang-bang', 0, 10]]
+    >>> res[("Case 1", "Bang-bang", 10)]
+    Result(Case 1, Bang-bang: deaths 0/10, RMSE 16.345 %, food 3500.0 g)
     """
     from .progress import tqdm
 
@@ -141,6 +160,13 @@ def beside_paper(ours: pd.DataFrame, table: int, metrics=None) -> pd.DataFrame:
     deaths, ``"m dev"``, the relative deviation (ours - paper) / |paper|. Numbers stay
     numbers: :func:`styled` formats them and marks deviations over :data:`FLAG_ABOVE`,
     :func:`as_text` prints the same formatting as plain text.
+
+    Examples
+    --------
+    >>> table, _ = run_table({"Bang-bang": BangBang}, runs=((1, 10),), progress=False)
+    >>> b = beside_paper(table, table=2)
+    >>> round(float(b.loc[0, "food_g dev"]), 4), float(b.loc[0, "food_g (paper)"])
+    (0.0058, 3479.7)
     """
     paper = paper_table(table)
     keys = ["case"] if table == 1 else ["case", "controller", "n_fish"]

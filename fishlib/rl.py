@@ -64,7 +64,13 @@ BOUND_MARGIN = 0.01
 
 
 def reward(weight, reference, f, lam):
-    """r = -[((w - w_ref)/w_ref)**2 + lam f**2]; numpy-vectorised. Weights in g."""
+    """r = -[((w - w_ref)/w_ref)**2 + lam f**2]; numpy-vectorised. Weights in g.
+
+    Examples
+    --------
+    >>> round(float(reward(1.1, 1.0, 0.5, lam=0.002)), 6)
+    -0.0105
+    """
     return -stage_cost(weight, reference, f, lam)
 
 
@@ -75,6 +81,12 @@ def mean_reward(result, lam: float | None = None) -> float:
     final weight against the last day's reference); ``lam`` defaults to ``DEFAULT_LAM``.
     This is the criterion Q-learning optimises, so any two controllers can be compared on it.
     (Moved here from ``fishlib.controllers.qlearning``, which keeps an alias.)
+
+    Examples
+    --------
+    >>> import fishlib as fl
+    >>> round(mean_reward(fl.simulate(fl.case(1), fl.controllers.BangBang())), 6)
+    -0.027948
     """
     lam = check_lam(DEFAULT_LAM if lam is None else lam)
     t, sc = result.trajectory, result.scenario

@@ -54,7 +54,18 @@ CASE_WATER = WaterProfile(T_mean=29.7, T_amp=4.32, T_period=56.0, DO_mean=2.0, D
 
 @dataclass(frozen=True, eq=False)
 class Scenario:
-    """One season: days 1..n, the stock, the daily water profiles and the reference weight."""
+    """One season: days 1..n, the stock, the daily water profiles and the reference weight.
+
+    Examples
+    --------
+    >>> sc = case(3, n_fish=10)
+    >>> sc.name, sc.n_days, sc.n_fish
+    ('Case 3', 336, 10)
+    >>> sc.replace(n_fish=0)
+    Traceback (most recent call last):
+    ...
+    ValueError: n_fish must be an integer in [1, inf], got 0
+    """
 
     name: str
     T: np.ndarray
@@ -87,7 +98,15 @@ class Scenario:
 
     def replace(self, **changes) -> "Scenario":
         """A copy with some fields changed, validated again (:func:`dataclasses.replace`), as
-        :meth:`Params.replace`."""
+        :meth:`Params.replace`.
+
+        Examples
+        --------
+        >>> sc = case(1)
+        >>> short = sc.replace(T=sc.T[:30], DO=sc.DO[:30], UIA=sc.UIA[:30], reference=sc.reference[:30])
+        >>> short.n_days, sc.n_days
+        (30, 336)
+        """
         return dataclasses.replace(self, **changes)
 
     #: The old name of :meth:`replace`, kept as an alias for the chapters that call it.
@@ -120,6 +139,12 @@ def case(number: int, n_fish: int = 10, water: WaterProfile = CASE_WATER, params
     """The paper's Case 1, 2 or 3 with ``n_fish`` fish (T_opt = 29.7 degC).
 
     ``uia_options`` go to :func:`case_uia` (``spike_day``, ``spike_height``, ``level``).
+
+    Examples
+    --------
+    >>> sc = case(3)
+    >>> int(sc.UIA.argmax()) + 1, round(float(sc.UIA.max()), 4)  # the spike: day, mg/L
+    (75, 0.6543)
     """
     ref = load_reference()
     days = ref["day"].to_numpy()

@@ -24,6 +24,13 @@ class Result:
 
     ``trajectory`` has one row per day (morning state, the day's decision and water, deaths
     at the day's end, solver status and time); ``summary`` the season's metrics.
+
+    Examples
+    --------
+    >>> from fishlib import case, simulate
+    >>> from fishlib.controllers import BangBang
+    >>> simulate(case(1), BangBang())
+    Result(Case 1, Bang-bang: deaths 0/10, RMSE 16.345 %, food 3500.0 g)
     """
 
     scenario: Scenario
@@ -36,6 +43,13 @@ class Result:
 
         ``keys`` defaults to :data:`ROW_KEYS` (deaths, n_fish, rmse_pct, food_g, the columns
         of the paper's Tables 2-3); the one place tables pick summary keys.
+
+        Examples
+        --------
+        >>> from fishlib import case, simulate
+        >>> from fishlib.controllers import BangBang
+        >>> simulate(case(3), BangBang()).row(("deaths", "n_fish"), case="Case 3")
+        {'case': 'Case 3', 'deaths': 1, 'n_fish': 10}
         """
         keys = ROW_KEYS if keys is None else keys
         return {**labels, **{k: self.summary[k] for k in keys}}
@@ -82,6 +96,16 @@ def simulate(scenario: Scenario, controller: Controller, params: Params | None =
       from two independent child streams.
 
     The trajectory's ``observed_g`` column is the weight the controller saw.
+
+    Examples
+    --------
+    >>> from fishlib import case
+    >>> from fishlib.controllers import BangBang, Constant
+    >>> simulate(case(3), BangBang()).summary["deaths"]  # the Case 3 spike kills one of 10
+    1
+    >>> r = simulate(case(1, n_fish=1), Constant(0.0))  # unfed, the fish does not grow
+    >>> bool((r.trajectory["weight_g"].diff().dropna() <= 0).all()), r.summary["food_g"]
+    (True, 0.0)
     """
     if not isinstance(scenario, Scenario):
         raise ValueError(f"scenario must be a fishlib Scenario, got {type(scenario).__name__}")

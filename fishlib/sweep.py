@@ -220,6 +220,17 @@ def run_study(scenario, plants, controllers: dict, settings=(Setting(),), seed: 
     -------
     pandas.DataFrame
         One row per cell, sorted by plant, setting and controller (in the order given).
+
+    Examples
+    --------
+    >>> import fishlib as fl
+    >>> from fishlib.controllers import BangBang
+    >>> from fishlib.plants import box_plants
+    >>> sc = fl.case(1)
+    >>> short = sc.replace(T=sc.T[:20], DO=sc.DO[:20], UIA=sc.UIA[:20], reference=sc.reference[:20])
+    >>> df = run_study(short, box_plants(2, seed=0), {"Bang-bang": BangBang()}, progress=False)
+    >>> df[["plant", "setting", "controller", "deaths"]].values.tolist()
+    [[0, 'exact', 'Bang-bang', 0], [1, 'exact', 'Bang-bang', 0]]
     """
     from .progress import tqdm
     from .scenarios import Scenario

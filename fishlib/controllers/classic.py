@@ -12,7 +12,14 @@ def _check_f(name: str, f: float) -> float:
 
 
 class Constant(Controller):
-    """Feed a constant relative ration ``f`` in [0, 1] every day."""
+    """Feed a constant relative ration ``f`` in [0, 1] every day.
+
+    Examples
+    --------
+    >>> import fishlib as fl
+    >>> fl.simulate(fl.case(1), Constant(0.0)).summary["food_g"]
+    0.0
+    """
 
     name = "Constant"
 
@@ -31,6 +38,12 @@ class BangBang(Controller):
 
     With weighing by sampling (:mod:`fishlib.measurement`) ``w`` is the last sample's mean,
     held between weighings: bang-bang has no model to predict with.
+
+    Examples
+    --------
+    >>> import fishlib as fl
+    >>> fl.simulate(fl.case(1), BangBang())
+    Result(Case 1, Bang-bang: deaths 0/10, RMSE 16.345 %, food 3500.0 g)
     """
 
     name = "Bang-bang"
@@ -59,6 +72,15 @@ class PID(Controller):
 
     With weighing by sampling (:mod:`fishlib.measurement`) the error uses the last sample,
     held between weighings; the integral keeps adding that held error every day.
+
+    Examples
+    --------
+    >>> PID()
+    PID(kp=0.1, ki=12.0, kd=0.01, anti_windup=None)
+    >>> PID(kp=-1.0)
+    Traceback (most recent call last):
+    ...
+    ValueError: kp must be a finite number in [0.0, inf], got -1.0
     """
 
     name = "PID"

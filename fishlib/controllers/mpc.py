@@ -341,6 +341,15 @@ class MPC1(_MPC):
       compilation of ~10-20 s. Same SQP, same arithmetic order: the tests find bit-identical
       seasons; we promise only agreement within the solver's tolerance. Without a C compiler
       it raises a ValueError saying so.
+
+    Examples
+    --------
+    >>> MPC1()
+    MPC1(horizon=6, lam=0.002)
+    >>> MPC1(horizon=0)
+    Traceback (most recent call last):
+    ...
+    ValueError: horizon must be an integer in [1, 60], got 0
     """
 
     name = "MPC1"
@@ -532,6 +541,18 @@ class MPC2(_MPC):
 
     ``smooth=eps`` replaces fmin/fmax in the *prediction* model by smooth approximations
     (error <= eps/2 in sigma and v, see :func:`smooth_ops`); ``None`` uses the exact model.
+
+    Examples
+    --------
+    >>> import fishlib as fl
+    >>> sc = fl.case(3)
+    >>> three = sc.replace(T=sc.T[:3], DO=sc.DO[:3], UIA=sc.UIA[:3], reference=sc.reference[:3])
+    >>> fl.simulate(three, MPC2(horizon=3)).summary["failed_solves"]
+    0
+    >>> MPC2(targets={"UIA": 0.0})
+    Traceback (most recent call last):
+    ...
+    ValueError: targets['UIA'] must be a finite number in (0.0, inf], got 0.0
     """
 
     name = "MPC2"

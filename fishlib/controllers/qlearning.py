@@ -143,6 +143,17 @@ class QLearning(Controller):
     so far, epsilon, mean return and RMSE % of the exploring seasons, return and RMSE % of
     the greedy season, policy error = states whose greedy action changed in the round, the
     paper's Fig. 6 g-i), ``train_time_s`` and ``env_steps``.
+
+    Examples
+    --------
+    >>> import fishlib as fl
+    >>> sc = fl.case(1)
+    >>> month = sc.replace(T=sc.T[:30], DO=sc.DO[:30], UIA=sc.UIA[:30], reference=sc.reference[:30])
+    >>> q = QLearning(n_envs=8).train(month, episodes=16, seed=0, progress=False)
+    >>> q.Q.shape  # 30 error cells x 3 population cells, 2 feeding levels
+    (90, 2)
+    >>> fl.simulate(month, q).summary["n_fish"]
+    10
     """
 
     name = "Q-learning"
