@@ -26,7 +26,14 @@ from .simulate import simulate
 
 def first_reduced_feeding_day(water: WaterProfile, n_fish: int = 10, case_number: int = 1,
                               params: Params | None = None) -> float:
-    """First day bang-bang feeds f < 1 (inf if it never does); ``params`` default: the Cases'."""
+    """First day bang-bang feeds f < 1 (inf if it never does); ``params`` default: the Cases'.
+
+    Examples
+    --------
+    >>> from fishlib.scenarios import CASE_WATER
+    >>> first_reduced_feeding_day(CASE_WATER)  # the book's water: bang-bang first cuts the ration on day 135
+    135.0
+    """
     t = simulate(case(case_number, n_fish=n_fish, water=water, params=params), BangBang()).trajectory
     days = t.loc[t["f"] < 1.0, "day"]
     return float(days.min()) if len(days) else float("inf")

@@ -59,26 +59,50 @@ def check_choice(name: str, value, choices):
 
 
 def check_bool(name: str, value) -> bool:
-    """``value`` as a bool if it is True or False (numpy's too), else ValueError."""
+    """``value`` as a bool if it is True or False (numpy's too), else ValueError.
+
+    Examples
+    --------
+    >>> check_bool("retry", True)
+    True
+    """
     if not isinstance(value, (bool, np.bool_)):
         raise ValueError(f"{name} must be True or False, got {value!r}")
     return bool(value)
 
 
 def check_instance(name: str, value, cls, what: str | None = None):
-    """``value`` if it is an instance of ``cls``, else ValueError naming its type."""
+    """``value`` if it is an instance of ``cls``, else ValueError naming its type.
+
+    Examples
+    --------
+    >>> check_instance("options", {}, dict)
+    {}
+    """
     if not isinstance(value, cls):
         raise ValueError(f"{name} must be {what or 'a ' + cls.__name__}, got {type(value).__name__}")
     return value
 
 
 def check_seed(name: str, value) -> int:
-    """A seed: an integer >= 0 (not a bool), else ValueError."""
+    """A seed: an integer >= 0 (not a bool), else ValueError.
+
+    Examples
+    --------
+    >>> check_seed("seed", 7)
+    7
+    """
     return check_int(name, value, 0)
 
 
 def check_pair(name: str, pair, lo: float = -math.inf, hi: float = math.inf) -> tuple[float, float]:
-    """A (low, high) pair of finite numbers in [lo, hi] with low < high, else ValueError."""
+    """A (low, high) pair of finite numbers in [lo, hi] with low < high, else ValueError.
+
+    Examples
+    --------
+    >>> check_pair("bounds['T']", (20, 34))
+    (20.0, 34.0)
+    """
     if not (isinstance(pair, (tuple, list)) and len(pair) == 2):
         raise ValueError(f"{name} must be a (low, high) pair, got {pair!r}")
     a = check_real(f"{name}[0]", pair[0], lo, hi)
@@ -89,14 +113,26 @@ def check_pair(name: str, pair, lo: float = -math.inf, hi: float = math.inf) -> 
 
 
 def check_reals(name: str, values, n: int, lo: float = -math.inf, hi: float = math.inf) -> tuple[float, ...]:
-    """A tuple or list of exactly ``n`` finite numbers in [lo, hi], as a tuple of floats."""
+    """A tuple or list of exactly ``n`` finite numbers in [lo, hi], as a tuple of floats.
+
+    Examples
+    --------
+    >>> check_reals("lams", [0.1, 0.2], 2, 0.0)
+    (0.1, 0.2)
+    """
     if not (isinstance(values, (tuple, list)) and len(values) == n):
         raise ValueError(f"{name} must be {n} numbers, got {values!r}")
     return tuple(check_real(f"{name}[{i}]", v, lo, hi) for i, v in enumerate(values))
 
 
 def check_keys(name: str, given, allowed) -> dict:
-    """``given`` as a dict if it is None or a dict with keys among ``allowed``, else ValueError."""
+    """``given`` as a dict if it is None or a dict with keys among ``allowed``, else ValueError.
+
+    Examples
+    --------
+    >>> check_keys("rates", {"DO": 1.0}, ("f", "T", "DO", "UIA"))
+    {'DO': 1.0}
+    """
     if given is not None and not (isinstance(given, dict) and set(given) <= set(allowed)):
         raise ValueError(f"{name} must be a dict with keys among {tuple(allowed)}, got {given!r}")
     return dict(given or {})
@@ -104,7 +140,13 @@ def check_keys(name: str, given, allowed) -> dict:
 
 def check_increasing(name: str, values, lo: float = -math.inf, hi: float = math.inf, min_size: int = 1,
                      lo_open: bool = False) -> np.ndarray:
-    """A strictly increasing 1-D float array of at least ``min_size`` finite values in the interval."""
+    """A strictly increasing 1-D float array of at least ``min_size`` finite values in the interval.
+
+    Examples
+    --------
+    >>> check_increasing("feed_levels", [0.1, 0.5, 1.0], 0.1, 1.0, min_size=2).tolist()
+    [0.1, 0.5, 1.0]
+    """
     arr = np.asarray(values, dtype=float)
     if arr.ndim != 1 or arr.size < min_size:
         raise ValueError(f"{name} must be a 1-D sequence of at least {min_size} values, got {values!r}")
@@ -118,7 +160,13 @@ def check_increasing(name: str, values, lo: float = -math.inf, hi: float = math.
 
 
 def check_profile(name: str, values, n: int, lo: float | None = None) -> np.ndarray:
-    """One finite value per day (shape ``(n,)``, ``>= lo`` if given) as a read-only float array."""
+    """One finite value per day (shape ``(n,)``, ``>= lo`` if given) as a read-only float array.
+
+    Examples
+    --------
+    >>> check_profile("DO", [5.0, 6.0], 2, 0.0).tolist()
+    [5.0, 6.0]
+    """
     arr = np.array(values, dtype=float)
     if arr.shape != (n,):
         raise ValueError(f"{name} must have one value per day ({n}), got shape {arr.shape}")

@@ -78,6 +78,12 @@ def box_plants(n: int, rel: float = 0.1, names=BOX_NAMES, base: Params | None = 
     Returns
     -------
     list of Params
+
+    Examples
+    --------
+    >>> plants = box_plants(3, seed=0)
+    >>> len(plants), all(0.72 <= p.h <= 0.88 for p in plants)  # h = 0.8 +/- 10 %
+    (3, True)
     """
     n = check_int("n", n, 1)
     rel = check_real("rel", rel, 0.0, 0.5)
@@ -150,7 +156,13 @@ gaussian_plants.last_rejected = 0
 
 
 def day0_cv() -> float:
-    """Coefficient of variation of the stocked fish: day-0 sd / mean of Dampin et al. (2012)."""
+    """Coefficient of variation of the stocked fish: day-0 sd / mean of Dampin et al. (2012).
+
+    Examples
+    --------
+    >>> round(day0_cv(), 4)
+    0.1346
+    """
     g = load_growth()
     row = g.loc[g["day"] == 0].iloc[0]
     return float(row["std_weight_g"] / row["mean_weight_g"])

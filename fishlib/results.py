@@ -37,7 +37,13 @@ def paper_table(table: int) -> pd.DataFrame:
 
 
 def default_controllers() -> dict[str, Callable[[], Controller]]:
-    """Factories of the feeding controllers of Table 2 available in this installation."""
+    """Factories of the feeding controllers of Table 2 available in this installation.
+
+    Examples
+    --------
+    >>> list(default_controllers())
+    ['Bang-bang', 'PID', 'MPC1']
+    """
     # (casadi is a requirement and controllers imports MPC1 unconditionally: no ImportError guard)
     return {"Bang-bang": BangBang, "PID": PID, "MPC1": MPC1}
 
@@ -59,7 +65,14 @@ class RunKey(NamedTuple):
 
 
 def summary_row(result: Result, **keys) -> dict:
-    """``result.row(**keys)``: the labels, then deaths, n_fish, rmse_pct, food_g (:meth:`Result.row`)."""
+    """``result.row(**keys)``: the labels, then deaths, n_fish, rmse_pct, food_g (:meth:`Result.row`).
+
+    Examples
+    --------
+    >>> import fishlib as fl
+    >>> summary_row(fl.simulate(fl.case(3), BangBang()), case="Case 3", controller="Bang-bang")["deaths"]
+    1
+    """
     return result.row(**keys)
 
 
@@ -211,7 +224,14 @@ def _formatters(beside: pd.DataFrame) -> dict:
 
 
 def flagged(beside: pd.DataFrame) -> pd.DataFrame:
-    """Booleans shaped like ``beside``: the deviations over :data:`FLAG_ABOVE` (the marked cells)."""
+    """Booleans shaped like ``beside``: the deviations over :data:`FLAG_ABOVE` (the marked cells).
+
+    Examples
+    --------
+    >>> table, _ = run_table({"Bang-bang": BangBang}, runs=((1, 10),), progress=False)
+    >>> flagged(beside_paper(table, table=2)).loc[0, ["food_g dev", "food_g"]].tolist()  # food within 10 %
+    [False, False]
+    """
     dev = [c for c in beside.columns if c.endswith(" dev")]
     out = pd.DataFrame(False, index=beside.index, columns=beside.columns)
     out[dev] = beside[dev].abs().to_numpy() > FLAG_ABOVE  # inf counts, NaN (no paper value) does not
@@ -223,6 +243,13 @@ def as_text(beside: pd.DataFrame) -> str:
 
     Deaths as "d/n", metrics with 3 decimals, deviations in percent with ``" *"`` beyond
     :data:`FLAG_ABOVE`; other columns as they are.
+
+    Examples
+    --------
+    >>> table, _ = run_table({"Bang-bang": BangBang}, runs=((1, 10),), progress=False)
+    >>> print(as_text(beside_paper(table, table=2)[["case", "deaths", "food_g", "food_g (paper)", "food_g dev"]]))
+      case deaths   food_g food_g (paper) food_g dev
+    Case 1   0/10 3499.951       3479.700     +0.6 %
     """
     text = beside.copy()
     for c, fmt in _formatters(beside).items():

@@ -72,7 +72,14 @@ def sensitivity_runs(n_fish: int = 10, params: Params | None = None, w0: float =
 
 
 def sensitivity_table(n_fish: int = 10, params: Params | None = None) -> pd.DataFrame:
-    """Table 1: final total fish weight (g) and deaths among ``n_fish`` for the five cases."""
+    """Table 1: final total fish weight (g) and deaths among ``n_fish`` for the five cases.
+
+    Examples
+    --------
+    >>> t = sensitivity_table()
+    >>> t[["case", "deaths"]].values.tolist()
+    [['Maximum case', 0], ['Time-varying f', 0], ['Time-varying T', 0], ['Time-varying DO', 0], ['Time-varying UIA', 9]]
+    """
     rows = []
     for name, (_, w, alive) in sensitivity_runs(n_fish, params).items():
         rows.append({"case": name, "n_fish": n_fish, "weight_g": float(w[-1] * alive[-1]),
@@ -86,6 +93,17 @@ def controller_sweep(scenario, variants: dict, key: str = "variant", progress: b
     Returns ``(table, results)``: one summary row per variant (deaths, n_fish, rmse_pct,
     food_g, failed_solves, and the season's mean T, mean DO and highest UIA), and the
     Results by label. Used by the MPC chapters' lambda and target sweeps.
+
+    Examples
+    --------
+    >>> import fishlib as fl
+    >>> from fishlib.controllers import Constant
+    >>> table, res = controller_sweep(fl.case(1), {"f=0.5": lambda: Constant(0.5), "f=1": lambda: Constant(1.0)},
+    ...                               progress=False)
+    >>> table[["variant", "deaths"]].values.tolist()
+    [['f=0.5', 0], ['f=1', 0]]
+    >>> bool(table.food_g[1] > table.food_g[0])
+    True
     """
     from .progress import tqdm
     from .simulate import ROW_KEYS, simulate

@@ -45,7 +45,13 @@ FORECASTS = ("profile", "persistence")
 
 
 def unionized_fraction(T: float, pH: float) -> float:
-    """Fraction of total ammonia that is unionized (Emerson et al. 1975), in (0, 1)."""
+    """Fraction of total ammonia that is unionized (Emerson et al. 1975), in (0, 1).
+
+    Examples
+    --------
+    >>> round(unionized_fraction(29.7, 7.0), 6)
+    0.007804
+    """
     pka = 0.09018 + 2729.92 / (T + 273.15)
     return 1.0 / (1.0 + 10.0 ** (pka - pH))
 

@@ -36,7 +36,13 @@ class Observation:
 
 @dataclass(frozen=True)
 class Decision:
-    """A day's decision: the feeding rate and, for MPC2, the water quality it sets."""
+    """A day's decision: the feeding rate and, for MPC2, the water quality it sets.
+
+    Examples
+    --------
+    >>> Decision(f=0.5)
+    Decision(f=0.5, T=None, DO=None, UIA=None, status='ok', solve_time_s=0.0)
+    """
 
     f: float
     T: float | None = None

@@ -67,6 +67,14 @@ class Grid:
 
     ``error_edges`` are the interior edges of the error cells (``n_error - 1`` of them),
     ``time_edges`` those of the time blocks, in 0-based day indices of a ``n_days`` season.
+
+    Examples
+    --------
+    >>> g = Grid()
+    >>> g.shape, g.n_states
+    ((30, 3, 1), 90)
+    >>> int(g.index(0.0, 1.0, 0))  # no error, every fish alive
+    47
     """
 
     def __init__(self, n_error: int = 30, error_range: float = 0.8, kind: str = "variable", power: float = 2.0,
@@ -110,6 +118,13 @@ def td_update(Q: np.ndarray, s, a, r, s_next, done, alpha: float, gamma: float) 
     read from ``Q`` before the update: one update towards the batch's mean target, so the
     result does not depend on the order of the seasons. With one entry per (s, a) it is
     Watkins' update exactly.
+
+    Examples
+    --------
+    >>> Q = np.zeros((2, 2))
+    >>> td_update(Q, np.array([0]), np.array([1]), np.array([-1.0]), np.array([1]), np.array([True]), 0.5, 0.9)
+    >>> Q.tolist()
+    [[0.0, -0.5], [0.0, 0.0]]
     """
     n_a = Q.shape[1]
     future = np.where(done, 0.0, Q[s_next].max(axis=1))
