@@ -28,7 +28,14 @@ def _read(path: Path, columns: list[str]) -> pd.DataFrame:
 
 
 def load_growth(path: str | Path | None = None) -> pd.DataFrame:
-    """The 4-weekly measured mean weights (Dampin et al. 2012): day, mean_weight_g, std_weight_g."""
+    """The 4-weekly measured mean weights (Dampin et al. 2012): day, mean_weight_g, std_weight_g.
+
+    Examples
+    --------
+    >>> g = load_growth()
+    >>> len(g), bool(g["day"].iloc[-1] >= SEASON_DAYS)
+    (13, True)
+    """
     path = Path(path) if path is not None else DATA_DIR / GROWTH_FILE
     df = _read(path, ["day", "mean_weight_g", "std_weight_g"])
     values = df[["day", "mean_weight_g", "std_weight_g"]].to_numpy(dtype=float, na_value=np.nan)
@@ -43,6 +50,12 @@ def load_reference(path: str | Path | None = None, days: int = SEASON_DAYS) -> p
     """Reference trajectory, one row per day 1..``days``: ``day``, ``weight_g``, ``std_g``.
 
     Linear interpolation of the 4-weekly means and standard deviations; day 1 is 6.24 g.
+
+    Examples
+    --------
+    >>> ref = load_reference()
+    >>> len(ref), round(float(ref["weight_g"].iloc[0]), 2)
+    (336, 6.24)
     """
     g = load_growth(path)
     day = np.arange(1, days + 1)
@@ -58,7 +71,13 @@ def load_reference(path: str | Path | None = None, days: int = SEASON_DAYS) -> p
 
 
 def load_pond_conditions(path: str | Path | None = None) -> pd.DataFrame:
-    """Measured pond water quality (mean and std per quantity), indexed by quantity."""
+    """Measured pond water quality (mean and std per quantity), indexed by quantity.
+
+    Examples
+    --------
+    >>> "ammonia" in load_pond_conditions().index
+    True
+    """
     path = Path(path) if path is not None else DATA_DIR / POND_FILE
     return _read(path, ["quantity", "mean", "std", "unit"]).set_index("quantity")
 
@@ -68,5 +87,10 @@ def read_calibration(path=None) -> pd.DataFrame:
 
     Lives here, not in :mod:`fishlib.estimation` (which re-exports it), so that
     ``Params.calibrated`` reads it without importing the estimator that imports ``Params``.
+
+    Examples
+    --------
+    >>> read_calibration()["parameter"].tolist()
+    ['h', 'k_min']
     """
     return _read(CALIBRATED_FILE if path is None else Path(path), ["parameter", "estimate"])

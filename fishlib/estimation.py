@@ -116,7 +116,13 @@ def pond_water(path=None) -> PondWater:
 
 @dataclass(frozen=True)
 class GrowthData:
-    """Measured means and SDs; ``days[0]`` is the start (its mean is the initial weight)."""
+    """Measured means and SDs; ``days[0]`` is the start (its mean is the initial weight).
+
+    Examples
+    --------
+    >>> growth_data().upto(56).days.tolist()
+    [0, 28, 56]
+    """
 
     days: np.ndarray
     mean: np.ndarray

@@ -39,7 +39,13 @@ def food_g(f, weight, R: float) -> float:
 
 
 def fcr(f, weight, alive, R: float, biomass_start: float, biomass_end: float) -> float:
-    """Feed conversion ratio: R sum(f w alive) / (biomass_end - biomass_start); inf if no gain."""
+    """Feed conversion ratio: R sum(f w alive) / (biomass_end - biomass_start); inf if no gain.
+
+    Examples
+    --------
+    >>> fcr([1.0], [10.0], [10], 0.1, 100.0, 110.0)  # 10 g fed for 10 g gained
+    1.0
+    """
     food = float(R * np.sum(np.asarray(f, float) * np.asarray(weight, float) * np.asarray(alive, float)))
     gain = float(biomass_end) - float(biomass_start)
     return food / gain if gain > 0 else float("inf")

@@ -193,7 +193,13 @@ def daily_deaths(n_alive, UIA, params: Params | None = None):
 
 
 def rk4(rate, x, dt=1.0, substeps=SUBSTEPS):
-    """Classic Runge-Kutta 4 of ``x' = rate(x)`` over ``dt`` (works on numpy and CasADi)."""
+    """Classic Runge-Kutta 4 of ``x' = rate(x)`` over ``dt`` (works on numpy and CasADi).
+
+    Examples
+    --------
+    >>> round(rk4(lambda x: -x, 1.0, substeps=1), 6)  # one classical RK4 step of x' = -x
+    0.375
+    """
     h = dt / substeps
     for _ in range(substeps):
         k1 = rate(x)

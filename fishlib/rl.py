@@ -97,11 +97,24 @@ def mean_reward(result, lam: float | None = None) -> float:
 
 
 def check_levels(levels) -> np.ndarray:
-    """Feeding levels as a sorted float array in [0.1, 1] (ValueError otherwise)."""
+    """Feeding levels as a sorted float array in [0.1, 1] (ValueError otherwise).
+
+    Examples
+    --------
+    >>> check_levels([0.5, 1.0]).tolist()
+    [0.5, 1.0]
+    """
     return check_increasing("feed_levels", levels, 0.1, 1, min_size=2)
 
 
 def check_lam(lam) -> float:
+    """The cost weight lam of the feeding term, a finite number >= 0 (ValueError otherwise).
+
+    Examples
+    --------
+    >>> check_lam(0.002)
+    0.002
+    """
     return check_real("lam", lam, 0.0)
 
 
@@ -202,6 +215,17 @@ class FishFeedingEnv(gym.Env):
     **Serialisation.** With ``case``, ``n_fish``, ``case_options``, lists of levels and
     ``params`` as a dict, the kwargs are JSON, so ``env.spec.to_json()`` works. A
     ``Scenario`` or ``Params`` object is not JSON: ``spec.to_json()`` then raises a TypeError.
+
+    Examples
+    --------
+    >>> import gymnasium as gym
+    >>> env = gym.make(ENV_ID, case=1)
+    >>> obs, info = env.reset(seed=0)
+    >>> obs.round(3).tolist(), env.action_space
+    ([6.24, 10.0, 1.0, 6.245], Discrete(10))
+    >>> obs, r, terminated, truncated, info = env.step(env.action_space.n - 1)  # full ration
+    >>> round(float(r), 6), terminated, sorted(info)
+    (-0.003965, False, ['deaths', 'f', 'food_g'])
     """
 
     metadata = {"render_modes": list(RENDER_MODES), "render_fps": 30}

@@ -32,7 +32,13 @@ SPIKE_K1 = 18.0
 
 @dataclass(frozen=True)
 class WaterProfile:
-    """Daily temperature and oxygen: mean + amplitude * sin(2 pi (day - 1) / period)."""
+    """Daily temperature and oxygen: mean + amplitude * sin(2 pi (day - 1) / period).
+
+    Examples
+    --------
+    >>> WaterProfile(T_mean=30.0, T_amp=2.0).temperature(np.array([1, 15])).round(3).tolist()
+    [30.0, 32.0]
+    """
 
     T_mean: float = 29.7
     T_amp: float = 0.0
@@ -115,7 +121,13 @@ class Scenario:
 
 def case_uia(number: int, days: np.ndarray, spike_day: int = SPIKE_DAY, spike_height: float | None = None,
              level: float | None = None) -> np.ndarray:
-    """UIA profile (mg/L) of Case ``number``; ``level`` shifts the Case 1 constant / Case 2-3 mean."""
+    """UIA profile (mg/L) of Case ``number``; ``level`` shifts the Case 1 constant / Case 2-3 mean.
+
+    Examples
+    --------
+    >>> case_uia(1, np.arange(1, 4)).tolist()
+    [0.04, 0.04, 0.04]
+    """
     if number not in (1, 2, 3):
         raise ValueError(f"number must be 1, 2 or 3, got {number!r}")
     if number == 1:

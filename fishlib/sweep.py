@@ -77,6 +77,11 @@ class Setting:
         the plant's ``growth`` is then set to ``"per_capita"``.
     cv0 : float or None
         Spread of the stocked weights for ``individual`` (None: the data's day-0 spread).
+
+    Examples
+    --------
+    >>> Setting().name
+    'exact'
     """
 
     name: str = "exact"
