@@ -53,7 +53,8 @@ def check_choice(name: str, value, choices):
     >>> check_choice("solver", "ipopt", ("ipopt", "sqpmethod"))
     'ipopt'
     """
-    if not any(value is c or (type(value) is type(c) and value == c) for c in choices):
+    # compared by type and value, so an array or a float never matches a string choice by accident
+    if not any(value is c or (isinstance(value, type(c)) and value == c) for c in choices):
         raise ValueError(f"{name} must be one of {tuple(choices)}, got {value!r}")
     return value
 
