@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: book book-inputs test lint unit nbval site chromium bench lab clean pdf tex
+.PHONY: book book-inputs test lint unit doctest nbval site chromium bench lab clean pdf tex
 
 $(BIN)/python:
 	$(PY) -m venv $(VENV)
@@ -53,6 +53,10 @@ lint: $(STAMP)
 unit: $(STAMP)
 	$(BIN)/python -m pytest -q tests
 
+# The docstrings' examples (numpydoc "Examples" sections) run as doctests.
+doctest: $(STAMP)
+	$(BIN)/python -m pytest -q --doctest-modules fishlib
+
 # nbval executes every notebook and compares the cells marked NBVAL_CHECK_OUTPUT; each notebook
 # that passes whole is handed to the book build (tools/nbval_record.py), which renders it
 # without executing it again. pytest-xdist spreads the notebooks over NBVAL_WORKERS processes
@@ -80,7 +84,7 @@ site: $(STAMP) chromium
 
 # chromium first, so the browser test in `unit` runs rather than skips on a fresh machine;
 # nbval before book, so the book renders the notebooks nbval executed.
-test: chromium lint unit prose nbval book site
+test: chromium lint unit doctest prose nbval book site
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/run_all.py

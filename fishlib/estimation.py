@@ -42,10 +42,9 @@ import numpy as np
 import pandas as pd
 
 from . import model
-from .data import DATA_DIR, load_growth, load_pond_conditions
+from .data import CALIBRATED_FILE, DATA_DIR, load_growth, load_pond_conditions, read_calibration  # noqa: F401
 from .params import Params
 
-CALIBRATED_FILE = DATA_DIR / "calibrated_parameters.csv"
 #: Parameters that change the growth of one fish in constant water.
 CANDIDATES = ("h", "b", "a", "rho", "m", "n", "k_min", "j")
 #: The estimated parameters (chosen by the identifiability analysis, see the chapter).
@@ -103,7 +102,13 @@ class PondWater:
 
 
 def pond_water(path=None) -> PondWater:
-    """The pond's measured mean water (data/tilapia_pond_conditions_dampin2012.csv)."""
+    """The pond's measured mean water (data/tilapia_pond_conditions_dampin2012.csv).
+
+    Examples
+    --------
+    >>> pond_water()
+    PondWater(T=29.7, DO=9.6, total_ammonia=0.83, pH=8.3)
+    """
     c = load_pond_conditions(path)["mean"]
     return PondWater(T=float(c["temperature"]), DO=float(c["dissolved_oxygen"]),
                      total_ammonia=float(c["ammonia"]), pH=float(c["pH"]))
@@ -111,7 +116,13 @@ def pond_water(path=None) -> PondWater:
 
 @dataclass(frozen=True)
 class GrowthData:
-    """Measured means and SDs; ``days[0]`` is the start (its mean is the initial weight)."""
+    """Measured means and SDs; ``days[0]`` is the start (its mean is the initial weight).
+
+    Examples
+    --------
+    >>> growth_data().upto(56).days.tolist()
+    [0, 28, 56]
+    """
 
     days: np.ndarray
     mean: np.ndarray
@@ -129,7 +140,13 @@ class GrowthData:
 
 
 def growth_data(path=None) -> GrowthData:
-    """The 13 measured 4-weekly means of Dampin et al. (2012)."""
+    """The 13 measured 4-weekly means of Dampin et al. (2012).
+
+    Examples
+    --------
+    >>> growth_data().w0  # g, the first measured mean
+    5.57
+    """
     g = load_growth(path)
     return GrowthData(g["day"].to_numpy(int), g["mean_weight_g"].to_numpy(float), g["std_weight_g"].to_numpy(float))
 
@@ -460,13 +477,6 @@ def write_calibration(path=None, refits: int = BOOTSTRAP_REFITS, seed: int = BOO
     df = to_frame(calibrate(refits=refits, seed=seed, progress=progress), seed)
     df.to_csv(CALIBRATED_FILE if path is None else path, index=False, float_format="%.12g")
     return df
-
-
-def read_calibration(path=None) -> pd.DataFrame:
-    """The stored calibration table (data/calibrated_parameters.csv)."""
-    from .data import _read
-
-    return _read(CALIBRATED_FILE if path is None else path, ["parameter", "estimate"])
 
 
 if __name__ == "__main__":  # make calibrate

@@ -5,12 +5,13 @@ ours: nothing here copies them into a result.
 """
 from __future__ import annotations
 
-from typing import Callable, Iterable
+from typing import Callable, Iterable, NamedTuple
 
 import numpy as np
 import pandas as pd
 
-from .controllers import PID, BangBang, Controller
+from .controllers import MPC1, PID, BangBang, Controller, QLearning
+from .cache import cached
 from .data import DATA_DIR
 from .scenarios import case
 from .simulate import Result, simulate
@@ -23,7 +24,13 @@ FLAG_ABOVE = 0.10
 
 
 def paper_table(table: int) -> pd.DataFrame:
-    """The paper's published Table 1, 2 or 3 (from data/paper_tables.csv)."""
+    """The paper's published Table 1, 2 or 3 (from data/paper_tables.csv).
+
+    Examples
+    --------
+    >>> paper_table(3)["food_g"].tolist()
+    [2487.9, 3311.4]
+    """
     if table not in (1, 2, 3):
         raise ValueError(f"table must be 1, 2 or 3, got {table!r}")
     df = pd.read_csv(PAPER_FILE)
@@ -31,29 +38,60 @@ def paper_table(table: int) -> pd.DataFrame:
 
 
 def default_controllers() -> dict[str, Callable[[], Controller]]:
-    """Factories of the feeding controllers of Table 2 available in this installation."""
-    ctrls: dict[str, Callable[[], Controller]] = {"Bang-bang": BangBang, "PID": PID}
-    try:
-        from .controllers import MPC1  # noqa: F401
+    """Factories of the feeding controllers of Table 2 available in this installation.
 
-        ctrls["MPC1"] = MPC1
-    except ImportError:  # pragma: no cover - MPC needs casadi
-        pass
-    return ctrls
+    Examples
+    --------
+    >>> list(default_controllers())
+    ['Bang-bang', 'PID', 'MPC1']
+    """
+    # (casadi is a requirement and controllers imports MPC1 unconditionally: no ImportError guard)
+    return {"Bang-bang": BangBang, "PID": PID, "MPC1": MPC1}
+
+
+class RunKey(NamedTuple):
+    """The key of a run in the tables' ``results`` dicts: ("Case 3", "MPC1", 10).
+
+    A NamedTuple, so a plain tuple finds the same entry: ``results[("Case 3", "MPC1", 10)]``.
+
+    Examples
+    --------
+    >>> RunKey("Case 3", "MPC1", 10) == ("Case 3", "MPC1", 10)
+    True
+    """
+
+    case: str
+    controller: str
+    n_fish: int
 
 
 def summary_row(result: Result, **keys) -> dict:
-    s = result.summary
-    return {**keys, "deaths": s["deaths"], "n_fish": s["n_fish"], "rmse_pct": s["rmse_pct"], "food_g": s["food_g"]}
+    """``result.row(**keys)``: the labels, then deaths, n_fish, rmse_pct, food_g (:meth:`Result.row`).
+
+    Examples
+    --------
+    >>> import fishlib as fl
+    >>> summary_row(fl.simulate(fl.case(3), BangBang()), case="Case 3", controller="Bang-bang")["deaths"]
+    1
+    """
+    return result.row(**keys)
 
 
 def run_table(controllers: dict[str, Callable[[], Controller]], runs: Iterable[tuple[int, int]] = TABLE2_RUNS,
               progress: bool = True, **case_options) -> tuple[pd.DataFrame, dict]:
     """Simulate every (case, fish) run with every controller; returns (table, results).
 
-    ``results`` maps (case name, controller label, fish) to the :class:`Result`, so figures
+    ``results`` maps a :class:`RunKey` (case name, controller label, fish) to the :class:`Result`, so figures
     read the same seasons as the table. ``case_options`` (``water``, ``params``) go to
     :func:`fishlib.case`.
+
+    Examples
+    --------
+    >>> table, res = run_table({"Bang-bang": BangBang}, runs=((1, 10),), progress=False)
+    >>> table[["case", "controller", "deaths", "n_fish"]].values.tolist()
+    [['Case 1', 'Bang-bang', 0, 10]]
+    >>> res[("Case 1", "Bang-bang", 10)]
+    Result(Case 1, Bang-bang: deaths 0/10, RMSE 16.345 %, food 3500.0 g)
     """
     from .progress import tqdm
 
@@ -61,9 +99,32 @@ def run_table(controllers: dict[str, Callable[[], Controller]], runs: Iterable[t
     rows, results = [], {}
     for c, n, label, make in tqdm(jobs, desc="closed loops", disable=not progress, leave=False):
         r = simulate(case(c, n_fish=n, **case_options), make())
-        results[(f"Case {c}", label, n)] = r
-        rows.append(summary_row(r, case=f"Case {c}", controller=label))
+        results[RunKey(f"Case {c}", label, n)] = r
+        rows.append(r.row(case=f"Case {c}", controller=label))
     return pd.DataFrame(rows), results
+
+
+def train_table(runs=TABLE2_RUNS, episodes: int = 4096, seed: int = 0,
+                progress: bool = True, label: str = "Q-learning", **options):
+    """Train one agent per (case, fish) run from ``seed`` and simulate it there.
+
+    Returns ``(table, results, agents)`` shaped like :func:`run_table`: ``table`` has
+    columns case, controller, deaths, n_fish, rmse_pct, food_g; ``results`` and ``agents``
+    map (case name, label, fish) to the Result and the trained QLearning. ``options`` go to
+    :class:`fishlib.controllers.QLearning`. (Moved here from
+    ``fishlib.controllers.qlearning``, which keeps an alias.)
+    """
+    rows, results, agents = [], {}, {}
+    for number, n_fish in runs:
+        sc = case(number, n_fish=n_fish)
+        # trained once per build: the book sets FISHLIB_CACHE_DIR (see fishlib.cache)
+        ql = cached("qlearning", dict(scenario=sc, episodes=episodes, seed=seed, options=options),
+                    lambda: QLearning(**options).train(sc, episodes=episodes, seed=seed, progress=progress))
+        r = simulate(sc, ql)
+        key = RunKey(sc.name, label, n_fish)
+        results[key], agents[key] = r, ql
+        rows.append(r.row(case=sc.name, controller=label))
+    return pd.DataFrame(rows), results, agents
 
 
 def performance_table(controllers: dict[str, Callable[[], Controller]] | None = None, qlearning: bool = True,
@@ -76,8 +137,6 @@ def performance_table(controllers: dict[str, Callable[[], Controller]] | None = 
     """
     table = run_table(default_controllers() if controllers is None else controllers, progress=progress)[0]
     if qlearning:
-        from .controllers.qlearning import train_table
-
         ql = train_table(TABLE2_RUNS, seed=seed, progress=progress)[0]
         # Q-learning's row goes last within each run, as in the paper
         run_index = {(f"Case {c}", n): i for i, (c, n) in enumerate(TABLE2_RUNS)}
@@ -109,10 +168,21 @@ def _fmt_dev(d: float) -> str:
 
 
 def beside_paper(ours: pd.DataFrame, table: int, metrics=None) -> pd.DataFrame:
-    """Ours beside the paper's values, with the relative deviation (cells over 10 % marked ``*``).
+    """Ours beside the paper's values, with the relative deviation: a numeric table.
 
     ``ours`` needs the key columns of the table (``case``, and for Tables 2-3 ``controller``
-    and ``n_fish``) and the metric columns. Returns a DataFrame of formatted strings.
+    and ``n_fish``) and the metric columns. Returns the keys, then per metric ``m`` the
+    columns ``m`` (ours), ``"m (paper)"`` (NaN where the paper has no value) and, except for
+    deaths, ``"m dev"``, the relative deviation (ours - paper) / |paper|. Numbers stay
+    numbers: :func:`styled` formats them and marks deviations over :data:`FLAG_ABOVE`,
+    :func:`as_text` prints the same formatting as plain text.
+
+    Examples
+    --------
+    >>> table, _ = run_table({"Bang-bang": BangBang}, runs=((1, 10),), progress=False)
+    >>> b = beside_paper(table, table=2)
+    >>> round(float(b.loc[0, "food_g dev"]), 4), float(b.loc[0, "food_g (paper)"])
+    (0.0058, 3479.7)
     """
     paper = paper_table(table)
     keys = ["case"] if table == 1 else ["case", "controller", "n_fish"]
@@ -122,16 +192,72 @@ def beside_paper(ours: pd.DataFrame, table: int, metrics=None) -> pd.DataFrame:
     out = merged[keys].copy()
     for m in metrics:
         o, p = merged[m].astype(float), merged[m + "_paper"].astype(float)
-        if m == "deaths":
-            n = merged["n_fish"] if "n_fish" in merged else 10
-            out["deaths"] = [f"{int(a)}/{int(k)}" for a, k in zip(o, np.broadcast_to(n, o.shape))]
-            out["deaths (paper)"] = [f"{int(b)}/{int(k)}" if np.isfinite(b) else ""
-                                     for b, k in zip(p, np.broadcast_to(n, o.shape))]
-            continue
-        out[m] = [f"{a:.3f}" for a in o]
-        out[f"{m} (paper)"] = [f"{b:.3f}" if np.isfinite(b) else "" for b in p]
-        out[f"{m} dev"] = [_fmt_dev(_dev(a, b)) for a, b in zip(o, p)]
+        out[m], out[f"{m} (paper)"] = o, p
+        if m != "deaths":
+            out[f"{m} dev"] = [_dev(a, b) for a, b in zip(o, p)]
+    if "n_fish" not in out:  # the deaths are printed out of the stock (Table 1: 10 fish)
+        out.attrs["n_fish"] = merged["n_fish"].tolist() if "n_fish" in merged else [10] * len(out)
     return out
+
+
+def _formatters(beside: pd.DataFrame) -> dict:
+    """Column -> f(value, row position) -> str, the one formatting of a :func:`beside_paper` table."""
+    n = beside["n_fish"].tolist() if "n_fish" in beside else beside.attrs.get("n_fish", [10] * len(beside))
+
+    def deaths(v, i):
+        return f"{int(v)}/{int(n[i])}" if np.isfinite(v) else ""
+
+    def value(v, i):
+        return f"{v:.3f}"
+
+    def paper(v, i):
+        return f"{v:.3f}" if np.isfinite(v) else ""
+
+    out = {}
+    for c in beside.columns:
+        if c in ("deaths", "deaths (paper)"):
+            out[c] = deaths
+        elif c.endswith(" dev"):
+            out[c] = lambda v, i: _fmt_dev(v)
+        elif c.endswith(" (paper)"):
+            out[c] = paper
+        elif c not in ("case", "controller", "n_fish") and pd.api.types.is_float_dtype(beside[c]):
+            out[c] = value
+    return out
+
+
+def flagged(beside: pd.DataFrame) -> pd.DataFrame:
+    """Booleans shaped like ``beside``: the deviations over :data:`FLAG_ABOVE` (the marked cells).
+
+    Examples
+    --------
+    >>> table, _ = run_table({"Bang-bang": BangBang}, runs=((1, 10),), progress=False)
+    >>> flagged(beside_paper(table, table=2)).loc[0, ["food_g dev", "food_g"]].tolist()  # food within 10 %
+    [False, False]
+    """
+    dev = [c for c in beside.columns if c.endswith(" dev")]
+    out = pd.DataFrame(False, index=beside.index, columns=beside.columns)
+    out[dev] = beside[dev].abs().to_numpy() > FLAG_ABOVE  # inf counts, NaN (no paper value) does not
+    return out
+
+
+def as_text(beside: pd.DataFrame) -> str:
+    """A :func:`beside_paper` table as plain text, formatted as :func:`styled` shows it.
+
+    Deaths as "d/n", metrics with 3 decimals, deviations in percent with ``" *"`` beyond
+    :data:`FLAG_ABOVE`; other columns as they are.
+
+    Examples
+    --------
+    >>> table, _ = run_table({"Bang-bang": BangBang}, runs=((1, 10),), progress=False)
+    >>> print(as_text(beside_paper(table, table=2)[["case", "deaths", "food_g", "food_g (paper)", "food_g dev"]]))
+      case deaths   food_g food_g (paper) food_g dev
+    Case 1   0/10 3499.951       3479.700     +0.6 %
+    """
+    text = beside.copy()
+    for c, fmt in _formatters(beside).items():
+        text[c] = [fmt(v, i) for i, v in enumerate(beside[c])]
+    return text.to_string(index=False)
 
 
 def deviations(ours: pd.DataFrame, table: int, metrics=None) -> pd.DataFrame:
@@ -150,15 +276,17 @@ def deviations(ours: pd.DataFrame, table: int, metrics=None) -> pd.DataFrame:
 
 
 def styled(beside: pd.DataFrame):
-    """A pandas Styler of a :func:`beside_paper` table with the cells over 10 % highlighted."""
-    def mark(col):
-        return ["background-color: #ffd6d6" if isinstance(v, str) and v.endswith("*") else "" for v in col]
-
+    """A pandas Styler of a :func:`beside_paper` table: formatted, and the cells over 10 % highlighted."""
     import hashlib
 
     # a content-derived id keeps the HTML identical from build to build (pandas draws a random one)
     uid = hashlib.sha1(beside.to_csv().encode()).hexdigest()[:10]
-    return beside.style.set_uuid(uid).apply(mark).hide(axis="index")
+    st = beside.style.set_uuid(uid).hide(axis="index")
+    for c, fmt in _formatters(beside).items():
+        for i, label in enumerate(beside.index):
+            st = st.format(lambda v, fmt=fmt, i=i: fmt(v, i), subset=pd.IndexSlice[[label], [c]])
+    marks = flagged(beside)
+    return st.apply(lambda _: np.where(marks, "background-color: #ffd6d6", ""), axis=None)
 
 
 # --- the tables on the calibrated model (fishlib.estimation, Params.calibrated) -------------
@@ -202,13 +330,11 @@ def calibrated_tables(params=None, water=None, qlearning: bool = True, seed: int
     water = calibrated_water(params) if water is None else water
     table2 = run_table(default_controllers(), progress=progress, water=water, params=params)[0]
     if qlearning:
-        from .controllers.qlearning import QLearning
-
         rows = []
         for c, n in TABLE2_RUNS:
             sc = case(c, n_fish=n, water=water, params=params)
             r = simulate(sc, QLearning().train(sc, seed=seed, progress=progress))
-            rows.append(summary_row(r, case=sc.name, controller="Q-learning"))
+            rows.append(r.row(case=sc.name, controller="Q-learning"))
         run_index = {(f"Case {c}", n): i for i, (c, n) in enumerate(TABLE2_RUNS)}
         table2 = pd.concat([table2, pd.DataFrame(rows)], ignore_index=True)
         key = [run_index[k] for k in zip(table2["case"], table2["n_fish"])]

@@ -41,7 +41,7 @@ from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from .checks import check_int, check_real
+from .checks import check_choice, check_increasing, check_instance, check_int, check_real
 from .metrics import stage_cost
 from .model import psi_max, step_day
 from .params import Params
@@ -65,23 +65,57 @@ BOUND_MARGIN = 0.01
 
 
 def reward(weight, reference, f, lam):
-    """r = -[((w - w_ref)/w_ref)**2 + lam f**2]; numpy-vectorised. Weights in g."""
+    """r = -[((w - w_ref)/w_ref)**2 + lam f**2]; numpy-vectorised. Weights in g.
+
+    Examples
+    --------
+    >>> round(float(reward(1.1, 1.0, 0.5, lam=0.002)), 6)
+    -0.0105
+    """
     return -stage_cost(weight, reference, f, lam)
 
 
+def mean_reward(result, lam: float | None = None) -> float:
+    """Mean per-day reward of a ``simulate`` Result, the paper's (no shaping), as the env pays it.
+
+    r_d = -[e_{d+1}**2 + lam f_d**2] with e of the next morning (after the last day: the
+    final weight against the last day's reference); ``lam`` defaults to ``DEFAULT_LAM``.
+    This is the criterion Q-learning optimises, so any two controllers can be compared on it.
+    (Moved here from ``fishlib.controllers.qlearning``, which keeps an alias.)
+
+    Examples
+    --------
+    >>> import fishlib as fl
+    >>> round(mean_reward(fl.simulate(fl.case(1), fl.controllers.BangBang())), 6)
+    -0.027948
+    """
+    lam = check_lam(DEFAULT_LAM if lam is None else lam)
+    t, sc = result.trajectory, result.scenario
+    w = np.append(t["weight_g"].to_numpy()[1:], result.summary["final_weight_g"])
+    ref = np.append(sc.reference[1:], sc.reference[-1])
+    f = t["f"].to_numpy()
+    return float(np.mean(reward(w, ref, f, lam)))
+
+
 def check_levels(levels) -> np.ndarray:
-    """Feeding levels as a sorted float array in [0.1, 1] (ValueError otherwise)."""
-    arr = np.asarray(levels, dtype=float)
-    if arr.ndim != 1 or arr.size < 2:
-        raise ValueError(f"feed_levels must be a 1-D sequence of at least 2 levels, got {levels!r}")
-    if not np.isfinite(arr).all() or arr.min() < 0.1 - 1e-12 or arr.max() > 1.0 + 1e-12:
-        raise ValueError(f"feed_levels must lie in [0.1, 1], got {levels!r}")
-    if np.any(np.diff(arr) <= 0):
-        raise ValueError(f"feed_levels must be strictly increasing, got {levels!r}")
-    return arr
+    """Feeding levels as a sorted float array in [0.1, 1] (ValueError otherwise).
+
+    Examples
+    --------
+    >>> check_levels([0.5, 1.0]).tolist()
+    [0.5, 1.0]
+    """
+    return check_increasing("feed_levels", levels, 0.1, 1, min_size=2)
 
 
 def check_lam(lam) -> float:
+    """The cost weight lam of the feeding term, a finite number >= 0 (ValueError otherwise).
+
+    Examples
+    --------
+    >>> check_lam(0.002)
+    0.002
+    """
     return check_real("lam", lam, 0.0)
 
 
@@ -135,19 +169,15 @@ def _params(params) -> Params | None:
 
 def _scenario(scenario, case, n_fish, case_options=None) -> Scenario:
     if scenario is None:
-        if case_options is not None and not isinstance(case_options, dict):
-            raise ValueError(f"case_options must be a dict of fishlib.case options or None, got {case_options!r}")
+        if case_options is not None:
+            check_instance("case_options", case_options, dict, "a dict of fishlib.case options or None")
         case = check_int("case", case, 1, 3)
         return make_case(case, n_fish=n_fish, **(case_options or {}))
-    if not isinstance(scenario, Scenario):
-        raise ValueError(f"scenario must be a fishlib Scenario or None, got {type(scenario).__name__}")
-    return scenario
+    return check_instance("scenario", scenario, Scenario, "a fishlib Scenario or None")
 
 
 def _check_render_mode(render_mode, modes):
-    if render_mode is not None and render_mode not in modes:
-        raise ValueError(f"render_mode must be None or one of {tuple(modes)}, got {render_mode!r}")
-    return render_mode
+    return check_choice("render_mode", render_mode, (None, *modes))
 
 
 class FishFeedingEnv(gym.Env):
@@ -186,6 +216,17 @@ class FishFeedingEnv(gym.Env):
     **Serialisation.** With ``case``, ``n_fish``, ``case_options``, lists of levels and
     ``params`` as a dict, the kwargs are JSON, so ``env.spec.to_json()`` works. A
     ``Scenario`` or ``Params`` object is not JSON: ``spec.to_json()`` then raises a TypeError.
+
+    Examples
+    --------
+    >>> import gymnasium as gym
+    >>> env = gym.make(ENV_ID, case=1)
+    >>> obs, info = env.reset(seed=0)
+    >>> obs.round(3).tolist(), env.action_space
+    ([6.24, 10.0, 1.0, 6.245], Discrete(10))
+    >>> obs, r, terminated, truncated, info = env.step(env.action_space.n - 1)  # full ration
+    >>> round(float(r), 6), terminated, sorted(info)
+    (-0.003965, False, ['deaths', 'f', 'food_g'])
     """
 
     metadata = {"render_modes": list(RENDER_MODES), "render_fps": 30}

@@ -16,10 +16,12 @@ UIA in the Cases (all in mg/L, UIA_crit = 0.06):
 """
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from .checks import check_int, check_profile, check_real
 from .data import SEASON_DAYS, load_reference
 from .model import uia_for_mortality
 from .params import Params
@@ -30,7 +32,13 @@ SPIKE_K1 = 18.0
 
 @dataclass(frozen=True)
 class WaterProfile:
-    """Daily temperature and oxygen: mean + amplitude * sin(2 pi (day - 1) / period)."""
+    """Daily temperature and oxygen: mean + amplitude * sin(2 pi (day - 1) / period).
+
+    Examples
+    --------
+    >>> WaterProfile(T_mean=30.0, T_amp=2.0).temperature(np.array([1, 15])).round(3).tolist()
+    [30.0, 32.0]
+    """
 
     T_mean: float = 29.7
     T_amp: float = 0.0
@@ -52,7 +60,18 @@ CASE_WATER = WaterProfile(T_mean=29.7, T_amp=4.32, T_period=56.0, DO_mean=2.0, D
 
 @dataclass(frozen=True, eq=False)
 class Scenario:
-    """One season: days 1..n, the stock, the daily water profiles and the reference weight."""
+    """One season: days 1..n, the stock, the daily water profiles and the reference weight.
+
+    Examples
+    --------
+    >>> sc = case(3, n_fish=10)
+    >>> sc.name, sc.n_days, sc.n_fish
+    ('Case 3', 336, 10)
+    >>> sc.replace(n_fish=0)
+    Traceback (most recent call last):
+    ...
+    ValueError: n_fish must be an integer in [1, inf], got 0
+    """
 
     name: str
     T: np.ndarray
@@ -64,25 +83,15 @@ class Scenario:
     params: Params = field(default_factory=Params.for_cases)
 
     def __post_init__(self) -> None:
-        if isinstance(self.n_fish, bool) or not isinstance(self.n_fish, (int, np.integer)) or self.n_fish < 1:
-            raise ValueError(f"n_fish must be a positive integer, got {self.n_fish!r}")
-        if not (isinstance(self.w0, (int, float)) and np.isfinite(self.w0) and self.w0 > 0):
-            raise ValueError(f"w0 must be a finite weight > 0 g, got {self.w0!r}")
+        check_int("n_fish", self.n_fish, 1)
+        check_real("w0", self.w0, 0.0, lo_open=True)  # g
         ref = np.asarray(self.reference, dtype=float)
         if ref.ndim != 1 or ref.size < 1:
             raise ValueError("reference must be a 1-D array with one weight per day")
-        object.__setattr__(self, "reference", ref)
         for name in ("T", "DO", "UIA", "reference"):
-            arr = np.asarray(getattr(self, name), dtype=float)
-            if arr.shape != ref.shape:
-                raise ValueError(f"{name} must have one value per day ({ref.size}), got shape {arr.shape}")
-            if not np.isfinite(arr).all():
-                raise ValueError(f"{name} must be finite on every day (found NaN or inf)")
-            if name != "T" and (arr < 0).any():
-                raise ValueError(f"{name} must be >= 0 on every day")
-            arr.setflags(write=False)
-            object.__setattr__(self, name, arr)
-        if (ref <= 0).any():
+            object.__setattr__(self, name, check_profile(name, getattr(self, name), ref.size,
+                                                         None if name == "T" else 0.0))
+        if (self.reference <= 0).any():
             raise ValueError("reference must be > 0 g on every day")
 
     @property
@@ -93,17 +102,32 @@ class Scenario:
     def days(self) -> np.ndarray:
         return np.arange(1, self.n_days + 1)
 
-    def with_(self, **changes) -> "Scenario":
-        """A copy with some fields changed (validated again)."""
-        kw = dict(name=self.name, T=self.T, DO=self.DO, UIA=self.UIA, reference=self.reference,
-                  n_fish=self.n_fish, w0=self.w0, params=self.params)
-        kw.update(changes)
-        return Scenario(**kw)
+    def replace(self, **changes) -> "Scenario":
+        """A copy with some fields changed, validated again (:func:`dataclasses.replace`), as
+        :meth:`Params.replace`.
+
+        Examples
+        --------
+        >>> sc = case(1)
+        >>> short = sc.replace(T=sc.T[:30], DO=sc.DO[:30], UIA=sc.UIA[:30], reference=sc.reference[:30])
+        >>> short.n_days, sc.n_days
+        (30, 336)
+        """
+        return dataclasses.replace(self, **changes)
+
+    #: The old name of :meth:`replace`, kept as an alias for the chapters that call it.
+    with_ = replace
 
 
 def case_uia(number: int, days: np.ndarray, spike_day: int = SPIKE_DAY, spike_height: float | None = None,
              level: float | None = None) -> np.ndarray:
-    """UIA profile (mg/L) of Case ``number``; ``level`` shifts the Case 1 constant / Case 2-3 mean."""
+    """UIA profile (mg/L) of Case ``number``; ``level`` shifts the Case 1 constant / Case 2-3 mean.
+
+    Examples
+    --------
+    >>> case_uia(1, np.arange(1, 4)).tolist()
+    [0.04, 0.04, 0.04]
+    """
     if number not in (1, 2, 3):
         raise ValueError(f"number must be 1, 2 or 3, got {number!r}")
     if number == 1:
@@ -127,6 +151,12 @@ def case(number: int, n_fish: int = 10, water: WaterProfile = CASE_WATER, params
     """The paper's Case 1, 2 or 3 with ``n_fish`` fish (T_opt = 29.7 degC).
 
     ``uia_options`` go to :func:`case_uia` (``spike_day``, ``spike_height``, ``level``).
+
+    Examples
+    --------
+    >>> sc = case(3)
+    >>> int(sc.UIA.argmax()) + 1, round(float(sc.UIA.max()), 4)  # the spike: day, mg/L
+    (75, 0.6543)
     """
     ref = load_reference()
     days = ref["day"].to_numpy()

@@ -77,6 +77,11 @@ class Setting:
         the plant's ``growth`` is then set to ``"per_capita"``.
     cv0 : float or None
         Spread of the stocked weights for ``individual`` (None: the data's day-0 spread).
+
+    Examples
+    --------
+    >>> Setting().name
+    'exact'
     """
 
     name: str = "exact"
@@ -107,14 +112,14 @@ def run_cell(scenario, plant: Params, setting: Setting, controller, seed: np.ran
     ctrl_scenario = scenario
     if setting.water is not None:
         water = setting.water.sample(scenario, np.random.default_rng(water_ss))
-        ctrl_scenario = scenario.with_(**setting.water.seasonal_mean(scenario))
+        ctrl_scenario = scenario.replace(**setting.water.seasonal_mean(scenario))
     if setting.individual:
         plant_obj = IndividualFish(plant.replace(growth="per_capita"), cv0=setting.cv0)
     else:
         plant_obj = PopulationPlant(plant)
     r = simulate(ctrl_scenario, controller, scenario.params, plant=plant_obj, measurement=setting.measurement,
                  water=water, seed=sim_ss)
-    return {k: r.summary[k] for k in RESULT_KEYS}
+    return r.row(RESULT_KEYS)
 
 
 def _job(scenario, cell, controller):
@@ -220,6 +225,17 @@ def run_study(scenario, plants, controllers: dict, settings=(Setting(),), seed: 
     -------
     pandas.DataFrame
         One row per cell, sorted by plant, setting and controller (in the order given).
+
+    Examples
+    --------
+    >>> import fishlib as fl
+    >>> from fishlib.controllers import BangBang
+    >>> from fishlib.plants import box_plants
+    >>> sc = fl.case(1)
+    >>> short = sc.replace(T=sc.T[:20], DO=sc.DO[:20], UIA=sc.UIA[:20], reference=sc.reference[:20])
+    >>> df = run_study(short, box_plants(2, seed=0), {"Bang-bang": BangBang()}, progress=False)
+    >>> df[["plant", "setting", "controller", "deaths"]].values.tolist()
+    [[0, 'exact', 'Bang-bang', 0], [1, 'exact', 'Bang-bang', 0]]
     """
     from .progress import tqdm
     from .scenarios import Scenario

@@ -52,7 +52,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..checks import check_int, check_real
+from ..checks import check_bool, check_choice, check_increasing, check_instance, check_int, check_real, check_seed
 from .base import Controller, Decision, Observation
 
 GRIDS = ("uniform", "variable")
@@ -67,24 +67,27 @@ class Grid:
 
     ``error_edges`` are the interior edges of the error cells (``n_error - 1`` of them),
     ``time_edges`` those of the time blocks, in 0-based day indices of a ``n_days`` season.
+
+    Examples
+    --------
+    >>> g = Grid()
+    >>> g.shape, g.n_states
+    ((30, 3, 1), 90)
+    >>> int(g.index(0.0, 1.0, 0))  # no error, every fish alive
+    47
     """
 
     def __init__(self, n_error: int = 30, error_range: float = 0.8, kind: str = "variable", power: float = 2.0,
                  n_time: int = 1, n_days: int = 336, pop_edges=POP_EDGES):
         self.n_error = check_int("n_error", n_error, 2)
         self.error_range = check_real("error_range", error_range, 0.0, 10.0, lo_open=True)
-        if kind not in GRIDS:
-            raise ValueError(f"grid must be one of {GRIDS}, got {kind!r}")
-        self.kind = kind
+        self.kind = check_choice("grid", kind, GRIDS)
         self.power = check_real("power", power, 1.0, 10.0)
         self.n_time = check_int("n_time", n_time, 1)
         self.n_days = check_int("n_days", n_days, 1)
         if self.n_time > self.n_days:
             raise ValueError(f"n_time must be in [1, n_days={self.n_days}], got {n_time!r}")
-        pe = np.asarray(pop_edges, dtype=float)
-        if pe.ndim != 1 or (pe.size and (np.any(np.diff(pe) <= 0) or pe.min() <= 0 or pe.max() > 1)):
-            raise ValueError(f"pop_edges must be increasing fractions in (0, 1], got {pop_edges!r}")
-        self.pop_edges = pe
+        self.pop_edges = pe = check_increasing("pop_edges", pop_edges, 0.0, 1.0, min_size=0, lo_open=True)
         u = np.linspace(-1.0, 1.0, self.n_error + 1)
         if kind == "variable":
             u = np.sign(u) * np.abs(u) ** self.power
@@ -95,19 +98,12 @@ class Grid:
         self.shape = (self.n_error, self.n_pop, self.n_time)
         self.n_states = int(np.prod(self.shape))
 
-    def time_cell(self, index):
-        return np.searchsorted(self.time_edges, index, side="right")
-
     def index(self, error, alive_fraction, day_index):
         """Flat state index (numpy arrays or scalars): error, fraction alive, 0-based day."""
         ie = np.searchsorted(self.error_edges, error, side="right")
         ip = np.searchsorted(self.pop_edges, alive_fraction, side="right")
         it = np.searchsorted(self.time_edges, day_index, side="right")
         return (ie * self.n_pop + ip) * self.n_time + it
-
-    def error_centres(self) -> np.ndarray:
-        b = self.error_bounds
-        return 0.5 * (b[1:] + b[:-1])
 
     def config(self) -> dict:
         return dict(n_error=self.n_error, error_range=self.error_range, kind=self.kind, power=self.power,
@@ -122,6 +118,13 @@ def td_update(Q: np.ndarray, s, a, r, s_next, done, alpha: float, gamma: float) 
     read from ``Q`` before the update: one update towards the batch's mean target, so the
     result does not depend on the order of the seasons. With one entry per (s, a) it is
     Watkins' update exactly.
+
+    Examples
+    --------
+    >>> Q = np.zeros((2, 2))
+    >>> td_update(Q, np.array([0]), np.array([1]), np.array([-1.0]), np.array([1]), np.array([True]), 0.5, 0.9)
+    >>> Q.tolist()
+    [[0.0, -0.5], [0.0, 0.0]]
     """
     n_a = Q.shape[1]
     future = np.where(done, 0.0, Q[s_next].max(axis=1))
@@ -155,6 +158,17 @@ class QLearning(Controller):
     so far, epsilon, mean return and RMSE % of the exploring seasons, return and RMSE % of
     the greedy season, policy error = states whose greedy action changed in the round, the
     paper's Fig. 6 g-i), ``train_time_s`` and ``env_steps``.
+
+    Examples
+    --------
+    >>> import fishlib as fl
+    >>> sc = fl.case(1)
+    >>> month = sc.replace(T=sc.T[:30], DO=sc.DO[:30], UIA=sc.UIA[:30], reference=sc.reference[:30])
+    >>> q = QLearning(n_envs=8).train(month, episodes=16, seed=0, progress=False)
+    >>> q.Q.shape  # 30 error cells x 3 population cells, 2 feeding levels
+    (90, 2)
+    >>> fl.simulate(month, q).summary["n_fish"]
+    10
     """
 
     name = "Q-learning"
@@ -180,9 +194,7 @@ class QLearning(Controller):
             raise ValueError(f"eps_end must be in [0, eps_start={eps_start}], got {eps_end!r}")
         self.explore_fraction = check_real("explore_fraction", explore_fraction, 0.0, 1.0, lo_open=True)
         self.n_envs = check_int("n_envs", n_envs, 1)
-        if not isinstance(shaping, bool):
-            raise ValueError(f"shaping must be True or False, got {shaping!r}")
-        self.shaping = shaping
+        self.shaping = check_bool("shaping", shaping)
         self._phi_scale = 1.0 / (1.0 - self.gamma)
         self.Q = None
         self.grid = None
@@ -203,14 +215,13 @@ class QLearning(Controller):
         seed gives the same table, bit for bit.
         """
         from ..progress import tqdm
+
         from ..rl import FishFeedingBatch
         from ..scenarios import Scenario
 
-        if not isinstance(scenario, Scenario):
-            raise ValueError(f"scenario must be a fishlib Scenario, got {type(scenario).__name__}")
+        check_instance("scenario", scenario, Scenario, "a fishlib Scenario")
         episodes = check_int("episodes", episodes, 1)
-        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-            raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
+        seed = check_seed("seed", seed)
         grid = Grid(**self.grid_config, n_days=scenario.n_days)
         n_a = self.levels.size
         Q = np.zeros((grid.n_states, n_a))
@@ -334,46 +345,12 @@ class QLearning(Controller):
                 f"alpha={self.alpha}, gamma={self.gamma}, lam={self.lam}, n_envs={self.n_envs})")
 
 
-def mean_reward(result, lam: float | None = None) -> float:
-    """Mean per-day reward of a ``simulate`` Result, the paper's (no shaping), as the env pays it.
-
-    r_d = -[e_{d+1}**2 + lam f_d**2] with e of the next morning (after the last day: the
-    final weight against the last day's reference); ``lam`` defaults to ``rl.DEFAULT_LAM``.
-    This is the criterion Q-learning optimises, so any two controllers can be compared on it.
-    """
-    from ..rl import DEFAULT_LAM, check_lam, reward
-
-    lam = check_lam(DEFAULT_LAM if lam is None else lam)
-    t, sc = result.trajectory, result.scenario
-    w = np.append(t["weight_g"].to_numpy()[1:], result.summary["final_weight_g"])
-    ref = np.append(sc.reference[1:], sc.reference[-1])
-    f = t["f"].to_numpy()
-    return float(np.mean(reward(w, ref, f, lam)))
-
-
-def train_table(runs=((1, 10), (2, 10), (3, 10), (3, 25)), episodes: int = 4096, seed: int = 0,
-                progress: bool = True, label: str = "Q-learning", **options):
-    """Train one agent per (case, fish) run from ``seed`` and simulate it there.
-
-    Returns ``(table, results, agents)`` shaped like :func:`fishlib.results.run_table`:
-    ``table`` has columns case, controller, deaths, n_fish, rmse_pct, food_g; ``results`` and
-    ``agents`` map (case name, label, fish) to the Result and the trained QLearning.
-    """
-    import pandas as pd
-
-    from ..cache import cached
-    from ..results import summary_row
-    from ..scenarios import case
-    from ..simulate import simulate
-
-    rows, results, agents = [], {}, {}
-    for number, n_fish in runs:
-        sc = case(number, n_fish=n_fish)
-        # trained once per build: the book sets FISHLIB_CACHE_DIR (see fishlib.cache)
-        ql = cached("qlearning", dict(scenario=sc, episodes=episodes, seed=seed, options=options),
-                    lambda: QLearning(**options).train(sc, episodes=episodes, seed=seed, progress=progress))
-        r = simulate(sc, ql)
-        key = (sc.name, label, n_fish)
-        results[key], agents[key] = r, ql
-        rows.append(summary_row(r, case=sc.name, controller=label))
-    return pd.DataFrame(rows), results, agents
+def __getattr__(name):
+    # moved in 0.2 (issue 12, import cycle): kept here as aliases for one release
+    if name == "mean_reward":
+        from ..rl import mean_reward
+        return mean_reward
+    if name == "train_table":
+        from ..results import train_table
+        return train_table
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
