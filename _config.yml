@@ -41,7 +41,7 @@ sphinx:
     # explorer's drawing code, served once and loaded on every page (it acts only where an explorer is)
     html_static_path: [.mathjax, book/_static]
     html_js_files: [explorer.js]
-    html_css_files: [explorer.css]
+    html_css_files: [explorer.css, book.css]
     mathjax_path: mathjax/tex-mml-chtml.js
 
 html:

@@ -21,6 +21,11 @@ and put at most three panels in a row.
 The colour cycle is Okabe and Ito's (2008) palette, distinguishable with the common forms
 of colour blindness, and every colour has its own line style, so curves stay apart in grey
 print and where colours are hard to tell. Yellow, the weakest on white, comes last.
+
+Under IPython (a notebook, the book build), :func:`use` also makes every figure's PNG carry
+its smallest font size and its dpi as PNG text chunks (:data:`PNG_KEYS`). The book's site
+check (``tools/check_site.py``) reads them back and computes the text height at the size
+the browser shows the image; a figure without them is reported as unmeasured.
 """
 from __future__ import annotations
 
@@ -47,6 +52,8 @@ WIDTH_IN = 7.5  #: default figure width (in): 750 px at DPI, narrower than the t
 DPI = 100
 SMALLEST_PT = 9.0  #: smallest font size the style sets (tick labels, legends)
 COLUMN_PX = 784  #: measured width of the book's text column at a 1400 px window
+#: PNG text-chunk keywords :func:`png_metadata` writes (and tools/check_site.py reads).
+PNG_KEYS = {"font_pt": "fishlib:smallest-font-pt", "dpi": "fishlib:dpi"}
 
 RC = {
     "figure.figsize": (WIDTH_IN, 3.4),
@@ -84,6 +91,7 @@ def use() -> None:
     import matplotlib as mpl
 
     mpl.rcParams.update(RC)
+    _tag_inline_pngs()
 
 
 @contextmanager
@@ -117,11 +125,80 @@ def smallest_text_px(fig, displayed_px: float = COLUMN_PX) -> float:
     Walks every visible, non-empty text artist (titles, labels, tick labels, legends,
     annotations). The figure is drawn first so that tick labels exist.
     """
+    fig.canvas.draw()
+    width_px = fig.get_figwidth() * fig.dpi
+    return text_px(_smallest_pt(fig), fig.dpi, width_px, displayed_px)
+
+
+def _smallest_pt(fig) -> float:
+    """Smallest font size (pt) of the visible, non-empty text artists of an already drawn figure."""
     from matplotlib.text import Text
 
-    fig.canvas.draw()
     sizes = [t.get_fontsize() for t in fig.findobj(Text) if t.get_visible() and t.get_text().strip()]
     if not sizes:
         raise ValueError("fig has no visible text")
-    width_px = fig.get_figwidth() * fig.dpi
-    return text_px(min(sizes), fig.dpi, width_px, displayed_px)
+    return min(sizes)
+
+
+def png_metadata(fig, dpi: float | None = None) -> dict[str, str]:
+    """PNG text chunks naming ``fig``'s smallest font size (pt) and the dpi it is rendered at.
+
+    Pass the result as ``savefig(..., metadata=...)``. ``dpi`` defaults to ``fig.dpi``; a
+    figure with no visible text gets no font entry. The text height on screen is then
+    ``font_pt * dpi / 72 * displayed_width / png_width`` (the PNG's own width, after any
+    tight bounding box), which is what the site check computes.
+
+    Examples
+    --------
+    >>> import matplotlib.figure
+    >>> fig = matplotlib.figure.Figure(dpi=100)
+    >>> _ = fig.subplots().set_title("t", fontsize=8)
+    >>> png_metadata(fig)["fishlib:smallest-font-pt"]
+    '8'
+    """
+    fig.draw_without_rendering()  # creates the tick labels without rasterising
+    meta = {PNG_KEYS["dpi"]: f"{fig.dpi if dpi is None else dpi:g}"}
+    try:
+        meta[PNG_KEYS["font_pt"]] = f"{_smallest_pt(fig):g}"
+    except ValueError:
+        pass
+    return meta
+
+
+def _tag_inline_pngs() -> None:
+    """Make IPython's PNG formatter for figures write :func:`png_metadata` (no-op outside IPython).
+
+    Wraps whatever formatter the inline backend registered (plain or retina), so figures
+    shown at the end of a cell and figures passed to myst-nb's ``glue`` both carry the
+    chunks. Call after importing pyplot: importing it registers the inline formatter anew.
+    """
+    try:
+        from IPython import get_ipython
+        from matplotlib.figure import Figure
+    except ImportError:
+        return
+    shell = get_ipython()
+    if shell is None or not hasattr(shell, "display_formatter"):
+        return
+    import matplotlib as mpl
+
+    if mpl.get_backend(auto_select=False) in ("inline", "module://matplotlib_inline.backend_inline"):
+        # matplotlib resolves its backend at the first figure; importing the inline backend
+        # now registers its formatters now, so that there is one to wrap.
+        import matplotlib_inline.backend_inline  # noqa: F401
+    png = shell.display_formatter.formatters["image/png"]
+    try:
+        inner = png.lookup_by_type(Figure)
+    except KeyError:
+        return  # no inline backend: nothing renders figures as PNG here
+    if getattr(inner, "_fishlib_tagged", False):
+        return
+    from IPython.core.pylabtools import retina_figure
+
+    scale = 2 if getattr(inner, "func", inner) is retina_figure else 1
+
+    def tagged(fig, **kwargs):
+        return inner(fig, metadata=png_metadata(fig, dpi=fig.dpi * scale), **kwargs)
+
+    tagged._fishlib_tagged = True
+    png.for_type(Figure, tagged)
