@@ -22,8 +22,13 @@ PNG = base64.b64decode(
 TOC = "format: jb-book\nroot: book/intro\nparts:\n  - caption: A\n    chapters:\n      - file: book/ch\n"
 
 
-def page(body: str) -> str:
-    return f"<!DOCTYPE html><html><head><title>t</title></head><body><main>{body}</main></body></html>"
+# Enough prose that no test page counts as empty (check_site.MIN_PAGE_CHARS).
+FILLER = "<p>" + "Prose about fish growth, feeding and water quality. " * 6 + "</p>"
+
+
+def page(body: str, head: str = "") -> str:
+    return (f"<!DOCTYPE html><html><head><title>t</title>{head}</head>"
+            f"<body><main>{body}{FILLER}</main></body></html>")
 
 
 def make_site(tmp_path: Path, ch_body: str = "") -> tuple[Path, Path]:
@@ -98,7 +103,8 @@ def test_browser_finds_runtime_defects_and_passes_clean_site(tmp_path, capsys):
     html, toc = make_site(tmp_path / "clean")
     args = ["--toc", str(toc), "--screenshots", str(tmp_path / "shots"), "--page-timeout", "20"]
     assert check_site.main([str(html), *args]) == 0
-    assert (tmp_path / "shots" / "index.png").stat().st_size > 0
+    for width in (1400, 400):  # every page at both widths
+        assert {p.name for p in (tmp_path / "shots" / str(width)).iterdir()} == {"book-intro.png", "book-ch.png"}
 
     (html / "_images" / "bad.png").write_bytes(b"not a png")
     (html / "book" / "ch.html").write_text(page(
@@ -124,3 +130,199 @@ def test_browser_finds_runtime_defects_and_passes_clean_site(tmp_path, capsys):
 def test_stack_url_names_the_first_frame(stack, expected):
     # the source of an exception decides whether it is the site's error or an off-site warning
     assert check_site._stack_url(stack) == expected
+
+
+# --------------------------------------------------------------------------- readability rules
+
+def _chunk(kind: bytes, body: bytes) -> bytes:
+    import struct
+    import zlib
+    return struct.pack(">I", len(body)) + kind + body + struct.pack(">I", zlib.crc32(kind + body))
+
+
+def test_png_text_reads_text_chunks_of_every_kind():
+    import zlib
+    data = (PNG[:-12]  # without IEND
+            + _chunk(b"tEXt", b"a\0one") + _chunk(b"zTXt", b"b\0\0" + zlib.compress(b"two"))
+            + _chunk(b"iTXt", b"c\0\0\0en\0\0" + "dr\u00e9i".encode()) + PNG[-12:])
+    assert check_site.png_text(data) == {"a": "one", "b": "two", "c": "dr\u00e9i"}
+    with pytest.raises(ValueError, match="not a PNG"):
+        check_site.png_text(b"GIF89a")
+
+
+def _figure_png(font_pt=9.0, dpi=100, tag=True) -> bytes:
+    """A figure PNG as the book's notebooks make it (fishlib.style), smallest text ``font_pt``."""
+    import io
+
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from fishlib import style
+    with style.context():
+        fig, ax = plt.subplots(figsize=(style.WIDTH_IN, 3), dpi=dpi)
+        ax.plot([0, 1], [1, 0])
+        ax.set_title("t", fontsize=font_pt)
+        ax.tick_params(labelsize=max(font_pt, 9.0))
+        buf = io.BytesIO()
+        fig.savefig(buf, format="png", metadata=style.png_metadata(fig) if tag else None)
+        plt.close(fig)
+    return buf.getvalue()
+
+
+def test_figure_metadata_written_by_fishlib_style_is_read_by_the_check():
+    from fishlib import style
+    assert check_site.PNG_KEYS == style.PNG_KEYS
+    chunks = check_site.png_text(_figure_png(font_pt=7.0, dpi=120))
+    assert chunks[style.PNG_KEYS["font_pt"]] == "7" and chunks[style.PNG_KEYS["dpi"]] == "120"
+    # 7 pt at 120 dpi is 11.67 px in the PNG; shown at 600 of its 900 px, two thirds of that
+    assert check_site.figure_text_px(chunks, 900, 900) == pytest.approx(7 * 120 / 72)
+    assert check_site.figure_text_px(chunks, 600, 900) == pytest.approx(7 * 120 / 72 * 2 / 3)
+    assert check_site.figure_text_px(check_site.png_text(_figure_png(tag=False)), 750, 750) is None
+
+
+@pytest.mark.parametrize("alt, caption, problem", [
+    ("Fish weight over the season", "Figure 2: Fish weight over the season, three controllers.", None),
+    ("Weight of $k_1$ fish", "Figure: Weight of k1 fish (MathJax renders $k_1$ as text).", None),
+    ("A curve", None, None),  # no caption: any real description will do
+    (None, "Figure: x.", "no alt text"),
+    ("  ", None, "no alt text"),
+    ("../_images/3f2a9c0d1e4b5a6f.png", "Figure: x.", "names no content"),
+    ("3f2a9c0d1e4b5a6f7e8d", None, "names no content"),
+    ("image", None, "names no content"),
+    ("Feeding rate", "Figure: Fish weight over the season.", "not taken from the caption"),
+])
+def test_alt_text_must_come_from_the_caption(alt, caption, problem):
+    found = check_site.alt_problem(alt, caption)
+    assert (found is None) if problem is None else (problem in found)
+
+
+CAPTIONED = ('<figure id="fig-w"><div class="cell_output"><img src="../_images/{png}" alt="Weight '
+             'over the season"{style}></div><figcaption>Figure 1: Weight over the season.</figcaption>'
+             '</figure>')
+
+
+def _readability_site(root: Path, pages: dict[str, str], genindex_entries: int) -> tuple[Path, Path]:
+    """A site of ``book/<name>.html`` pages (toc in that order) with the book's images and assets."""
+    html = root / "html"
+    for d in ("book", "_images", "_static"):
+        (html / d).mkdir(parents=True)
+    (html / "_images" / "fig.png").write_bytes(_figure_png())
+    (html / "_images" / "plain.png").write_bytes(_figure_png(tag=False))
+    (html / "index.html").write_text(f'<meta http-equiv="Refresh" content="0; url=book/{next(iter(pages))}.html" />')
+    for name, body in pages.items():
+        head = ""
+        if name == "explorer":
+            head = '<link rel="stylesheet" href="../_static/explorer.css"><script src="../_static/explorer.js"></script>'
+        (html / "book" / f"{name}.html").write_text(page(body, head))
+    entries = "".join(f'<li><a href="book/{next(iter(pages))}.html">term {k}</a></li>' for k in range(genindex_entries))
+    (html / "genindex.html").write_text(page(f'<h1>Index</h1><table class="indextable"><tr><td><ul>{entries}</ul>'
+                                             '</td></tr></table>'))
+    names = list(pages)
+    toc = root / "_toc.yml"
+    toc.write_text(f"format: jb-book\nroot: book/{names[0]}\nchapters:\n"
+                   + "".join(f"  - file: book/{n}\n" for n in names[1:]))
+    return html, toc
+
+
+def _explorer_page(html: Path, with_js: bool = True) -> str:
+    from test_explorer import small_grid  # the explorer tests' small grid (one per session)
+
+    from fishlib import explorer as ex
+    for name in ex.ASSETS:
+        if with_js or name != "explorer.js":
+            shutil.copy(ex.ASSET_DIR / name, html / "_static" / name)
+    return ex.static_explorer_html(small_grid()[1])
+
+
+def _run(html, toc, tmp_path, *extra):
+    report = tmp_path / "report.json"
+    code = check_site.main([str(html), "--toc", str(toc), "--screenshots", str(tmp_path / "shots"),
+                            "--page-timeout", "20", "--json", str(report), *extra])
+    import json
+    return code, json.loads(report.read_text())
+
+
+CLEAN_PAGES = {
+    "intro": "<h1>Intro</h1>",
+    "figures": CAPTIONED.format(png="fig.png", style="")  # 9 pt at 100 dpi, shown 750 px: 12.5 px
+    + '<div class="cell"><div class="cell_output"><img src="../_images/fig.png" alt="Feeding rate">'
+      '</div></div><p><strong>Figure: Feeding rate</strong> of both controllers.</p>',
+    "wide": '<table><tr><td>a</td><td>b</td></tr></table><div class="cell_output"><pre>x = 1</pre></div>'
+            '<p>Inline maths that fits: <span style="display:inline-block">k1</span>.</p>',
+    "explorer": "",
+}
+
+
+@pytest.mark.skipif(check_site.find_chromium(None) is None, reason="chromium not installed")
+def test_clean_site_passes_every_readability_rule(tmp_path):
+    pages = dict(CLEAN_PAGES)
+    html, toc = _readability_site(tmp_path, {k: "" for k in pages}, genindex_entries=5)
+    pages["explorer"] = _explorer_page(html)
+    for name, body in pages.items():
+        (html / "book" / f"{name}.html").write_text(page(body, "" if name != "explorer" else
+                                                         '<link rel="stylesheet" href="../_static/explorer.css">'
+                                                         '<script src="../_static/explorer.js"></script>'))
+    code, report = _run(html, toc, tmp_path)
+    assert {p: r["errors"] + r["readability"] for p, r in report.items() if r["errors"] + r["readability"]} == {}
+    assert code == 0
+    measured = report["book/figures.html"]["figures"]
+    assert [f["px"] for f in measured] == [12.5, 12.5]
+    assert report["book/explorer.html"]["figures"] == []
+
+
+# Each page breaks exactly one rule; the finding the check must report for it.
+DEFECTS = {
+    "intro": ("<h1>Intro</h1>", None),
+    "small-text": (CAPTIONED.format(png="fig.png", style=' style="width:375px"'),  # 12.5 px halved
+                   "smallest text 6.2 px on screen < 9 px (shown 375 of 750 px)"),
+    "table-overflow": ('<div style="width:300px;overflow-x:auto"><table><tr><td style="white-space:nowrap">'
+                       + "wide " * 200 + "</td></tr></table></div>", "overflow at 1400 px: <div> holding a table"),
+    "output-overflow": ('<div class="cell_output"><pre style="overflow-x:auto">' + "x" * 2000 + "</pre></div>",
+                        "overflow at 1400 px: <pre>"),
+    "page-overflow": ('<div style="width:3000px">wide</div>', "the page itself (sideways scrolling)"),
+    "regression": ('<div class="cell"><div class="cell_input"><pre># NBVAL_CHECK_OUTPUT\nshow()</pre></div></div>',
+                   "NBVAL_CHECK_OUTPUT shows 1 time(s)"),
+    "alt-file-name": (CAPTIONED.format(png="fig.png", style="").replace('alt="Weight over the season"',
+                                                                        'alt="../_images/fig.png"'),
+                      "alt text names no content"),
+    "alt-not-caption": (CAPTIONED.format(png="fig.png", style="").replace('alt="Weight over the season"',
+                                                                          'alt="Feeding rate"'),
+                        "is not taken from the caption"),
+}
+
+
+@pytest.mark.skipif(check_site.find_chromium(None) is None, reason="chromium not installed")
+def test_each_seeded_readability_defect_is_found(tmp_path, capsys):
+    html, toc = _readability_site(tmp_path, {k: body for k, (body, _) in DEFECTS.items()}
+                                  | {"empty": "", "unmeasured": "", "explorer": ""}, genindex_entries=1)
+    (html / "book" / "empty.html").write_text("<!DOCTYPE html><html><body><main><h1>Empty</h1></main></body></html>")
+    (html / "book" / "unmeasured.html").write_text(page(CAPTIONED.format(png="plain.png", style="")))
+    (html / "book" / "explorer.html").write_text(page(_explorer_page(html, with_js=False),
+                                                      '<link rel="stylesheet" href="../_static/explorer.css">'
+                                                      '<script src="../_static/explorer.js"></script>'))
+    code, report = _run(html, toc, tmp_path)
+    assert code == 1
+    for name, (_, expected) in DEFECTS.items():
+        found = report[f"book/{name}.html"]["readability"]
+        assert (found == []) if expected is None else (len(found) == 1 and expected in found[0]), (name, found)
+        assert report[f"book/{name}.html"]["errors"] == [], name
+    assert [m.split(":")[0] for m in report["book/empty.html"]["readability"]] == ["empty page"]
+    assert [m.split(":")[0] for m in report["genindex.html"]["readability"]] == ["empty index"]
+    # a figure without the font-size chunks is a warning, not a failure
+    unmeasured = report["book/unmeasured.html"]
+    assert unmeasured["readability"] == [] and any(w.startswith("unmeasured figure") for w in unmeasured["warnings"])
+    # the explorer without its drawing code: the asset 404s and it never gets ready
+    explorer = report["book/explorer.html"]["errors"]
+    assert any("explorer: _static/explorer.js HTTP [404]" in e for e in explorer)
+    assert any('data-ready="1"] not set' in e for e in explorer)
+    # 400 px overflow is information only; --readability warn leaves only the explorer's errors
+    assert any("overflow at 400 px" in m for m in report["book/table-overflow.html"]["info"])
+    capsys.readouterr()
+    code, report = _run(html, toc, tmp_path, "--readability", "warn")
+    out = capsys.readouterr().out
+    assert code == 1 and "error: explorer:" in out and "error: readability" not in out
+    assert "readability: empty page" in out
+    (html / "book" / "explorer.html").unlink()
+    toc.write_text(toc.read_text().replace("  - file: book/explorer\n", ""))
+    assert _run(html, toc, tmp_path, "--readability", "warn")[0] == 0

@@ -2,6 +2,7 @@
 """Check the built HTML book the way a reader sees it: in headless Chromium.
 
 Usage: python tools/check_site.py [_build/html] [--toc _toc.yml] [--screenshots _build/screenshots]
+                                  [--readability error|warn]
 
 Two passes over ``_build/html``:
 
@@ -14,6 +15,26 @@ Two passes over ``_build/html``:
    resources that fail to load, images that did not decode (naturalWidth 0), ``<figure>``
    elements without an image, "**Figure: ...**" captions with no image right above them, and
    raw MyST syntax left in the rendered text.
+3. Readability, at a 1400 px window (``--readability error``, the default, makes these errors;
+   ``warn`` prints them as warnings):
+
+   - figure text at least :data:`MIN_FIGURE_TEXT_PX` px on screen: ``font_pt * dpi / 72 *
+     displayed_width / png_width``, from the PNG text chunks ``fishlib.style.use()`` writes
+     (:data:`PNG_KEYS`) and the image's displayed and natural widths. A figure without the
+     chunks is a warning, "unmeasured";
+   - no table and no code output wider than its column: ``scrollWidth - clientWidth`` of every
+     table, ``.cell_output`` and output ``pre``, of their containers up to the section, and of
+     every scrolling or clipping box of the article, at most :data:`OVERFLOW_TOLERANCE_PX`;
+     the page itself must not scroll sideways. At 400 px the same is reported as information;
+   - regression-test cells hidden: the text :data:`REGRESSION_MARK` nowhere in the page;
+   - every figure image (in a cell output or a ``<figure>``) has alt text that is not a file
+     name and, where the figure has a caption, is contained in the caption;
+   - no empty page: at least :data:`MIN_PAGE_CHARS` characters of article text, and an index
+     page with at least :data:`MIN_INDEX_ENTRIES` entries.
+4. The explorer page (:data:`EXPLORER_PAGE`): its assets load, the drawing code runs and a
+   severe spike shows the few-survivors note (errors whatever ``--readability`` says).
+
+Screenshots of every page at 1400 px and 400 px go to ``<screenshots>/1400/`` and ``/400/``.
 
 Off-site resources (MathJax, require.js, the ipywidget embed manager from CDNs) are made to fail
 fast and deterministically with ``--host-resolver-rules`` (every host but 127.0.0.1 resolves to
@@ -43,9 +64,29 @@ from urllib.parse import unquote, urlsplit
 
 # Pages Sphinx writes itself; they are not chapters, so they need no toc entry.
 GENERATED_PAGES = {"index.html", "genindex.html", "search.html", "py-modindex.html"}
-# Pages whose screenshots CI keeps (the toc root is saved as index.png).
-SCREENSHOT_PAGES = {"book/explorer.html": "explorer.png", "book/results.html": "results.png",
-                    "book/status.html": "status.png"}
+# Pages that are empty by design until the reader acts (search results).
+NO_CONTENT_PAGES = {"search.html"}
+INDEX_PAGE = "genindex.html"
+
+WIDE = 1400  #: the window the readability rules hold at (px)
+NARROW = 400  #: the phone-sized window: screenshots, and overflow as information
+HEIGHT = 900
+MAX_SHOT_PX = 16000  #: screenshots are cut at this height (Chromium's texture limit is 16384)
+
+MIN_FIGURE_TEXT_PX = 9.0  #: smallest figure text on screen (CSS px)
+#: PNG text chunks that fishlib.style.png_metadata writes (tests check the two agree).
+PNG_KEYS = {"font_pt": "fishlib:smallest-font-pt", "dpi": "fishlib:dpi"}
+OVERFLOW_TOLERANCE_PX = 1  #: scrollWidth may exceed clientWidth by this much (rounding)
+REGRESSION_MARK = "NBVAL_CHECK_OUTPUT"
+MIN_PAGE_CHARS = 200  #: article text (whitespace collapsed) below this is an empty page
+MIN_INDEX_ENTRIES = 5  #: an index page lists at least this many entries
+
+EXPLORER_PAGE = "book/explorer.html"
+EXPLORER_ASSETS = ("_static/explorer.js", "_static/explorer.css")
+
+# An alt text that only names the file: a path or name with an image suffix, or a hash.
+FILE_LIKE_ALT = re.compile(r"\.(png|jpe?g|gif|svg|webp)$|^[0-9a-f]{12,}$", re.I)
+EMPTY_ALTS = {"image", "figure", "img", "plot", "output", "png"}
 
 # MyST that survived rendering: roles ({cite:p}`, {numref}`...), directive fences, colon fences,
 # glue/numref/ref references without backticks.
@@ -92,7 +133,68 @@ class PageReport:
     page: str
     errors: list[str] = field(default_factory=list)
     warnings: list[str] = field(default_factory=list)
+    readability: list[str] = field(default_factory=list)  # errors or warnings (--readability)
+    info: list[str] = field(default_factory=list)  # printed, never fatal (400 px overflow)
+    figures: list[dict] = field(default_factory=list)  # text measurements, for the summary
     seconds: float = 0.0
+
+
+# --------------------------------------------------------------------------- readability rules
+
+def png_text(data: bytes) -> dict[str, str]:
+    """The tEXt, zTXt and iTXt chunks of a PNG as a dict; ``ValueError`` if ``data`` is no PNG."""
+    import struct
+    import zlib
+
+    if not data.startswith(b"\x89PNG\r\n\x1a\n"):
+        raise ValueError("data is not a PNG (bad signature)")
+    found, i = {}, 8
+    while i + 8 <= len(data):
+        (n,), kind = struct.unpack(">I", data[i:i + 4]), data[i + 4:i + 8]
+        body = data[i + 8:i + 8 + n]
+        i += 12 + n
+        if kind == b"tEXt":
+            key, _, value = body.partition(b"\0")
+            found[key.decode("latin-1")] = value.decode("latin-1")
+        elif kind == b"zTXt":
+            key, _, rest = body.partition(b"\0")
+            found[key.decode("latin-1")] = zlib.decompress(rest[1:]).decode("latin-1")
+        elif kind == b"iTXt":
+            key, _, rest = body.partition(b"\0")
+            compressed, rest = rest[0], rest[2:]
+            _lang, _, rest = rest.partition(b"\0")
+            _translated, _, text = rest.partition(b"\0")
+            found[key.decode("latin-1")] = (zlib.decompress(text) if compressed else text).decode("utf-8")
+        elif kind == b"IEND":
+            break
+    return found
+
+
+def figure_text_px(chunks: dict[str, str], shown_px: float, natural_px: float) -> float | None:
+    """Smallest figure text on screen (CSS px), or None when the PNG does not say its font size."""
+    try:
+        pt, dpi = float(chunks[PNG_KEYS["font_pt"]]), float(chunks[PNG_KEYS["dpi"]])
+    except (KeyError, ValueError):
+        return None
+    return pt * dpi / 72.0 * shown_px / natural_px
+
+
+def _squash(text: str) -> str:
+    """Letters and digits only, lower case: alt and caption compare whatever the markup made of
+    spaces, punctuation and maths (MathJax renders ``$k_1$`` as the text ``k1``)."""
+    return re.sub(r"[^0-9a-z]", "", text.lower())
+
+
+def alt_problem(alt: str | None, caption: str | None) -> str | None:
+    """Why an image's alt text is not a description taken from its caption (None if it is)."""
+    alt = " ".join((alt or "").split())
+    if not alt:
+        return "no alt text"
+    if FILE_LIKE_ALT.search(alt) or alt.lower() in EMPTY_ALTS:
+        return f"alt text names no content: {alt[:60]!r}"
+    if caption and _squash(alt) not in _squash(caption):
+        return f"alt text {alt[:60]!r} is not taken from the caption {' '.join(caption.split())[:60]!r}"
+    return None
 
 
 # --------------------------------------------------------------------------- static pass
@@ -247,6 +349,83 @@ PAGE_PROBE = r"""
 """
 
 
+# Runs in the page after PAGE_PROBE: what the readability rules need.
+READABILITY_PROBE = r"""
+(() => {
+  const article = document.querySelector("article.bd-article") || document.querySelector("main")
+                  || document.body;
+  const short = t => (t || "").replace(/\s+/g, " ").trim().slice(0, 60);
+  const captionOf = img => {
+    const fig = img.closest("figure");
+    if (fig) { const c = fig.querySelector("figcaption"); return c ? c.textContent : null; }
+    // the book's "**Figure: ...**" paragraph right after the block holding the image
+    for (let el = img; el && el !== article; el = el.parentElement) {
+      const next = el.nextElementSibling;
+      const strong = next && next.matches("p") && next.querySelector(":scope > strong:first-child");
+      if (strong && /^Figure\b/.test(strong.textContent.trim())) return next.textContent;
+      if (next) return null;
+    }
+    return null;
+  };
+  const figures = [...article.querySelectorAll("img")]
+    .filter(i => i.closest(".cell_output, figure"))
+    .map(i => {
+      const fig = i.closest("figure"), caption = captionOf(i);
+      return {src: i.currentSrc || i.src, natural: i.naturalWidth,
+              shown: i.getBoundingClientRect().width, alt: i.getAttribute("alt"), caption,
+              name: (fig && fig.id) || short(caption) || (i.getAttribute("src") || "").split("/").pop()};
+    });
+  const cells = [...document.querySelectorAll(".cell")]
+    .filter(c => c.innerHTML.includes("NBVAL_CHECK_OUTPUT"));
+  const clone = article.cloneNode(true);
+  clone.querySelectorAll("script, style, .headerlink").forEach(el => el.remove());
+  return {
+    figures,
+    regression: document.body.innerHTML.split("NBVAL_CHECK_OUTPUT").length - 1,
+    regressionCells: cells.map(c => c.id || short(c.textContent)),
+    chars: clone.textContent.replace(/\s+/g, " ").trim().length,
+    indexEntries: article.querySelectorAll("table.indextable li").length,
+  };
+})()
+"""
+
+# Runs in the page: every box wider than its content allows (see the module docstring).
+OVERFLOW_PROBE = r"""
+(tol) => {
+  const article = document.querySelector("article.bd-article") || document.querySelector("main")
+                  || document.body;
+  const found = new Map();
+  const note = el => {
+    const d = el.scrollWidth - el.clientWidth;
+    if (d > tol && el.clientWidth > 0) found.set(el, d);
+  };
+  for (const t of article.querySelectorAll("table, .cell_output, .output pre, .cell_output pre")) {
+    for (let el = t; el && el !== article && !el.matches("section, article, main");
+         el = el.parentElement) note(el);
+  }
+  for (const el of article.querySelectorAll("*")) {
+    if (getComputedStyle(el).overflowX !== "visible") note(el);
+  }
+  const describe = el => {
+    const cls = [...el.classList].slice(0, 3).map(c => "." + c).join("");
+    const inner = el.matches("table") ? "" : el.querySelector("table") ? " holding a table"
+                : el.querySelector("pre") ? " holding a pre" : "";
+    const where = el.closest("section");
+    return `<${el.tagName.toLowerCase()}${el.id ? "#" + el.id : ""}${cls}>${inner}` +
+           (where && where.id ? ` in #${where.id}` : "") +
+           ` '${(el.textContent || "").replace(/\s+/g, " ").trim().slice(0, 40)}'`;
+  };
+  // the innermost overflowing boxes: an outer one only repeats its child's overflow
+  const boxes = [...found.keys()].filter(el => ![...found.keys()].some(o => o !== el && el.contains(o)));
+  const out = boxes.map(el => ({what: describe(el), by: found.get(el), width: el.clientWidth}));
+  const page = document.documentElement.scrollWidth - window.innerWidth;
+  if (page > tol) out.push({what: "the page itself (sideways scrolling)", by: page,
+                            width: window.innerWidth});
+  return out;
+}
+"""
+
+
 def _stack_url(stack: str) -> tuple[str, str]:
     """(url, line) of the first frame of a JavaScript stack, ("", "?") when it has none."""
     m = re.search(r"\bat (?:.*? \()?((?:https?|file|data|blob):[^\s)]*?):(\d+):\d+\)?\s*$",
@@ -263,6 +442,7 @@ class PageEvents:
 
     def __init__(self, page):
         self.found: list[tuple[str, str]] = []  # (source url, message)
+        self.status: dict[str, int] = {}  # url -> HTTP status of every response
         page.on("requestfailed", self._failed)
         page.on("response", self._response)
         page.on("pageerror", self._exception)
@@ -275,6 +455,7 @@ class PageEvents:
         self.found.append((request.url, f"failed to load {request.url}: {error}"))
 
     def _response(self, response):
+        self.status[response.url] = response.status
         if response.status >= 400:
             self.found.append((response.url, f"HTTP {response.status} for {response.url}"))
 
@@ -307,22 +488,146 @@ def classify(found: list[tuple[str, str]], site: str, report: PageReport):
 
 def open_page(browser, timeout: float):
     """One tab for every page, with the browser cache off (each page loads all it needs)."""
-    context = browser.new_context(viewport={"width": 1280, "height": 900})
+    context = browser.new_context(viewport={"width": WIDE, "height": HEIGHT})
     page = context.new_page()
     page.set_default_timeout(timeout * 1000)
     context.new_cdp_session(page).send("Network.setCacheDisabled", {"cacheDisabled": True})
     return page, PageEvents(page)
 
 
+def shot_path(folder: Path, page_path: str) -> Path:
+    """``book/model.html`` -> ``folder/book-model.png``: one flat folder per window width."""
+    return folder / (page_path.removesuffix(".html").replace("/", "-") + ".png")
+
+
+def screenshot(page, path: Path, width: int, timeout: float) -> None:
+    height = page.evaluate("document.documentElement.scrollHeight")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    page.screenshot(path=path, full_page=True, timeout=timeout * 1000,
+                    clip={"x": 0, "y": 0, "width": width, "height": max(HEIGHT, min(height, MAX_SHOT_PX))})
+
+
+class ImageFetcher:
+    """The bytes of the site's images over HTTP (or from ``data:`` URIs), each fetched once."""
+
+    def __init__(self, site: str):
+        self.site, self.cache = site, {}
+
+    def __call__(self, src: str) -> bytes | None:
+        if src not in self.cache:
+            self.cache[src] = self._get(src)
+        return self.cache[src]
+
+    def _get(self, src: str) -> bytes | None:
+        import base64
+        import urllib.request
+
+        if src.startswith("data:"):
+            head, _, payload = src.partition(",")
+            return base64.b64decode(payload) if head.endswith(";base64") else unquote(payload).encode()
+        if not src.startswith(self.site):
+            return None  # off-site: not ours to measure
+        try:
+            with urllib.request.urlopen(src, timeout=10) as r:
+                return r.read()
+        except OSError:
+            return None
+
+
+def readability(result: dict, page_path: str, fetch, report: PageReport) -> None:
+    """Apply the readability rules to what READABILITY_PROBE found on one page."""
+    for fig in result["figures"]:
+        where = f"figure {fig['name']!r}"
+        problem = alt_problem(fig["alt"], fig["caption"])
+        if problem:
+            report.readability.append(f"{where}: {problem}")
+        if not fig["shown"] or not fig["natural"]:
+            report.warnings.append(f"unmeasured {where}: not displayed at load")
+            continue
+        data = fetch(fig["src"])
+        try:
+            px = figure_text_px(png_text(data), fig["shown"], fig["natural"]) if data else None
+        except ValueError:
+            px = None
+        if px is None:
+            report.warnings.append(f"unmeasured {where}: its image carries no font size and dpi "
+                                   f"(PNG chunks {PNG_KEYS['font_pt']}, {PNG_KEYS['dpi']}: "
+                                   f"call fishlib.style.use() after importing pyplot)")
+            continue
+        report.figures.append({"figure": fig["name"], "px": round(px, 2),
+                               "shown": round(fig["shown"], 1), "natural": fig["natural"]})
+        if px < MIN_FIGURE_TEXT_PX - 1e-9:
+            report.readability.append(
+                f"{where}: smallest text {px:.1f} px on screen < {MIN_FIGURE_TEXT_PX:g} px "
+                f"(shown {fig['shown']:.0f} of {fig['natural']} px)")
+    if result["regression"]:
+        cells = ", ".join(repr(c) for c in result["regressionCells"][:3]) or "outside any cell"
+        report.readability.append(
+            f"{REGRESSION_MARK} shows {result['regression']} time(s) (regression-test cells must be "
+            f"tagged remove-input or remove-cell): {cells}")
+    if page_path not in NO_CONTENT_PAGES and result["chars"] < MIN_PAGE_CHARS:
+        report.readability.append(f"empty page: {result['chars']} characters of article text "
+                                  f"(< {MIN_PAGE_CHARS})")
+    if posixpath.basename(page_path) == INDEX_PAGE and result["indexEntries"] < MIN_INDEX_ENTRIES:
+        report.readability.append(f"empty index: {result['indexEntries']} entries (< {MIN_INDEX_ENTRIES}; "
+                                  "add {index} entries for the main terms, or drop the index)")
+
+
+def overflow(page) -> list[str]:
+    return [f"{o['what']} is {o['by']} px wider than its {o['width']} px box"
+            for o in page.evaluate(OVERFLOW_PROBE, OVERFLOW_TOLERANCE_PX)]
+
+
+def check_explorer(page, events: PageEvents, site: str, report: PageReport) -> None:
+    """The explorer as a reader meets it: assets load, it draws, a severe spike shows the note."""
+    from playwright.sync_api import Error as PlaywrightError
+
+    for asset in EXPLORER_ASSETS:
+        status = [st for url, st in events.status.items() if urlsplit(url).path == "/" + asset]
+        if status != [200] * len(status) or not status:
+            report.errors.append(f"explorer: {asset} " + (f"HTTP {status}" if status else "not requested"))
+    try:
+        page.wait_for_selector('.fishlib-explorer[data-ready="1"]', state="attached", timeout=10_000)
+    except PlaywrightError:
+        report.errors.append('explorer: .fishlib-explorer[data-ready="1"] not set within 10 s')
+        return
+    if page.locator(".fx-nojs").evaluate_all("els => els.some(e => e.checkVisibility())"):
+        report.errors.append("explorer: the no-JavaScript fallback .fx-nojs is still visible")
+    drawn = page.evaluate("""() => [...document.querySelectorAll("svg.fx-svg")].map(svg =>
+        [...svg.querySelectorAll("polyline")].filter(p => /(^|\\s)fx-w\\d/.test(p.className.baseVal)
+         && (p.getAttribute("points") || "").trim().split(/\\s+/).length >= 2).length)""")
+    if len(drawn) != 3:
+        report.errors.append(f"explorer: {len(drawn)} svg.fx-svg panels, expected 3")
+    if not sum(drawn):
+        report.errors.append("explorer: no weight curve (polyline.fx-w*) drawn")
+    try:
+        page.locator("input[name=height]").first.press("End")
+        page.wait_for_timeout(300)
+        visible = page.locator(".fx-note").first.is_visible()
+    except PlaywrightError as e:
+        report.errors.append(f"explorer: could not move the spike-height slider: {e.message.splitlines()[0]}")
+        return
+    if not visible:
+        report.errors.append("explorer: after End on the spike height, the few-survivors note .fx-note "
+                             "is not visible")
+
+
 def check_page(page, events: PageEvents, site: str, page_path: str, timeout: float,
-               screenshot: Path | None) -> PageReport:
-    """Open one page of the site in ``page`` and probe it; ``events`` collects what it reports."""
+               screenshots: Path | None, fetch=None) -> PageReport:
+    """Open one page of the site in ``page`` and probe it; ``events`` collects what it reports.
+
+    The page is probed at :data:`WIDE` px, then loaded again at :data:`NARROW` px for its
+    screenshot and the overflow information.
+    """
     from playwright.sync_api import Error as PlaywrightError
     from playwright.sync_api import TimeoutError as PlaywrightTimeout
 
     report = PageReport(page_path)
+    fetch = fetch or ImageFetcher(site)
     start = time.monotonic()
     events.found.clear()
+    events.status.clear()
+    page.set_viewport_size({"width": WIDE, "height": HEIGHT})
     try:
         page.goto(site + page_path, wait_until="load", timeout=timeout * 1000)
     except PlaywrightTimeout:
@@ -333,6 +638,8 @@ def check_page(page, events: PageEvents, site: str, page_path: str, timeout: flo
     settle(page, cap=4.0)
     try:
         result = page.evaluate(PAGE_PROBE)
+        details = page.evaluate(READABILITY_PROBE)
+        wide = overflow(page)
     except PlaywrightError as e:
         report.errors.append(f"page probe failed: {e.message.splitlines()[0]}")
     else:
@@ -346,8 +653,14 @@ def check_page(page, events: PageEvents, site: str, page_path: str, timeout: flo
             report.errors.append(f"figure caption with no image right above it: {cap!r}")
         for snippet in raw_myst(result["text"]):
             report.errors.append(f"raw MyST in rendered text: {snippet!r}")
+        readability(details, page_path, fetch, report)
+        report.readability += [f"overflow at {WIDE} px: {o}" for o in wide]
     page.wait_for_timeout(200)  # late errors (e.g. from timers) still count
     settle(page, cap=1.0)
+    if screenshots is not None:
+        screenshot(page, shot_path(screenshots / str(WIDE), page_path), WIDE, timeout)
+    if page.locator(".fishlib-explorer").count() or page_path == EXPLORER_PAGE:
+        check_explorer(page, events, site, report)
     classify(events.found, site, report)
     for message in list(report.errors):
         for pattern, reason in KNOWN_ISSUES:
@@ -356,11 +669,18 @@ def check_page(page, events: PageEvents, site: str, page_path: str, timeout: flo
                 report.errors.remove(message)
                 report.warnings.append(f"known issue, {match.group(0)!r}: {reason}")
                 break
-    if screenshot is not None:
-        height = page.evaluate("document.documentElement.scrollHeight")
-        screenshot.parent.mkdir(parents=True, exist_ok=True)
-        page.screenshot(path=screenshot, full_page=True, timeout=timeout * 1000,
-                        clip={"x": 0, "y": 0, "width": 1280, "height": max(900, min(height, 8000))})
+    # The narrow window: a fresh load, as a phone would make it; its events are not judged again.
+    try:
+        page.set_viewport_size({"width": NARROW, "height": HEIGHT})
+        page.goto(site + page_path, wait_until="load", timeout=timeout * 1000)
+        settle(page, cap=2.0)
+        report.info += [f"overflow at {NARROW} px: {o}" for o in overflow(page)]
+        if screenshots is not None:
+            screenshot(page, shot_path(screenshots / str(NARROW), page_path), NARROW, timeout)
+    except PlaywrightError as e:
+        report.info.append(f"not checked at {NARROW} px: {e.message.splitlines()[0]}")
+    finally:
+        page.set_viewport_size({"width": WIDE, "height": HEIGHT})
     report.seconds = time.monotonic() - start
     return report
 
@@ -390,7 +710,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--screenshots", default="_build/screenshots", type=Path)
     ap.add_argument("--chromium", default=os.environ.get("CHROMIUM"))
     ap.add_argument("--page-timeout", type=float, default=30.0)
-    ap.add_argument("--total-timeout", type=float, default=300.0,
+    ap.add_argument("--readability", choices=("error", "warn"), default="error",
+                    help="whether the readability rules fail the check (error) or only warn")
+    ap.add_argument("--total-timeout", type=float, default=900.0,
                     help="give up (and fail) on the pages not yet opened after this many seconds")
     ap.add_argument("--no-browser", action="store_true", help="static checks only")
     ap.add_argument("--json", type=Path, help="also write the findings as JSON here")
@@ -420,43 +742,61 @@ def main(argv: list[str] | None = None) -> int:
                     print(f"check_site: chromium did not start: {e.message}", file=sys.stderr)
                     return 2
                 tab, events = open_page(browser, args.page_timeout)
-                shots = dict(SCREENSHOT_PAGES, **{expected[0]: "index.png"} if expected else {})
+                fetch = ImageFetcher(site)
                 for page in to_open:
                     if time.monotonic() - t0 > args.total_timeout:
                         reports.setdefault(page, PageReport(page)).errors.append(
                             f"not opened: the check ran past --total-timeout {args.total_timeout} s")
                         continue
-                    shot = args.screenshots / shots[page] if page in shots else None
-                    r = check_page(tab, events, site, page, args.page_timeout, shot)
+                    r = check_page(tab, events, site, page, args.page_timeout, args.screenshots, fetch)
                     old = reports.setdefault(page, PageReport(page))
-                    old.errors += r.errors
-                    old.warnings += r.warnings
+                    for name in ("errors", "warnings", "readability", "info", "figures"):
+                        getattr(old, name).extend(getattr(r, name))
                     old.seconds = r.seconds
                 browser.close()
         finally:
             server.shutdown()
             server.server_close()
 
-    n_err = 0
+    return summarise(reports, to_open, args, time.monotonic() - t0)
+
+
+def summarise(reports: dict[str, PageReport], opened: list[str], args, seconds: float) -> int:
+    """Print the findings page by page, then the grouped warnings; write the JSON; exit status."""
+    n_err = n_read = 0
     warned: dict[str, list[str]] = {}
-    for page in sorted(set(to_open) | set(reports)):
+    info: list[str] = []
+    for page in sorted(set(opened) | set(reports)):
         r = reports.get(page, PageReport(page))
-        n_err += len(r.errors)
-        print(f"{'FAIL' if r.errors else 'ok  '} {page} ({r.seconds:.1f} s)")
-        for e in r.errors:
+        read = [f"readability: {m}" for m in r.readability]
+        fatal = r.errors + (read if args.readability == "error" else [])
+        n_err += len(fatal)
+        n_read += len(read)
+        print(f"{'FAIL' if fatal else 'ok  '} {page} ({r.seconds:.1f} s)")
+        for e in fatal:
             print(f"     error: {e}")
-        for w in r.warnings:
+        for w in r.warnings + (read if args.readability == "warn" else []):
             # The same CDN failure shows on many pages: print it once, with the pages.
             warned.setdefault(re.sub(r"http://127\.0\.0\.1:\d+/", "/", w), []).append(page)
+        info += [f"{page}: {m}" for m in r.info]
     for w, pages in sorted(warned.items()):
         where = pages[0] if len(pages) == 1 else f"{len(pages)} pages"
         print(f"warning ({where}): {w}")
+    for line in info:
+        print(f"info {line}")
+    measured = [(f["px"], page, f["figure"]) for page, r in reports.items() for f in r.figures]
+    unmeasured = sum(w.startswith("unmeasured ") for r in reports.values() for w in r.warnings)
+    if measured:
+        px, page, fig = min(measured)
+        print(f"figure text: {len(measured)} figures measured, smallest {px:.1f} px "
+              f"({page}, {fig!r}); {unmeasured} unmeasured")
+    elif unmeasured:
+        print(f"figure text: no figure measured; {unmeasured} unmeasured")
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps({p: vars(r) for p, r in reports.items()}, indent=1))
-    print(f"check_site: {len(to_open)} pages, {n_err} errors, {len(warned)} distinct warnings "
-          f"(off-site resources and known toolchain issues), "
-          f"{time.monotonic() - t0:.1f} s")
+    print(f"check_site: {len(opened)} pages, {n_err} errors ({n_read} readability findings, "
+          f"--readability {args.readability}), {len(warned)} distinct warnings, {seconds:.1f} s")
     return 1 if n_err else 0
 
 
