@@ -72,10 +72,13 @@ chromium:
 	  DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq chromium fonts-noto-color-emoji >/dev/null; \
 	fi
 
-# Open every built page in headless Chromium (run after `make book`); screenshots go to
-# _build/screenshots/, findings to _build/site-check.json.
+# Open every built page in headless Chromium (run after `make book`); screenshots of every page
+# at 1400 and 400 px go to _build/screenshots/, findings to _build/site-check.json.
+# READABILITY=warn reports the readability rules (figure text, overflow, alt text, hidden
+# regression cells, empty pages) without failing on them.
+READABILITY ?= error
 site: $(STAMP) chromium
-	$(BIN)/python tools/check_site.py _build/html --toc _toc.yml \
+	$(BIN)/python tools/check_site.py _build/html --toc _toc.yml --readability $(READABILITY) \
 	  --screenshots _build/screenshots --json _build/site-check.json
 
 # chromium first, so the browser test in `unit` runs rather than skips on a fresh machine;
