@@ -249,7 +249,11 @@ CLEAN_PAGES = {
     + '<div class="cell"><div class="cell_output"><img src="../_images/fig.png" alt="Feeding rate">'
       '</div></div><p><strong>Figure: Feeding rate</strong> of both controllers.</p>',
     "wide": '<table><tr><td>a</td><td>b</td></tr></table><div class="cell_output"><pre>x = 1</pre></div>'
-            '<p>Inline maths that fits: <span style="display:inline-block">k1</span>.</p>',
+            # a long source line scrolls in its cell input: information, not a failure
+            '<div class="cell"><div class="cell_input"><pre style="overflow-x:auto">' + "y" * 2000 + "</pre></div></div>"
+            # MathJax's own parts clip by design (stretchy delimiters): judged by their container
+            '<p><span class="math"><mjx-container style="display:inline-block"><mjx-ext style="display:inline-block;'
+            'width:10px;overflow:hidden;white-space:nowrap">' + "-" * 500 + "</mjx-ext></mjx-container></span></p>",
     "explorer": "",
 }
 
@@ -266,6 +270,8 @@ def test_clean_site_passes_every_readability_rule(tmp_path):
     code, report = _run(html, toc, tmp_path)
     assert {p: r["errors"] + r["readability"] for p, r in report.items() if r["errors"] + r["readability"]} == {}
     assert code == 0
+    assert any(m.startswith("source code wider than its column at 1400 px: 1 block(s)")
+               for m in report["book/wide.html"]["info"])
     measured = report["book/figures.html"]["figures"]
     assert [f["px"] for f in measured] == [12.5, 12.5]
     assert report["book/explorer.html"]["figures"] == []
@@ -316,13 +322,15 @@ def test_each_seeded_readability_defect_is_found(tmp_path, capsys):
     explorer = report["book/explorer.html"]["errors"]
     assert any("explorer: _static/explorer.js HTTP [404]" in e for e in explorer)
     assert any('data-ready="1"] not set' in e for e in explorer)
-    # 400 px overflow is information only; --readability warn leaves only the explorer's errors
+    # 400 px overflow is information only
     assert any("overflow at 400 px" in m for m in report["book/table-overflow.html"]["info"])
+    # --readability warn: the same findings, printed as warnings; without the broken explorer
+    # nothing else is wrong, so the check passes
+    (html / "book" / "explorer.html").unlink()
+    toc.write_text(toc.read_text().replace("  - file: book/explorer\n", ""))
     capsys.readouterr()
     code, report = _run(html, toc, tmp_path, "--readability", "warn")
     out = capsys.readouterr().out
-    assert code == 1 and "error: explorer:" in out and "error: readability" not in out
-    assert "readability: empty page" in out
-    (html / "book" / "explorer.html").unlink()
-    toc.write_text(toc.read_text().replace("  - file: book/explorer\n", ""))
-    assert _run(html, toc, tmp_path, "--readability", "warn")[0] == 0
+    assert code == 0 and "error:" not in out
+    assert "warning (book/empty.html): readability: empty page" in out
+    assert DEFECTS["small-text"][1] in report["book/small-text.html"]["readability"][0]

@@ -354,7 +354,7 @@ READABILITY_PROBE = r"""
 (() => {
   const article = document.querySelector("article.bd-article") || document.querySelector("main")
                   || document.body;
-  const short = t => (t || "").replace(/\s+/g, " ").trim().slice(0, 60);
+  const short = t => Array.from((t || "").replace(/\s+/g, " ").trim()).slice(0, 60).join("");
   const captionOf = img => {
     const fig = img.closest("figure");
     if (fig) { const c = fig.querySelector("figcaption"); return c ? c.textContent : null; }
@@ -390,6 +390,8 @@ READABILITY_PROBE = r"""
 """
 
 # Runs in the page: every box wider than its content allows (see the module docstring).
+# MathJax's own parts (inside mjx-container) clip by design (stretchy delimiters); the maths is
+# judged by its container. Source code (cell inputs, literal blocks) is reported apart.
 OVERFLOW_PROBE = r"""
 (tol) => {
   const article = document.querySelector("article.bd-article") || document.querySelector("main")
@@ -404,23 +406,32 @@ OVERFLOW_PROBE = r"""
          el = el.parentElement) note(el);
   }
   for (const el of article.querySelectorAll("*")) {
+    if (el.parentElement && el.parentElement.closest("mjx-container")) continue;
     if (getComputedStyle(el).overflowX !== "visible") note(el);
   }
+  const source = el => !!el.closest(".cell_input") ||
+                       (!!el.closest("div.highlight, pre") && !el.closest(".cell_output"));
+  // a few words of the box: what is rendered (no <style> text), maths by its MathML text
+  const snippet = el => Array.from(((el.closest("mjx-container, .math") ? el.textContent : el.innerText)
+                                    || "").replace(/\s+/g, " ").trim()).slice(0, 40).join("");
   const describe = el => {
     const cls = [...el.classList].slice(0, 3).map(c => "." + c).join("");
+    const part = el.closest(".cell_output") ? " (cell output)" : el.closest(".cell_input") ? " (cell input)"
+               : el.closest("mjx-container, .math") ? " (maths)" : "";
     const inner = el.matches("table") ? "" : el.querySelector("table") ? " holding a table"
                 : el.querySelector("pre") ? " holding a pre" : "";
     const where = el.closest("section");
-    return `<${el.tagName.toLowerCase()}${el.id ? "#" + el.id : ""}${cls}>${inner}` +
+    return `<${el.tagName.toLowerCase()}${el.id ? "#" + el.id : ""}${cls}>${part}${inner}` +
            (where && where.id ? ` in #${where.id}` : "") +
-           ` '${(el.textContent || "").replace(/\s+/g, " ").trim().slice(0, 40)}'`;
+           ` '${snippet(el)}'`;
   };
   // the innermost overflowing boxes: an outer one only repeats its child's overflow
   const boxes = [...found.keys()].filter(el => ![...found.keys()].some(o => o !== el && el.contains(o)));
-  const out = boxes.map(el => ({what: describe(el), by: found.get(el), width: el.clientWidth}));
+  const out = boxes.map(el => ({what: describe(el), by: found.get(el), width: el.clientWidth,
+                                source: source(el)}));
   const page = document.documentElement.scrollWidth - window.innerWidth;
   if (page > tol) out.push({what: "the page itself (sideways scrolling)", by: page,
-                            width: window.innerWidth});
+                            width: window.innerWidth, source: false});
   return out;
 }
 """
@@ -573,9 +584,12 @@ def readability(result: dict, page_path: str, fetch, report: PageReport) -> None
                                   "add {index} entries for the main terms, or drop the index)")
 
 
-def overflow(page) -> list[str]:
-    return [f"{o['what']} is {o['by']} px wider than its {o['width']} px box"
-            for o in page.evaluate(OVERFLOW_PROBE, OVERFLOW_TOLERANCE_PX)]
+def overflow(page) -> tuple[list[str], list[str]]:
+    """(boxes wider than their column, source-code blocks wider than theirs), as messages."""
+    found = page.evaluate(OVERFLOW_PROBE, OVERFLOW_TOLERANCE_PX)
+    say = [f"{o['what']} is {o['by']} px wider than its {o['width']} px box" for o in found]
+    return ([m for m, o in zip(say, found) if not o["source"]],
+            [m for m, o in zip(say, found) if o["source"]])
 
 
 def check_explorer(page, events: PageEvents, site: str, report: PageReport) -> None:
@@ -639,7 +653,7 @@ def check_page(page, events: PageEvents, site: str, page_path: str, timeout: flo
     try:
         result = page.evaluate(PAGE_PROBE)
         details = page.evaluate(READABILITY_PROBE)
-        wide = overflow(page)
+        wide, wide_source = overflow(page)
     except PlaywrightError as e:
         report.errors.append(f"page probe failed: {e.message.splitlines()[0]}")
     else:
@@ -655,6 +669,9 @@ def check_page(page, events: PageEvents, site: str, page_path: str, timeout: flo
             report.errors.append(f"raw MyST in rendered text: {snippet!r}")
         readability(details, page_path, fetch, report)
         report.readability += [f"overflow at {WIDE} px: {o}" for o in wide]
+        if wide_source:  # long source lines scroll; not a rule, but worth a look
+            report.info.append(f"source code wider than its column at {WIDE} px: {len(wide_source)} "
+                               f"block(s), e.g. {wide_source[0]}")
     page.wait_for_timeout(200)  # late errors (e.g. from timers) still count
     settle(page, cap=1.0)
     if screenshots is not None:
@@ -674,7 +691,10 @@ def check_page(page, events: PageEvents, site: str, page_path: str, timeout: flo
         page.set_viewport_size({"width": NARROW, "height": HEIGHT})
         page.goto(site + page_path, wait_until="load", timeout=timeout * 1000)
         settle(page, cap=2.0)
-        report.info += [f"overflow at {NARROW} px: {o}" for o in overflow(page)]
+        narrow = sum(overflow(page), [])
+        if narrow:
+            report.info.append(f"overflow at {NARROW} px: {len(narrow)} box(es), e.g. "
+                               + max(narrow, key=lambda m: int(re.findall(r" is (\d+) px wider", m)[-1])))
         if screenshots is not None:
             screenshot(page, shot_path(screenshots / str(NARROW), page_path), NARROW, timeout)
     except PlaywrightError as e:
@@ -763,6 +783,9 @@ def main(argv: list[str] | None = None) -> int:
 
 def summarise(reports: dict[str, PageReport], opened: list[str], args, seconds: float) -> int:
     """Print the findings page by page, then the grouped warnings; write the JSON; exit status."""
+    for r in reports.values():  # text cut in the page may hold half a surrogate pair
+        for name in ("errors", "warnings", "readability", "info"):
+            setattr(r, name, [m.encode("utf-8", "replace").decode("utf-8") for m in getattr(r, name)])
     n_err = n_read = 0
     warned: dict[str, list[str]] = {}
     info: list[str] = []
