@@ -275,6 +275,7 @@ def test_clean_site_passes_every_readability_rule(tmp_path):
     measured = report["book/figures.html"]["figures"]
     assert [f["px"] for f in measured] == [12.5, 12.5]
     assert report["book/explorer.html"]["figures"] == []
+    assert any(m.startswith("explorer: assets HTTP 200, ready, 3 panels") for m in report["book/explorer.html"]["info"])
 
 
 # Each page breaks exactly one rule; the finding the check must report for it.

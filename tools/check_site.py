@@ -624,6 +624,9 @@ def check_explorer(page, events: PageEvents, site: str, report: PageReport) -> N
     if not visible:
         report.errors.append("explorer: after End on the spike height, the few-survivors note .fx-note "
                              "is not visible")
+    elif not any(e.startswith("explorer:") for e in report.errors):
+        report.info.append(f"explorer: assets HTTP 200, ready, {len(drawn)} panels "
+                           f"({sum(drawn)} weight curves), the few-survivors note shows after a severe spike")
 
 
 def check_page(page, events: PageEvents, site: str, page_path: str, timeout: float,
