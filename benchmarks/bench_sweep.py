@@ -22,7 +22,6 @@ import os
 import sys
 import time
 
-
 import fishlib
 from fishlib.controllers import MPC1, PID, BangBang
 from fishlib.controllers import mpc as mpc_module

@@ -29,7 +29,6 @@ import time
 
 import numpy as np
 
-
 #: Held around every call of a cached MPC1 solver: the solvers are shared by all MPC1s of a
 #: process, and CasADi releases the GIL inside a call, so two threads (a thread-pool executor,
 #: or a lockstep batch and a lone re-solve) must never run one at the same time.

@@ -36,10 +36,9 @@ import pandas as pd
 from . import metrics
 from .calibration import calibrate_case_water, first_reduced_feeding_day
 from .controllers import PID, BangBang
-from .model import simulate_open_loop
+from .model import simulate_open_loop, uia_for_mortality
 from .params import Params
 from .results import TABLE2_RUNS, run_table
-from .model import uia_for_mortality
 from .scenarios import CASE_WATER, SPIKE_DAY, SPIKE_K1, WaterProfile, case, case_uia, sensitivity_inputs
 from .simulate import simulate
 

@@ -10,8 +10,8 @@ from typing import Callable, Iterable, NamedTuple
 import numpy as np
 import pandas as pd
 
-from .controllers import MPC1, PID, BangBang, Controller, QLearning
 from .cache import cached
+from .controllers import MPC1, PID, BangBang, Controller, QLearning
 from .data import DATA_DIR
 from .scenarios import case
 from .simulate import Result, simulate

@@ -13,7 +13,6 @@ from .params import Params
 from .plants import as_plant
 from .scenarios import Scenario
 
-
 #: The summary keys of a table row (the paper's Tables 2-3), see :meth:`Result.row`.
 ROW_KEYS = ("deaths", "n_fish", "rmse_pct", "food_g")
 

@@ -119,7 +119,7 @@ def controller_sweep(scenario, variants: dict, key: str = "variant", progress: b
 
 
 # The robustness study's sweep engine (issue 9), re-exported so the chapters call one module.
-from .measurement import Sampling  # noqa: E402
-from .plants import IndividualFish, box_plants, gaussian_plants  # noqa: E402
-from .sweep import Setting, load_study, run_study, save_study  # noqa: E402
-from .water import WaterModel  # noqa: E402
+from .measurement import Sampling  # noqa: E402, F401  (re-exported: the sweep engine)
+from .plants import IndividualFish, box_plants, gaussian_plants  # noqa: E402, F401  (re-exported: the sweep engine)
+from .sweep import Setting, load_study, run_study, save_study  # noqa: E402, F401  (re-exported: the sweep engine)
+from .water import WaterModel  # noqa: E402, F401  (re-exported: the sweep engine)

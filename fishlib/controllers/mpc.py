@@ -58,8 +58,8 @@ from types import SimpleNamespace
 import numpy as np
 
 from .. import model
-from ..checks import check_bool, check_choice, check_int, check_keys, check_pair, check_real, check_reals
 from ..batching import CASADI_LOCK
+from ..checks import check_bool, check_choice, check_int, check_keys, check_pair, check_real, check_reals
 from .base import Controller, Decision, Observation
 
 #: Solver options; both solvers silenced through their options (never through output capture).

@@ -215,7 +215,6 @@ class QLearning(Controller):
         seed gives the same table, bit for bit.
         """
         from ..progress import tqdm
-
         from ..rl import FishFeedingBatch
         from ..scenarios import Scenario
 

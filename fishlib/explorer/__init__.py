@@ -12,13 +12,43 @@ One computation, :func:`explore` (``core``), behind every front end:
 * ``static`` -- :func:`static_explorer_html`, the markup of the kernel-free page; the book's
   asset ``book/_static/explorer.js`` draws it in the browser.
 """
-from .core import (CONTROLLERS, DEFAULTS, FEW_SURVIVORS, N_FISH_RANGE, QLEARNING_TRAINING, SPIKE_DAY_RANGE,
-                   SPIKE_HEIGHT_RANGE, SURVIVOR_NOTE, UIA_LEVEL_RANGE, explore, make_controller, scenario_for,
-                   sets_water, setting_title, survivor_jump, survivor_text, trained_qlearning)
+from .core import (
+    CONTROLLERS,
+    DEFAULTS,
+    FEW_SURVIVORS,
+    N_FISH_RANGE,
+    QLEARNING_TRAINING,
+    SPIKE_DAY_RANGE,
+    SPIKE_HEIGHT_RANGE,
+    SURVIVOR_NOTE,
+    UIA_LEVEL_RANGE,
+    explore,
+    make_controller,
+    scenario_for,
+    sets_water,
+    setting_title,
+    survivor_jump,
+    survivor_text,
+    trained_qlearning,
+)
 from .figure import ExplorerFigure
-from .grid import (COLORS, GRID_CONTROLLERS, GRID_EVERY, GRID_FISH, GRID_LEVELS, GRID_SPIKE_DAYS,
-                   GRID_SPIKE_HEIGHTS, GridRuns, default_indices, grid_run, grid_summary, precompute_grid, run_grid,
-                   spike_axis, spike_index)
+from .grid import (
+    COLORS,
+    GRID_CONTROLLERS,
+    GRID_EVERY,
+    GRID_FISH,
+    GRID_LEVELS,
+    GRID_SPIKE_DAYS,
+    GRID_SPIKE_HEIGHTS,
+    GridRuns,
+    default_indices,
+    grid_run,
+    grid_summary,
+    precompute_grid,
+    run_grid,
+    spike_axis,
+    spike_index,
+)
 from .static import ASSET_DIR, ASSETS, static_explorer_html
 
 __all__ = ["CONTROLLERS", "DEFAULTS", "FEW_SURVIVORS", "N_FISH_RANGE", "QLEARNING_TRAINING", "SPIKE_DAY_RANGE",

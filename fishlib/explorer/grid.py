@@ -22,8 +22,19 @@ from ..model import mortality, uia_for_mortality
 from ..progress import tqdm
 from ..scenarios import SPIKE_DAY, SPIKE_K1
 from ..simulate import Result
-from .core import (CONTROLLERS, DEFAULTS, N_FISH_RANGE, SPIKE_DAY_RANGE, SPIKE_HEIGHT_RANGE, SURVIVOR_NOTE,
-                   UIA_LEVEL_RANGE, explore, scenario_for, sets_water, survivor_jump)
+from .core import (
+    CONTROLLERS,
+    DEFAULTS,
+    N_FISH_RANGE,
+    SPIKE_DAY_RANGE,
+    SPIKE_HEIGHT_RANGE,
+    SURVIVOR_NOTE,
+    UIA_LEVEL_RANGE,
+    explore,
+    scenario_for,
+    sets_water,
+    survivor_jump,
+)
 
 #: The book's grid: 2 UIA means x (no spike + 2 heights x 3 days) x 2 stocks = 28 settings, for
 #: five controllers: 4 x 28 + 4 (MPC2's, shared across the spikes) = 116 seasons, chosen to keep

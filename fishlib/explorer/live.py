@@ -11,8 +11,19 @@ import time
 
 import ipywidgets as W
 
-from .core import (CONTROLLERS, DEFAULTS, N_FISH_RANGE, SPIKE_DAY_RANGE, SPIKE_HEIGHT_RANGE, SURVIVOR_NOTE,
-                   UIA_LEVEL_RANGE, explore, setting_title, survivor_jump, survivor_text)
+from .core import (
+    CONTROLLERS,
+    DEFAULTS,
+    N_FISH_RANGE,
+    SPIKE_DAY_RANGE,
+    SPIKE_HEIGHT_RANGE,
+    SURVIVOR_NOTE,
+    UIA_LEVEL_RANGE,
+    explore,
+    setting_title,
+    survivor_jump,
+    survivor_text,
+)
 from .figure import ExplorerFigure
 
 
