@@ -182,9 +182,20 @@ class GrowthFit:
         x = ca.SX.sym("x", len(self.names))
         y = ca.SX.sym("y", pred.shape[0])
         r = (self.predict_fn(x * self.scale) - y) / self.data.sd[1:]
-        self._solver = ca.nlpsol("wls", "ipopt", {"x": x, "p": y, "f": 0.5 * ca.sumsqr(r)}, {
-            "print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes", "ipopt.tol": 1e-12,
-            "ipopt.acceptable_tol": 1e-12, "ipopt.max_iter": 500})
+        # the solver is built on the first fit: its exact Hessian costs more to generate than
+        # the graph itself, and sensitivities and predictions do not need it
+        self._nlp = {"x": x, "p": y, "f": 0.5 * ca.sumsqr(r)}
+        self._solver_fn = None
+
+    @property
+    def _solver(self):
+        if self._solver_fn is None:
+            import casadi as ca
+
+            self._solver_fn = ca.nlpsol("wls", "ipopt", self._nlp, {
+                "print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes", "ipopt.tol": 1e-12,
+                "ipopt.acceptable_tol": 1e-12, "ipopt.max_iter": 500})
+        return self._solver_fn
 
     @property
     def y(self) -> np.ndarray:
@@ -317,6 +328,8 @@ def profile(fit: GrowthFit, theta, s2: float, name: str, span: float = 4.0, poin
     The grid spans ``span`` Gauss-Newton standard errors either side of the estimate.
     Returns value and delta = (RSS - RSS_min) / s2, to compare with chi2(1) = 3.84.
     """
+    if isinstance(points, bool) or not isinstance(points, (int, np.integer)) or points < 3:
+        raise ValueError(f"points must be an integer >= 3, got {points!r}")
     i = fit.names.index(name)
     rss0 = float(np.sum(fit.residuals(theta) ** 2))
     if se is None:
@@ -421,9 +434,17 @@ def holdout(names=ESTIMATED, last_fit_day: int = 224, data: GrowthData | None = 
 
 
 def calibrate(names=ESTIMATED, refits: int = BOOTSTRAP_REFITS, seed: int = BOOTSTRAP_SEED, progress: bool = True,
-              profiles: bool = True) -> Calibration:
-    """The full calibration: IPOPT fit, GN covariance, profiles, bootstrap, hold-out."""
-    fit = GrowthFit(names)
+              profiles: bool = True, fit: GrowthFit | None = None, profile_points: int = 21) -> Calibration:
+    """The full calibration: IPOPT fit, GN covariance, profiles, bootstrap, hold-out.
+
+    ``fit`` reuses an already built :class:`GrowthFit` of ``names`` (building one costs more
+    than solving it); ``profile_points`` is the grid size of each profile. The stored file
+    (``make calibrate``) uses the defaults.
+    """
+    if fit is None:
+        fit = GrowthFit(names)
+    elif tuple(fit.names) != tuple(names):
+        raise ValueError(f"fit must estimate names={tuple(names)!r}, got a fit of {fit.names!r}")
     sol = fit.fit()
     if not sol["success"]:
         raise RuntimeError(f"the calibration fit failed: {sol['status']}")
@@ -432,7 +453,7 @@ def calibrate(names=ESTIMATED, refits: int = BOOTSTRAP_REFITS, seed: int = BOOTS
     profs = {}
     if profiles:
         se = np.sqrt(np.diag(gn["cov"]))
-        profs = {n: profile(fit, theta, gn["s2"], n, se=se[i]) for i, n in enumerate(fit.names)}
+        profs = {n: profile(fit, theta, gn["s2"], n, points=profile_points, se=se[i]) for i, n in enumerate(fit.names)}
     boot = bootstrap(fit, theta, gn["s2"], refits, seed, progress)
     return Calibration(fit, theta, gn, boot, profs, holdout(names))
 

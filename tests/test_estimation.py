@@ -119,6 +119,21 @@ def test_bootstrap_is_seeded(fit, estimate):
         E.bootstrap(fit, estimate, gn["s2"], refits=1)
 
 
+def test_calibrate_reuses_a_built_fit(fit, estimate):
+    """calibrate(fit=...) gives the estimate, covariance and bootstrap of a fresh calibrate."""
+    a = E.calibrate(fit=fit, refits=3, profile_points=3, progress=False)
+    b = E.calibrate(refits=3, profile_points=3, progress=False)
+    np.testing.assert_allclose(a.theta, estimate, rtol=1e-10)
+    np.testing.assert_allclose(a.theta, b.theta, rtol=1e-10)
+    np.testing.assert_allclose(a.gn["cov"], b.gn["cov"], rtol=1e-8)
+    np.testing.assert_allclose(a.boot, b.boot, rtol=1e-8)
+    assert len(a.profiles["h"]) == 3
+    with pytest.raises(ValueError, match="fit must estimate"):
+        E.calibrate(names=("h", "n"), fit=fit, refits=2, profiles=False, progress=False)
+    with pytest.raises(ValueError, match="points"):
+        E.profile(fit, estimate, a.gn["s2"], "h", points=2)
+
+
 def test_bad_names_rejected():
     with pytest.raises(ValueError, match="names"):
         E.GrowthFit(("h", "T_opt"))
