@@ -125,3 +125,39 @@ def smallest_text_px(fig, displayed_px: float = COLUMN_PX) -> float:
         raise ValueError("fig has no visible text")
     width_px = fig.get_figwidth() * fig.dpi
     return text_px(min(sizes), fig.dpi, width_px, displayed_px)
+
+
+#: Cell padding and alignment of the book's HTML tables: a pandas Styler's table carries no
+#: class the theme styles, so without these its columns touch.
+TABLE_STYLES = [
+    {"selector": "th, td", "props": "padding: 0.2em 0.7em; text-align: right;"},
+    {"selector": "th.col_heading", "props": "border-bottom: 1px solid #888;"},
+    {"selector": "td:first-child, th:first-child", "props": "text-align: left;"},
+]
+
+
+def table(data, uuid: str, **format_kw):
+    """A table for a chapter: a pandas Styler with padded cells, no index and a fixed id.
+
+    ``data`` is a DataFrame or a Styler (e.g. :func:`fishlib.results.styled`); ``format_kw``
+    goes to :meth:`pandas.io.formats.style.Styler.format`. The fixed ``uuid`` keeps the HTML
+    identical from build to build (pandas draws a random one).
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> html = table(pd.DataFrame({"a": [1.234]}), "demo", precision=1).to_html()
+    >>> "1.2" in html and "padding" in html
+    True
+    """
+    import pandas as pd
+
+    if isinstance(data, pd.DataFrame):
+        data = data.style
+    elif not hasattr(data, "set_table_styles"):
+        raise ValueError(f"data must be a DataFrame or a pandas Styler, got {type(data).__name__}")
+    if not isinstance(uuid, str) or not uuid:
+        raise ValueError(f"uuid must be a non-empty string, got {uuid!r}")
+    if format_kw:
+        data = data.format(**format_kw)
+    return data.hide(axis="index").set_uuid(uuid).set_table_styles(TABLE_STYLES, overwrite=False)

@@ -58,3 +58,18 @@ def test_use_sets_the_global_style():
         assert matplotlib.rcParams["xtick.labelsize"] == style.SMALLEST_PT
         assert matplotlib.rcParams["figure.figsize"] == [style.WIDTH_IN, 3.4]
         assert matplotlib.rcParams["axes.prop_cycle"] == style.RC["axes.prop_cycle"]
+
+
+def test_table_pads_cells_and_rejects_bad_input():
+    import pandas as pd
+
+    from fishlib.style import table
+
+    df = pd.DataFrame({"case": ["a"], "x": [1.26]})
+    html = table(df, "t1", precision=1).to_html()
+    assert "padding" in html and "1.3" in html and "t1" in html
+    assert table(df.style, "t2").to_html().count("<tr") == 2  # header and one row, no index column
+    with pytest.raises(ValueError, match="data"):
+        table([1, 2], "t3")
+    with pytest.raises(ValueError, match="uuid"):
+        table(df, "")
