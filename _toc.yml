@@ -17,6 +17,7 @@ parts:
   - caption: Results
     chapters:
       - file: book/results
+      - file: book/conclusions
   - caption: Explorer
     chapters:
       - file: book/explorer

@@ -35,3 +35,38 @@ def closed_loop(results, water: bool = False, title: str | None = None, dpi: int
         fig.suptitle(title)
     fig.tight_layout()
     return fig
+
+
+def controllers_bars(tables: dict, case: str = "Case 3", n_fish: int = 10, controllers=None):
+    """RMSE and food of each controller in one run, one bar per table set (two panels).
+
+    ``tables`` maps a label (e.g. "paper", "reproduction", "calibrated") to a table with the
+    columns case, controller, n_fish, rmse_pct, food_g (Tables 2 and 3 concatenated).
+    Bars are hatched as well as coloured, so the sets stay apart in grey print; the legend
+    sits above the panels, off the data.
+    """
+    import numpy as np
+
+    if not tables:
+        raise ValueError("tables must map at least one label to a table")
+    first = next(iter(tables.values()))
+    if controllers is None:
+        controllers = list(dict.fromkeys(first["controller"]))
+    fig, axes = plt.subplots(1, 2, figsize=(7.5, 3.4))
+    width = 0.8 / len(tables)
+    x = np.arange(len(controllers))
+    hatches = ["", "//", "..", "xx"]
+    for k, (label, t) in enumerate(tables.items()):
+        sel = t[(t["case"] == case) & (t["n_fish"] == n_fish)].set_index("controller")
+        for ax, metric in zip(axes, ("rmse_pct", "food_g")):
+            vals = [float(sel.loc[c, metric]) if c in sel.index else np.nan for c in controllers]
+            ax.bar(x + (k - (len(tables) - 1) / 2) * width, vals, width, label=label,
+                   hatch=hatches[k % len(hatches)], edgecolor="black", linewidth=0.5)
+    for ax, ylabel in zip(axes, ("RMSE [%]", "Food per fish [g]")):
+        ax.set_xticks(x, controllers, rotation=30, ha="right")
+        ax.set_ylabel(ylabel)
+    axes[0].set_title(f"{case}, {n_fish} fish: tracking")
+    axes[1].set_title("food")
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside upper center", ncol=len(tables), frameon=False)
+    return fig

@@ -283,3 +283,96 @@ def conclusions(table2: pd.DataFrame, table3: pd.DataFrame) -> pd.DataFrame:
         ("25 fish track worse than 10 (RMSE ratio 25/10 fish, Case 3)", rmse25, rmse25 > 1.2),
     ]
     return pd.DataFrame(rows, columns=["conclusion", "value", "holds"])
+
+
+# --- the tables every results page reads, computed once per build ---------------------------
+
+def first_cut_day(result: Result, below: float = 1.0) -> int | None:
+    """The first day on which ``result``'s controller fed less than ``below`` (None: never).
+
+    A day counts when its ``f`` is below ``below`` by more than 1e-6, so a solver's rounding
+    of a full ration does not count as a cut.
+    """
+    if not (0.0 < below <= 1.0):
+        raise ValueError(f"below must be in (0, 1], got {below!r}")
+    t = result.trajectory
+    cut = t.loc[t["f"] < below - 1e-6, "day"]
+    return int(cut.iloc[0]) if len(cut) else None
+
+
+def book_tables(seed: int = 0, progress: bool = False) -> dict:
+    """Tables 2 and 3 of the reproduction and of the calibrated model, computed once per build.
+
+    Returns a dict: ``table2``, ``table3`` (:func:`performance_table`, :func:`mpc2_table`),
+    ``cal2``, ``cal3`` (:func:`calibrated_tables` with its defaults) and ``mpc2_first_cut``
+    (fish -> the first day MPC2 feeds f < 1 in the reproduction's Case 3,
+    :func:`first_cut_day`). The results chapter and the closing chapter both read it; with
+    ``$FISHLIB_CACHE_DIR`` set (the book build) the second reader loads the first one's
+    tables from :func:`fishlib.cache.cached`, keyed by ``seed`` and fishlib's fingerprint.
+    """
+    from .cache import cached
+
+    def compute():
+        from .controllers import MPC2
+
+        t3, res3 = run_table({"MPC2": MPC2}, runs=((3, 10), (3, 25)), progress=progress)
+        cal2, cal3 = calibrated_tables(seed=seed, progress=progress)
+        return {"table2": performance_table(seed=seed, progress=progress), "table3": t3, "cal2": cal2, "cal3": cal3,
+                "mpc2_first_cut": {n: first_cut_day(res3[("Case 3", "MPC2", n)]) for n in (10, 25)}}
+
+    return cached("book_tables", dict(seed=seed), compute)
+
+
+# --- narrow tables for the book's text column (issue 10, section 5) -------------------------
+
+#: Short headers for the metrics of the narrow tables.
+SHORT = {"deaths": "deaths", "rmse_pct": "RMSE (%)", "food_g": "food (g)", "weight_g": "weight (g)"}
+
+
+def _short_number(v: str, digits: int) -> str:
+    try:
+        return f"{float(v):.{digits}f}"
+    except ValueError:
+        return v
+
+
+def narrow(table: pd.DataFrame, digits: int = 2, sources=("ours", "paper", "dev")) -> pd.DataFrame:
+    """A :func:`beside_paper` or :func:`three_way` table with two-level short headers.
+
+    The key columns go under an empty top level (``case``, ``controller``, ``fish``); each
+    metric's columns under its short name (:data:`SHORT`), one column per source
+    (``ours``/``paper``/``dev`` for :func:`beside_paper`, ``repro``/``calib``/``paper`` for
+    :func:`three_way`). Numbers are printed with ``digits`` decimals (deviations as they
+    are), so the table fits the text column.
+    """
+    keys = [c for c in ("case", "controller", "n_fish") if c in table]
+    cols, data = [], {}
+    for k in keys:
+        cols.append(("", "fish" if k == "n_fish" else k))
+        data[cols[-1]] = table[k].tolist()
+    for c in table.columns:
+        if c in keys:
+            continue
+        metric, _, src = c.partition(" ")
+        src = src.strip("()") or "ours"
+        if metric not in SHORT:
+            raise ValueError(f"table has a column {c!r} that is not a known metric")
+        col = (SHORT[metric], src)
+        data[col] = [v if metric == "deaths" or src == "dev" else _short_number(v, digits) for v in table[c]]
+        cols.append(col)
+    out = pd.DataFrame({c: data[c] for c in cols})
+    out.columns = pd.MultiIndex.from_tuples(cols)
+    return out
+
+
+def conclusions_beside(verdicts: dict[str, pd.DataFrame], digits: int = 2) -> pd.DataFrame:
+    """The :func:`conclusions` of several table sets side by side: one column per source.
+
+    ``verdicts`` maps a source label (e.g. ``paper``, ``repro``, ``calib``) to the output of
+    :func:`conclusions`. Each cell reads ``value ✓`` (holds) or ``value ✗``.
+    """
+    first = next(iter(verdicts.values()))
+    out = pd.DataFrame({"conclusion": first["conclusion"]})
+    for src, v in verdicts.items():
+        out[src] = [f"{x:.{digits}f} {'✓' if h else '✗'}" for x, h in zip(v["value"], v["holds"])]
+    return out
