@@ -437,7 +437,6 @@ class MPC1(_MPC):
         self._lam_x = np.zeros(self.horizon)
         self._lam_g = np.zeros(0)
         self.solve_log = []
-        self._retry, self._first = None, 0   # MPC1 has no second solver (MPCBase._solve reads these)
         # the profiles padded once with their last value past the season (see _pad)
         N = self.horizon
         self._padded = {k: np.concatenate([np.asarray(getattr(scenario, k), float),
