@@ -35,3 +35,106 @@ def closed_loop(results, water: bool = False, title: str | None = None, dpi: int
         fig.suptitle(title)
     fig.tight_layout()
     return fig
+
+
+# --- figures in the book's style (fishlib.style): at most 3 panels a row, legends off the data ----
+
+def tracking_and_feeding(results, title: str | None = None, styles: dict | None = None):
+    """Mean weight against the reference (left) and the daily ration (right), side by side.
+
+    Like :func:`closed_loop` without the water, sized for the book's column (7.5 in) and
+    drawn with the current matplotlib style (call ``fishlib.style.use()`` first). The
+    legend sits under the panels, off the data. ``results`` is a Result or a dict
+    label -> Result; ``styles`` optionally maps a label to extra ``plot`` keywords (to
+    draw coinciding curves with distinct dashes, say).
+    """
+    if not isinstance(results, dict):
+        results = {results.controller: results}
+    styles = styles or {}
+    fig, ax = plt.subplots(1, 2, figsize=(7.5, 3.4))
+    first = next(iter(results.values())).trajectory
+    ax[0].plot(first.day, first.reference_g, color="0.4", ls=(0, (2, 2)), lw=1.5, label="Reference (measured)")
+    for i, (label, r) in enumerate(results.items()):
+        t = r.trajectory
+        kw = styles.get(label, {})
+        (line,) = ax[0].plot(t.day, t.weight_g, label=label, **kw)
+        ax[1].step(t.day, t.f, where="post", lw=1.2, color=line.get_color(), ls=line.get_linestyle(), label=label)
+    ax[0].set(xlabel="Day", ylabel="Mean weight [g]")
+    ax[1].set(xlabel="Day", ylabel="Relative feeding f", ylim=(0, 1.08))
+    handles, labels = ax[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncol=min(4, len(labels)), frameon=False)
+    if title:
+        fig.suptitle(title)
+    return fig
+
+
+def pid_intuition(variants: dict, terms):
+    """What P, I and D do: seasons of P only / PI / PID (top) and the PID's three terms (bottom).
+
+    ``variants`` maps a label to a Result (from :func:`fishlib.intuition.p_only_pi_pid`),
+    ``terms`` is :func:`fishlib.intuition.pid_terms` of the full PID's season. The terms are
+    drawn on a symmetric log scale (linear within ±1), with the band the ration is clipped
+    to shaded. Both legends sit in the empty bottom-right corner.
+    """
+    fig, ax = plt.subplots(2, 2, figsize=(7.5, 5.6))
+    dashes = ["-", "--", ":"]
+    for (label, r), ls in zip(variants.items(), dashes):
+        t = r.trajectory
+        ax[0, 0].plot(t.day, t.reference_g - t.weight_g, ls=ls, label=label)
+        ax[0, 1].step(t.day, t.f, where="post", ls=ls, lw=1.2, label=label)
+    ax[0, 0].axhline(0, color="0.3", lw=0.8)
+    ax[0, 0].set(xlabel="Day", ylabel="Error e = w_ref − w [g]", title="Tracking error")
+    ax[0, 1].set(xlabel="Day", ylabel="Relative feeding f", title="Ration fed", ylim=(0, 1.08))
+    colors = ["#0072B2", "#D55E00", "#009E73"]
+    for col, ls, c in zip(("P", "I", "D"), dashes, colors[::-1]):
+        ax[1, 0].plot(terms.day, terms[col], ls=ls, color=c, label=f"{col} term")
+    ax[1, 0].axhspan(0.1, 1.0, color="0.85", zorder=0, label="f's range [0.1, 1]")
+    ax[1, 0].set_yscale("symlog", linthresh=1.0)
+    ax[1, 0].set(xlabel="Day", ylabel="Term (symlog)", title="The PID's three terms")
+    ax[1, 1].axis("off")
+    top = ax[1, 1].legend(*ax[0, 1].get_legend_handles_labels(), loc="upper left", title="Top row: controller")
+    ax[1, 1].add_artist(top)
+    ax[1, 1].legend(*ax[1, 0].get_legend_handles_labels(), loc="lower left", title="Bottom left: full PID")
+    return fig
+
+
+def receding_horizon(plans, result, window: int = 12):
+    """The receding horizon on two mornings: the plans, the applied moves, the next plan.
+
+    ``plans`` and ``result`` come from :func:`fishlib.intuition.receding_horizon`. Top: the
+    tracking error w/w_ref − 1 in % of the season so far and of each plan's predicted
+    mornings; bottom: the rations fed so far, each morning's plan over the horizon, and the
+    first move of each plan (the only one applied, circled). One colour per morning in
+    both panels.
+    """
+    from matplotlib.ticker import MaxNLocator
+
+    t = result.trajectory
+    err = 100 * (t.weight_g / t.reference_g - 1)
+    mornings = sorted(plans.morning.unique())
+    d0 = mornings[0]
+    past = t.day.between(d0 - window + 1, d0)
+    fig, ax = plt.subplots(2, 1, figsize=(7.5, 5.0), sharex=True)
+    ax[0].plot(t.day[past], err[past], color="k", marker="o", ms=3, label=f"Measured up to day {d0}")
+    fed = t[t.day.between(d0 - window + 1, d0 - 1)]
+    ax[1].step([*fed.day, d0], [*fed.f, fed.f.iloc[-1]], where="post", color="k", label=f"Fed before day {d0}")
+    colors = ["#D55E00", "#0072B2", "#009E73"]
+    for m, ls, mk, c in zip(mornings, ("--", ":", "-."), ("s", "^", "v"), colors):
+        p = plans[plans.morning == m]
+        # the morning's measured error, then the predicted mornings m+1..m+N
+        ax[0].plot([m, *(p.day + 1)], [err[t.day == m].iloc[0], *(100 * (p.weight_pred_g / p.reference_g - 1))],
+                   ls=ls, marker=mk, ms=4, color=c, label=f"Plan of day {m}: predicted")
+        ax[1].step([*p.day, p.day.iloc[-1] + 1], [*p.f, p.f.iloc[-1]], where="post", ls=ls, color=c,
+                   label=f"Plan of day {m}")
+        first = p[p.applied]
+        ax[1].plot(first.day + 0.5, first.f, "o", ms=10, mfc="none", mec=c, mew=1.8, label=f"Applied on day {m}")
+    nxt = mornings[-1] + 1
+    if nxt in set(t.day):
+        ax[0].plot([nxt], [err[t.day == nxt].iloc[0]], "kx", ms=8, mew=2, label=f"Measured on day {nxt}")
+    ax[0].axhline(0, color="0.4", lw=0.8)
+    ax[0].set(ylabel="w / w_ref − 1 [%]", title="Tracking error: measured and predicted")
+    ax[1].set(xlabel="Day", ylabel="Relative feeding f", ylim=(0, 1.08), title="Rations: planned and applied")
+    ax[1].xaxis.set_major_locator(MaxNLocator(integer=True))
+    for a in ax:
+        a.legend(loc="center left", bbox_to_anchor=(1.01, 0.5))
+    return fig
