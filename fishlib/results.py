@@ -283,3 +283,42 @@ def conclusions(table2: pd.DataFrame, table3: pd.DataFrame) -> pd.DataFrame:
         ("25 fish track worse than 10 (RMSE ratio 25/10 fish, Case 3)", rmse25, rmse25 > 1.2),
     ]
     return pd.DataFrame(rows, columns=["conclusion", "value", "holds"])
+
+
+def compact_beside(ours: pd.DataFrame, table: int = 2):
+    """A narrow Styler of ours beside the paper: deaths, RMSE and food, ours then the paper's.
+
+    For a chapter's text column: two-level headers (metric / ours, paper), RMSE to one
+    decimal, food in whole grams, no deviation columns (:func:`beside_paper` has them). The
+    cells more than :data:`FLAG_ABOVE` away from the paper are shaded. ``ours`` is a table
+    like :func:`run_table`'s (keys case, controller, n_fish; deaths, rmse_pct, food_g).
+    """
+    if table not in (2, 3):
+        raise ValueError(f"table must be 2 or 3, got {table!r}")
+    keys = ["case", "controller", "n_fish"]
+    paper = paper_table(table)
+    m = ours[keys + ["deaths", "rmse_pct", "food_g"]].merge(
+        paper[keys + ["deaths", "rmse_pct", "food_g"]], on=keys, how="left", suffixes=("", "_paper"))
+    cols = pd.MultiIndex.from_tuples([("", "Case"), ("", "controller"), ("", "fish"),
+                                      ("deaths", "ours"), ("deaths", "paper"),
+                                      ("RMSE [%]", "ours"), ("RMSE [%]", "paper"),
+                                      ("food [g]", "ours"), ("food [g]", "paper")])
+    df = pd.DataFrame({cols[0]: m["case"].str.replace("Case ", "", regex=False), cols[1]: m["controller"],
+                       cols[2]: m["n_fish"], cols[3]: m["deaths"].astype(float), cols[4]: m["deaths_paper"],
+                       cols[5]: m["rmse_pct"], cols[6]: m["rmse_pct_paper"], cols[7]: m["food_g"],
+                       cols[8]: m["food_g_paper"]}, columns=cols)
+
+    def shade(row):
+        out = [""] * len(row)
+        for metric in ("RMSE [%]", "food [g]"):
+            o, p = row[(metric, "ours")], row[(metric, "paper")]
+            if np.isfinite(p) and abs(_dev(o, p)) > FLAG_ABOVE:
+                out[list(cols).index((metric, "ours"))] = "background-color: #ffd6d6"
+        return out
+
+    import hashlib
+
+    uid = hashlib.sha1(df.to_csv().encode()).hexdigest()[:10]
+    fmt = {cols[3]: "{:.0f}", cols[4]: "{:.0f}", cols[5]: "{:.1f}", cols[6]: "{:.1f}", cols[7]: "{:.0f}",
+           cols[8]: "{:.0f}"}
+    return df.style.set_uuid(uid).format(fmt, na_rep="").apply(shade, axis=1).hide(axis="index")
