@@ -46,7 +46,8 @@ def tracking_and_feeding(results, title: str | None = None, styles: dict | None 
     drawn with the current matplotlib style (call ``fishlib.style.use()`` first). The
     legend sits under the panels, off the data. ``results`` is a Result or a dict
     label -> Result; ``styles`` optionally maps a label to extra ``plot`` keywords (to
-    draw coinciding curves with distinct dashes, say).
+    draw coinciding curves with distinct dashes, say; ``alpha``, ``lw`` and ``zorder`` also
+    apply to the ration's step curve, to keep a chattering curve from hiding the others).
     """
     if not isinstance(results, dict):
         results = {results.controller: results}
@@ -58,7 +59,8 @@ def tracking_and_feeding(results, title: str | None = None, styles: dict | None 
         t = r.trajectory
         kw = styles.get(label, {})
         (line,) = ax[0].plot(t.day, t.weight_g, label=label, **kw)
-        ax[1].step(t.day, t.f, where="post", lw=1.2, color=line.get_color(), ls=line.get_linestyle(), label=label)
+        ax[1].step(t.day, t.f, where="post", lw=kw.get("lw", 1.2), color=line.get_color(), ls=line.get_linestyle(),
+                   alpha=kw.get("alpha"), zorder=kw.get("zorder"), label=label)
     ax[0].set(xlabel="Day", ylabel="Mean weight [g]")
     ax[1].set(xlabel="Day", ylabel="Relative feeding f", ylim=(0, 1.08))
     handles, labels = ax[0].get_legend_handles_labels()

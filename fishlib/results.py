@@ -321,4 +321,9 @@ def compact_beside(ours: pd.DataFrame, table: int = 2):
     uid = hashlib.sha1(df.to_csv().encode()).hexdigest()[:10]
     fmt = {cols[3]: "{:.0f}", cols[4]: "{:.0f}", cols[5]: "{:.1f}", cols[6]: "{:.1f}", cols[7]: "{:.0f}",
            cols[8]: "{:.0f}"}
-    return df.style.set_uuid(uid).format(fmt, na_rep="").apply(shade, axis=1).hide(axis="index")
+    return (df.style.set_uuid(uid).format(fmt, na_rep="").apply(shade, axis=1).hide(axis="index")
+            .set_table_styles(TABLE_PADDING))
+
+
+#: Cell padding for the chapters' narrow HTML tables (pandas' default leaves none).
+TABLE_PADDING = [{"selector": "td, th", "props": [("padding", "2px 8px")]}]
