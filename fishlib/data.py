@@ -6,6 +6,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from .checks import check_int
+
 DATA_DIR = Path(__file__).resolve().parent.parent / "data"
 GROWTH_FILE = "tilapia_growth_dampin2012.csv"
 POND_FILE = "tilapia_pond_conditions_dampin2012.csv"
@@ -23,6 +25,8 @@ def _read(path: Path, columns: list[str]) -> pd.DataFrame:
     missing = [c for c in columns if c not in df.columns]
     if missing:
         raise ValueError(f"data file {path} lacks the columns {missing}; it has {list(df.columns)}")
+    if df.empty:
+        raise ValueError(f"data file {path} has no data rows (only a header)")
     return df
 
 
@@ -44,9 +48,9 @@ def load_reference(path: str | Path | None = None, days: int = SEASON_DAYS) -> p
     Linear interpolation of the 4-weekly means and standard deviations; day 1 is 6.24 g.
     """
     g = load_growth(path)
+    last = int(g["day"].iloc[-1])
+    days = check_int("days", days, 1, last)  # the reference ends at the last measurement
     day = np.arange(1, days + 1)
-    if day[-1] > g["day"].iloc[-1]:
-        raise ValueError(f"days must be <= {int(g['day'].iloc[-1])} (the last measurement), got {days}")
     return pd.DataFrame(
         {
             "day": day,
@@ -57,6 +61,28 @@ def load_reference(path: str | Path | None = None, days: int = SEASON_DAYS) -> p
 
 
 def load_pond_conditions(path: str | Path | None = None) -> pd.DataFrame:
-    """Measured pond water quality (mean and std per quantity), indexed by quantity."""
+    """Measured pond water quality, indexed by quantity: ``mean``, ``std`` (floats), ``unit``.
+
+    Every quantity must be named once, with a finite mean and a finite std >= 0; an empty
+    unit (pH) is read as ``""``. Anything else raises ValueError naming the file and the row.
+    """
     path = Path(path) if path is not None else DATA_DIR / POND_FILE
-    return _read(path, ["quantity", "mean", "std", "unit"]).set_index("quantity")
+    df = _read(path, ["quantity", "mean", "std", "unit"])
+    names = df["quantity"]
+    if names.isna().any() or (names.astype(str).str.strip() == "").any():
+        raise ValueError(f"data file {path} has a row without a quantity name")
+    if names.duplicated().any():
+        raise ValueError(f"data file {path} names {sorted(set(names[names.duplicated()]))} more than once")
+    out = pd.DataFrame({"quantity": names.astype(str)})
+    for col in ("mean", "std"):
+        values = pd.to_numeric(df[col], errors="coerce").to_numpy(dtype=float)
+        bad = ~np.isfinite(values)
+        if col == "std":
+            bad |= values < 0
+        if bad.any():
+            rows = {n: v for n, v in zip(names[bad], df[col][bad])}
+            raise ValueError(f"data file {path}: {col} must be a finite number{' >= 0' if col == 'std' else ''}, "
+                             f"got {rows}")
+        out[col] = values
+    out["unit"] = df["unit"].fillna("").astype(str)
+    return out.set_index("quantity")

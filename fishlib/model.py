@@ -12,12 +12,17 @@ Individual model (paper Eq. 1)::
 Population model (paper Eq. 2), as printed (``Params.growth == "printed"``)::
 
     dxi/dt = p_s xi_i + Psi v xi**m - k xi**n - p (k1/100) xi_a,   xi_a = xi / p,
-    p decreases once a day by floor(p k1 / 100).
+    p decreases once a day by the whole fish among the accumulated fractional deaths
+    p k1 / 100 (``Params.deaths_rule``, see :func:`daily_deaths`).
 
 Because ``xi**m`` acts on the *total* biomass, the mean fish grows as if its anabolism were
 multiplied by ``p**(m-1)`` (and its catabolism by ``p**(n-1)``): ten fish each grow slower
 than one. ``growth="per_capita"`` sums anabolism and catabolism over individual fish,
 ``p (Psi v (xi/p)**m - k (xi/p)**n)``, so mean growth does not depend on p.
+
+A non-finite state (NaN, or an overflow to inf with exponents the model cannot bear, such as
+m > n) raises a ValueError: the numpy backend uses ``np.maximum``/``np.minimum``, which
+propagate NaN, never ``np.fmax``, which would turn a NaN biomass into 0 g.
 
 Piecewise factors use their continuous values at the boundaries, where the paper's strict
 inequalities leave gaps: tau(T_opt) = 1, sigma(DO_crit) = 1, v(UIA_crit) = 1.
@@ -31,7 +36,8 @@ import numpy as np
 
 from .params import Params
 
-NUMPY = SimpleNamespace(exp=np.exp, fmin=np.fmin, fmax=np.fmax, where=np.where, floor=np.floor)
+# np.maximum/np.minimum propagate NaN (np.fmax(nan, 0) would be 0: a NaN fish "alive at 0 g").
+NUMPY = SimpleNamespace(exp=np.exp, fmin=np.minimum, fmax=np.maximum, where=np.where, floor=np.floor)
 
 
 def _casadi_ops():
@@ -104,7 +110,7 @@ def anabolism(f, T, DO, params: Params | None = None, ops=NUMPY):
 
 
 def individual_rate(w, f, T, DO, UIA, params: Params | None = None, ops=NUMPY):
-    """dw/dt of one fish (paper Eq. 1), g/day. Negative weights are treated as zero."""
+    """dw/dt of one fish (paper Eq. 1), g/day. Negative weights are treated as zero, NaN stays NaN."""
     p = _p(params)
     w = ops.fmax(w, 0.0)
     return anabolism(f, T, DO, p, ops) * v(UIA, p, ops) * w**p.m - catabolism(T, p, ops) * w**p.n
@@ -131,12 +137,44 @@ def biomass_rate(xi, n_alive, f, T, DO, UIA, params: Params | None = None, ops=N
     return stocking + growth - mortality(UIA, p, ops) / 100.0 * xi
 
 
-def daily_deaths(n_alive, UIA, params: Params | None = None):
-    """Fish that die on a day: floor(p k1(UIA) / 100), our reading of the paper's INT(p k1)."""
-    k1 = mortality(UIA, params)
-    # the 1e-9 keeps a product that is a whole number in exact arithmetic from flooring one lower
-    deaths = np.floor(np.asarray(n_alive) * k1 / 100.0 + 1e-9)
-    return np.minimum(deaths, n_alive).astype(np.asarray(n_alive).dtype, copy=False)
+def daily_deaths(n_alive, UIA, params: Params | None = None, carry=0.0):
+    """Fish that die on a day and the fraction of a fish carried to the next: ``(deaths, carry)``.
+
+    Our reading of the paper's INT(p k1), ``Params.deaths_rule``:
+
+    * ``"accumulate"`` (default): the day's expected deaths p k1(UIA)/100 add to the
+      ``carry`` of earlier days; the whole fish of the sum die, the fraction (in [0, 1)) is
+      carried. Deaths then add up to the integral of the death rate, to within one fish,
+      and the last fish dies once a whole fish's worth of mortality has accumulated.
+    * ``"floor"``: floor(p k1/100) a day, nothing carried. Since Z = 99.41 < 100, a single
+      fish can never die by it.
+
+    Numpy-vectorised over ``n_alive`` and ``carry``. A population that dies out carries 0.
+    """
+    p = _p(params)
+    n_alive = np.asarray(n_alive)
+    expected = n_alive * mortality(UIA, p) / 100.0
+    if p.deaths_rule == "accumulate":
+        expected = expected + carry
+    # the 1e-9 keeps a sum that is a whole number in exact arithmetic from flooring one lower
+    deaths = np.minimum(np.floor(expected + 1e-9), n_alive)
+    if p.deaths_rule == "accumulate":
+        carry = np.where(n_alive - deaths > 0, np.clip(expected - deaths, 0.0, 1.0), 0.0)
+    else:
+        carry = np.zeros_like(expected)
+    deaths = deaths.astype(n_alive.dtype if n_alive.dtype.kind in "iu" else np.int64, copy=False)
+    if deaths.ndim == 0:
+        return deaths[()], float(carry)
+    return deaths, carry
+
+
+def check_finite(name: str, value) -> None:
+    """ValueError if ``value`` (a state of the plant) holds NaN or inf."""
+    arr = np.asarray(value)
+    if not np.isfinite(arr).all():
+        bad = arr if arr.ndim == 0 else arr[~np.isfinite(arr)][0]
+        raise ValueError(f"the {name} became non-finite ({bad!r}): the parameters or inputs drive the model "
+                         f"out of its range (for example exponents with m > n make growth explode)")
 
 
 def rk4(rate, x, dt=1.0, substeps=SUBSTEPS):
@@ -158,33 +196,41 @@ def step_biomass(xi, n_alive, f, T, DO, UIA, params: Params | None = None, ops=N
     return ops.fmax(new, 0.0)
 
 
-def step_day(xi, n_alive, f, T, DO, UIA, params: Params | None = None, substeps=SUBSTEPS):
-    """One day of the plant (numpy, scalars or arrays): returns (biomass, fish alive, deaths).
+def step_day(xi, n_alive, f, T, DO, UIA, params: Params | None = None, substeps=SUBSTEPS, *, carry):
+    """One day of the plant (numpy, scalars or arrays): ``(biomass, fish alive, deaths, carry)``.
 
     Growth and the continuous mortality term act over the day with the day's inputs; then
-    floor(p k1/100) fish die. A population that reaches zero has zero biomass.
+    the day's deaths of :func:`daily_deaths` die, ``carry`` being the fractional deaths
+    carried from the day before (0 on the first day; pass the returned one on). A
+    population that reaches zero has zero biomass. A non-finite biomass raises ValueError.
     """
     p = _p(params)
-    xi_new = step_biomass(xi, n_alive, f, T, DO, UIA, p, NUMPY, substeps)
-    deaths = daily_deaths(n_alive, UIA, p)
+    with np.errstate(over="ignore", invalid="ignore"):
+        xi_new = step_biomass(xi, n_alive, f, T, DO, UIA, p, NUMPY, substeps)
+    check_finite("biomass", xi_new)
+    deaths, carry = daily_deaths(n_alive, UIA, p, carry)
     alive = n_alive - deaths
     if p.mortality_term == "deaths":  # the dead take their share of the biomass with them
         xi_new = xi_new * alive / np.maximum(n_alive, 1)
     xi_new = np.where(alive > 0, xi_new, 0.0)
-    return xi_new, alive, deaths
+    return xi_new, alive, deaths, carry
 
 
 def step_individual(w, f, T, DO, UIA, params: Params | None = None, substeps=SUBSTEPS):
-    """One day of the individual model (Eq. 1), RK4, never negative."""
+    """One day of the individual model (Eq. 1), RK4, never negative; non-finite raises ValueError."""
     p = _p(params)
-    return np.fmax(rk4(lambda x: individual_rate(x, f, T, DO, UIA, p), w, 1.0, substeps), 0.0)
+    with np.errstate(over="ignore", invalid="ignore"):
+        w_new = np.maximum(rk4(lambda x: individual_rate(x, f, T, DO, UIA, p), w, 1.0, substeps), 0.0)
+    check_finite("weight", w_new)
+    return w_new
 
 
 def simulate_open_loop(w0, f, T, DO, UIA, n_fish=1, params: Params | None = None, individual=False):
     """Open-loop season from daily input arrays; returns (mean weight, alive) per day start.
 
     Arrays of length ``n_days`` give the inputs; the outputs have ``n_days + 1`` entries
-    (the initial state and the state after each day). ``individual=True`` runs Eq. 1.
+    (the initial state and the state after each day). ``individual=True`` runs Eq. 1. A
+    state that becomes non-finite raises ValueError naming the day.
     """
     p = _p(params)
     f, T, DO, UIA = (np.asarray(x, float) for x in np.broadcast_arrays(f, T, DO, UIA))
@@ -192,14 +238,17 @@ def simulate_open_loop(w0, f, T, DO, UIA, n_fish=1, params: Params | None = None
     w = np.empty(nd + 1)
     alive = np.empty(nd + 1, dtype=np.int64)
     w[0], alive[0] = w0, n_fish
-    xi, pa = w0 * n_fish, np.int64(n_fish)
+    xi, pa, carry = w0 * n_fish, np.int64(n_fish), 0.0
     for d in range(nd):
-        if individual:
-            w[d + 1] = step_individual(w[d], f[d], T[d], DO[d], UIA[d], p)
-            alive[d + 1] = n_fish
-            continue
-        if pa > 0:
-            xi, pa, _ = step_day(xi, pa, f[d], T[d], DO[d], UIA[d], p)
+        try:
+            if individual:
+                w[d + 1] = step_individual(w[d], f[d], T[d], DO[d], UIA[d], p)
+                alive[d + 1] = n_fish
+                continue
+            if pa > 0:
+                xi, pa, _, carry = step_day(xi, pa, f[d], T[d], DO[d], UIA[d], p, carry=carry)
+        except ValueError as exc:
+            raise ValueError(f"day {d + 1}: {exc}") from None
         alive[d + 1] = pa
         w[d + 1] = xi / pa if pa > 0 else 0.0
     return w, alive

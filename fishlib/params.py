@@ -19,6 +19,10 @@ in the book's "Assumptions and deviations" chapter):
 * ``mortality_term = "continuous"``: the printed biomass equation removes p (k1/100) xi_a =
   (k1/100) xi every day, while whole fish die as floor(p k1/100); ``"deaths"`` removes only
   the biomass of the fish that die.
+* ``deaths_rule = "accumulate"``: the paper's INT(p k1) read as whole fish of the
+  accumulated fractional deaths (p k1/100 a day, the remainder carried to the next day);
+  ``"floor"`` takes floor(p k1/100) each day, with which the last fish can never die
+  (Z = 99.41 < 100). See ``fishlib.model.daily_deaths``.
 * ``growth = "printed"``: anabolism and catabolism act on total biomass (xi**m, xi**n) as the
   paper prints; ``"per_capita"`` sums them over individual fish instead.
 """
@@ -27,8 +31,12 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, fields, replace
 
+import numpy as np
+
 GROWTH_FORMS = ("printed", "per_capita")
 MORTALITY_TERMS = ("continuous", "deaths")
+DEATHS_RULES = ("accumulate", "floor")
+_CHOICES = {"growth": GROWTH_FORMS, "mortality_term": MORTALITY_TERMS, "deaths_rule": DEATHS_RULES}
 
 
 @dataclass(frozen=True)
@@ -58,14 +66,19 @@ class Params:
     growth: str = field(default="printed", metadata={"unit": "-", "doc": "'printed' (xi**m on total biomass) or 'per_capita'"})
     mortality_term: str = field(default="continuous", metadata={
         "unit": "-", "doc": "'continuous': biomass loses (k1/100) xi all day as printed; 'deaths': only dead fish remove biomass"})
+    deaths_rule: str = field(default="accumulate", metadata={
+        "unit": "-", "doc": "'accumulate': fractional deaths p k1/100 add up day to day, whole fish die; 'floor': floor(p k1/100) a day"})
 
     def __post_init__(self) -> None:
         for f in fields(self):
-            if f.name in ("growth", "mortality_term"):
+            if f.name in _CHOICES:
                 continue
             value = getattr(self, f.name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            # numpy scalars are accepted and stored as Python floats; booleans are not numbers here
+            ok = isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
+            if not (ok and math.isfinite(value)):
                 raise ValueError(f"Params.{f.name} must be a finite number, got {value!r}")
+            object.__setattr__(self, f.name, float(value))
         positive = ("h", "b", "m", "n", "k_min", "rho", "kappa", "Z", "beta")
         for name in positive:
             if getattr(self, name) <= 0:
@@ -87,10 +100,9 @@ class Params:
             raise ValueError(f"Params needs UIA_crit < UIA_max, got UIA_crit={self.UIA_crit}, UIA_max={self.UIA_max}")
         if not (0 < self.R <= 1):
             raise ValueError(f"Params.R must be in (0, 1], got {self.R!r}")
-        if self.mortality_term not in MORTALITY_TERMS:
-            raise ValueError(f"Params.mortality_term must be one of {MORTALITY_TERMS}, got {self.mortality_term!r}")
-        if self.growth not in GROWTH_FORMS:
-            raise ValueError(f"Params.growth must be one of {GROWTH_FORMS}, got {self.growth!r}")
+        for name, choices in _CHOICES.items():
+            if not isinstance(getattr(self, name), str) or getattr(self, name) not in choices:
+                raise ValueError(f"Params.{name} must be one of {choices}, got {getattr(self, name)!r}")
 
     @classmethod
     def for_cases(cls, **overrides) -> "Params":

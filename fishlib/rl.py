@@ -3,7 +3,7 @@
 One step is one day of a :class:`~fishlib.scenarios.Scenario`, with the same day semantics
 as :func:`fishlib.simulate`: the observation is the morning state of day d, the action picks
 a feeding level f_d, the plant (:func:`fishlib.model.step_day`) integrates day d with that
-day's water, then floor(p k1/100) fish die.
+day's water, then the day's deaths die (:func:`fishlib.model.daily_deaths`).
 
 Reward (paper Sec. 3.4), for the morning state s_t and the day's feeding f::
 
@@ -108,6 +108,7 @@ class FishFeedingEnv(gym.Env):
         self._i = 0
         self._xi = 0.0
         self._alive = 0
+        self._carry = 0.0
 
     def _obs(self) -> np.ndarray:
         s = self.scenario
@@ -120,6 +121,7 @@ class FishFeedingEnv(gym.Env):
         self._i = 0
         self._alive = int(self.scenario.n_fish)
         self._xi = self.scenario.w0 * self._alive
+        self._carry = 0.0  # fractional deaths carried from day to day (fishlib.model.daily_deaths)
         return self._obs(), {}
 
     def step(self, action):
@@ -130,7 +132,8 @@ class FishFeedingEnv(gym.Env):
             raise RuntimeError("step() called on a finished season; call reset()")
         f = float(self.levels[int(action)])
         w = self._xi / self._alive
-        xi, alive, deaths = step_day(self._xi, self._alive, f, s.T[i], s.DO[i], s.UIA[i], self.params)
+        xi, alive, deaths, self._carry = step_day(self._xi, self._alive, f, s.T[i], s.DO[i], s.UIA[i], self.params,
+                                                  carry=self._carry)
         self._xi, self._alive, self._i = float(xi), int(alive), i + 1
         w_next = self._xi / self._alive if self._alive > 0 else 0.0
         r = float(reward(w_next, s.reference[min(i + 1, s.n_days - 1)], f, self.lam))
@@ -169,6 +172,7 @@ class FishFeedingBatch:
         self.alive = np.full(self.n_envs, s.n_fish, dtype=np.int64)
         self.biomass = np.full(self.n_envs, s.w0 * s.n_fish)
         self.weight = np.full(self.n_envs, s.w0)
+        self.carry = np.zeros(self.n_envs)  # fractional deaths carried from day to day
 
     @property
     def done(self) -> bool:
@@ -178,7 +182,8 @@ class FishFeedingBatch:
         i = self.index
         f = self.levels[actions]
         living = self.alive > 0
-        xi, alive, _ = step_day(self.biomass, self.alive, f, self._T[i], self._DO[i], self._UIA[i], self.params)
+        xi, alive, _, self.carry = step_day(self.biomass, self.alive, f, self._T[i], self._DO[i], self._UIA[i],
+                                            self.params, carry=self.carry)
         self.biomass, self.alive = xi, alive
         self.weight = np.divide(xi, alive, out=np.zeros_like(xi), where=alive > 0)
         self.index = i + 1

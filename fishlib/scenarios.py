@@ -10,9 +10,12 @@ UIA in the Cases (all in mg/L, UIA_crit = 0.06):
 
 * Case 1: constant 0.04, below critical.
 * Case 2: 0.035 + 0.02 sin(2 pi d / 56), between 0.015 and 0.055.
-* Case 3: Case 2 plus a one-day spike on day 75 of height ``uia_for_mortality(18)`` =
-  0.653 mg/L. The printed model kills floor(p k1/100) fish: 1 of 10 and 4 of 25 need k1 in
-  [16, 20) %/day, i.e. UIA in [0.641, 0.667); k1 = 18 is the middle of that window.
+* Case 3: Case 2 plus a one-day spike on day 75 of height ``uia_for_mortality(15.2)`` =
+  0.635 mg/L. The paper's 1 of 10 and 4 of 25 dying on the spike day need, with the
+  accumulated fractional deaths of ``Params.deaths_rule = "accumulate"`` (0.28 and 0.69 of a
+  fish are carried into day 75 from Case 2's background ammonia), k1 in [13.2, 17.2) %/day
+  (:func:`spike_k1_window`); k1 = 15.2 is its middle. (With the ``"floor"`` rule the window
+  is [16, 20) and the spike of 15.2 kills 1 of 10 and 3 of 25.)
 """
 from __future__ import annotations
 
@@ -20,12 +23,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .checks import check_int, check_real
 from .data import SEASON_DAYS, load_reference
 from .model import uia_for_mortality
 from .params import Params
 
 SPIKE_DAY = 75
-SPIKE_K1 = 18.0
+#: k1 (%/day) of the Case 3 spike: the middle of :func:`spike_k1_window` (a test checks it).
+SPIKE_K1 = 15.2
 
 
 @dataclass(frozen=True)
@@ -64,16 +69,20 @@ class Scenario:
     params: Params = field(default_factory=Params.for_cases)
 
     def __post_init__(self) -> None:
-        if isinstance(self.n_fish, bool) or not isinstance(self.n_fish, (int, np.integer)) or self.n_fish < 1:
-            raise ValueError(f"n_fish must be a positive integer, got {self.n_fish!r}")
-        if not (isinstance(self.w0, (int, float)) and np.isfinite(self.w0) and self.w0 > 0):
-            raise ValueError(f"w0 must be a finite weight > 0 g, got {self.w0!r}")
-        ref = np.asarray(self.reference, dtype=float)
+        if not isinstance(self.name, str):
+            raise ValueError(f"name must be a string, got {self.name!r}")
+        object.__setattr__(self, "n_fish", check_int("n_fish", self.n_fish, 1))
+        object.__setattr__(self, "w0", check_real("w0", self.w0, 0.0, lo_open=True))
+        if not isinstance(self.params, Params):
+            raise ValueError(f"params must be a fishlib Params, got {self.params!r}")
+        ref = np.asarray(self.reference)
         if ref.ndim != 1 or ref.size < 1:
             raise ValueError("reference must be a 1-D array with one weight per day")
-        object.__setattr__(self, "reference", ref)
         for name in ("T", "DO", "UIA", "reference"):
-            arr = np.asarray(getattr(self, name), dtype=float)
+            try:  # a private copy: the caller's array (or a view of a larger one) may change later
+                arr = np.array(getattr(self, name), dtype=float, copy=True)
+            except (TypeError, ValueError):
+                raise ValueError(f"{name} must be an array of numbers, got {getattr(self, name)!r}") from None
             if arr.shape != ref.shape:
                 raise ValueError(f"{name} must have one value per day ({ref.size}), got shape {arr.shape}")
             if not np.isfinite(arr).all():
@@ -82,7 +91,7 @@ class Scenario:
                 raise ValueError(f"{name} must be >= 0 on every day")
             arr.setflags(write=False)
             object.__setattr__(self, name, arr)
-        if (ref <= 0).any():
+        if (self.reference <= 0).any():
             raise ValueError("reference must be > 0 g on every day")
 
     @property
@@ -104,17 +113,17 @@ class Scenario:
 def case_uia(number: int, days: np.ndarray, spike_day: int = SPIKE_DAY, spike_height: float | None = None,
              level: float | None = None) -> np.ndarray:
     """UIA profile (mg/L) of Case ``number``; ``level`` shifts the Case 1 constant / Case 2-3 mean."""
-    if number not in (1, 2, 3):
-        raise ValueError(f"number must be 1, 2 or 3, got {number!r}")
+    number = check_int("number", number, 1, 3)
+    if level is not None:
+        level = check_real("level", level, 0.0)
     if number == 1:
-        uia = np.full(days.shape, 0.04 if level is None else float(level))
+        uia = np.full(days.shape, 0.04 if level is None else level)
     else:
-        mean = 0.035 if level is None else float(level)
+        mean = 0.035 if level is None else level
         uia = mean + 0.02 * np.sin(2 * np.pi * (days - 1) / 56.0)
     if number == 3:
-        if not (days[0] <= spike_day <= days[-1]):
-            raise ValueError(f"spike_day must be in [{days[0]}, {days[-1]}], got {spike_day!r}")
-        height = uia_for_mortality(SPIKE_K1) if spike_height is None else float(spike_height)
+        spike_day = check_int("spike_day", spike_day, int(days[0]), int(days[-1]))
+        height = uia_for_mortality(SPIKE_K1) if spike_height is None else check_real("spike_height", spike_height, 0.0)
         uia = uia.copy()
         uia[spike_day - days[0]] = height
     if (uia < 0).any():
@@ -128,6 +137,7 @@ def case(number: int, n_fish: int = 10, water: WaterProfile = CASE_WATER, params
 
     ``uia_options`` go to :func:`case_uia` (``spike_day``, ``spike_height``, ``level``).
     """
+    number = check_int("number", number, 1, 3)
     ref = load_reference()
     days = ref["day"].to_numpy()
     return Scenario(
@@ -162,3 +172,36 @@ def sensitivity_inputs(n_days: int = SEASON_DAYS, period: float = 84.0, params: 
     cases["Time-varying DO"] = dict(base, DO=p.DO_min + s * (p.DO_crit - p.DO_min))
     cases["Time-varying UIA"] = dict(base, UIA=p.UIA_crit + s * (p.UIA_max - p.UIA_crit))
     return cases
+
+
+def spike_k1_window(outcomes=((10, 1), (25, 4)), spike_day: int = SPIKE_DAY, params: Params | None = None):
+    """The k1 (%/day) interval ``[lo, hi)`` of a Case 3 spike that kills exactly the given fish.
+
+    ``outcomes`` pairs a stock with the number of its fish that must die on the spike day
+    (the paper's 1 of 10 and 4 of 25). The fractional deaths carried into the spike day
+    from Case 2's background ammonia (``deaths_rule = "accumulate"``) are included. Raises
+    ValueError if no spike satisfies every outcome, or if fish die before the spike.
+    """
+    from .model import daily_deaths, mortality
+
+    p = Params.for_cases() if params is None else params
+    days = np.arange(1, SEASON_DAYS + 1)
+    spike_day = check_int("spike_day", spike_day, 1, SEASON_DAYS)
+    uia = case_uia(2, days)
+    lo, hi = 0.0, p.Z
+    for n, dead in outcomes:
+        n, dead = check_int("n_fish", n, 1), check_int("deaths", dead, 0, n)
+        alive, carry = n, 0.0
+        for u in uia[: spike_day - 1]:
+            d, carry = daily_deaths(alive, u, p, carry)
+            alive -= int(d)
+        if alive != n:
+            raise ValueError(f"{n - alive} of {n} fish die before day {spike_day}")
+        if p.deaths_rule == "floor":
+            carry = 0.0
+        # whole deaths of the spike day: floor(carry + n k1/100) == dead
+        lo = max(lo, 100.0 * (dead - carry) / n)
+        hi = min(hi, 100.0 * (dead + 1 - carry) / n)
+    if not lo < hi:
+        raise ValueError(f"no spike kills exactly {outcomes}: the windows do not overlap")
+    return lo, hi

@@ -48,9 +48,10 @@ def simulate(scenario: Scenario, controller: Controller, params: Params | None =
     """Run ``controller`` on ``scenario`` for the whole season and return a :class:`Result`.
 
     Each day: the controller observes the morning state and decides f (and, for MPC2, the
-    water quality); the plant integrates the day; floor(p k1/100) fish die at its end. A
-    population that dies out ends the season early: later rows have no fish, no food.
-    ``params`` defaults to the scenario's parameters.
+    water quality); the plant integrates the day; the day's deaths (accumulated fractional
+    deaths, :func:`fishlib.model.daily_deaths`) die at its end. A population that dies out
+    ends the season early: later rows have no fish, no food. ``params`` defaults to the
+    scenario's parameters. A state that becomes non-finite raises ValueError naming the day.
     """
     if not isinstance(scenario, Scenario):
         raise ValueError(f"scenario must be a fishlib Scenario, got {type(scenario).__name__}")
@@ -61,7 +62,7 @@ def simulate(scenario: Scenario, controller: Controller, params: Params | None =
     alive_col = np.zeros(nd, dtype=np.int64)
     deaths_col = np.zeros(nd, dtype=np.int64)
     status = np.full(nd, "ok", dtype=object)
-    xi, alive = scenario.w0 * scenario.n_fish, scenario.n_fish
+    xi, alive, carry = scenario.w0 * scenario.n_fish, scenario.n_fish, 0.0
     for i in range(nd):
         w = xi / alive if alive > 0 else 0.0
         cols["weight_g"][i], cols["biomass_g"][i], alive_col[i] = w, xi, alive
@@ -76,7 +77,11 @@ def simulate(scenario: Scenario, controller: Controller, params: Params | None =
         T = obs.T if d.T is None else d.T
         DO = obs.DO if d.DO is None else d.DO
         UIA = obs.UIA if d.UIA is None else d.UIA
-        xi, alive_new, deaths = step_day(xi, alive, d.f, T, DO, UIA, p)
+        try:
+            xi, alive_new, deaths, carry = step_day(xi, alive, d.f, T, DO, UIA, p, carry=carry)
+        except ValueError as exc:  # a non-finite state: stop, never report NaN as "alive at 0 g"
+            name = getattr(controller, "name", type(controller).__name__)
+            raise ValueError(f"day {i + 1} of {scenario.name} under {name}: {exc}") from None
         xi, deaths = float(xi), int(deaths)
         alive = int(alive_new)
         cols["f"][i], cols["T"][i], cols["DO"][i], cols["UIA"][i] = d.f, T, DO, UIA

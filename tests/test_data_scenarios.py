@@ -31,12 +31,20 @@ def test_missing_and_malformed_data_files(tmp_path):
 
 
 def test_case_spike_kills_1_of_10_and_4_of_25():
-    for n, dead in ((10, 1), (25, 4)):
-        r = fl.simulate(fl.case(3, n_fish=n), BangBang())
-        assert r.summary["deaths"] == dead
-        assert r.trajectory.loc[r.trajectory.day == 75, "deaths"].item() == dead
-    for c in (1, 2):
-        assert fl.simulate(fl.case(c), BangBang()).summary["deaths"] == 0
+    # deaths on the spike day are the paper's; the accumulated background deaths come later,
+    # on the day the carried fractions add up to a whole fish (Case 1: 10 x 0.0378 %/day x 265 days)
+    expected = {(3, 10): [[75, 1], [137, 1]], (3, 25): [[75, 4], [141, 1], [282, 1]],
+                (1, 10): [[265, 1]], (2, 10): [[276, 1]]}
+    for (c, n), days in expected.items():
+        t = fl.simulate(fl.case(c, n_fish=n), BangBang()).trajectory
+        assert t.loc[t.deaths > 0, ["day", "deaths"]].values.tolist() == days
+    lo, hi = fl.scenarios.spike_k1_window()
+    assert lo == pytest.approx(13.2203, abs=1e-4) and hi == pytest.approx(17.2203, abs=1e-4)
+    assert lo < fl.scenarios.SPIKE_K1 < hi and abs(fl.scenarios.SPIKE_K1 - (lo + hi) / 2) < 0.05
+    floor = fl.Params.for_cases(deaths_rule="floor")
+    assert fl.scenarios.spike_k1_window(params=floor) == (16.0, 20.0)
+    for c, n, dead in ((3, 10, 1), (3, 25, 3), (1, 10, 0), (2, 10, 0)):  # the floor rule: no background deaths
+        assert fl.simulate(fl.case(c, n_fish=n, params=floor), BangBang()).summary["deaths"] == dead
     uia = fl.case(2).UIA
     assert uia.max() < 0.06 and uia.min() > 0
 
@@ -81,7 +89,8 @@ def test_extinct_population_ends_cleanly():
     r = fl.simulate(sc, Constant(1.0))
     assert np.isfinite(r.trajectory["weight_g"]).all()
     assert (r.trajectory["weight_g"] >= 0).all()
-    assert r.summary["deaths"] == 2  # floor(1 * k1 / 100) = 0: the last fish survives the printed model
+    assert r.summary["deaths"] == 3  # 2 on day 1, the last fish on day 2 (accumulated fractional deaths)
+    assert r.trajectory["deaths"].tolist()[:3] == [2, 1, 0] and r.summary["final_weight_g"] == 0.0
 
 
 def test_same_inputs_identical_results():

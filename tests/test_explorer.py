@@ -72,14 +72,15 @@ def test_grid_keys_shapes_and_values(small):
                                                atol=0.05 + 1e-9)
                     assert run["s"]["deaths"] == res.summary["deaths"]
                     assert run["alive"][0] == [1, grid["n_fish"][k]]
-    # the paper's spike kills 1 of 10 fish at the end of day 75, none of 1 and none without a spike
-    assert grid["runs"]["Bang-bang"][0][1][1]["alive"] == [[1, 10], [76, 9]]
+    # the paper's spike kills 1 of 10 fish at the end of day 75, none of 1; the accumulated
+    # fractional deaths of the background ammonia one more on day 137 (day 276 without a spike)
+    assert grid["runs"]["Bang-bang"][0][1][1]["alive"] == [[1, 10], [76, 9], [138, 8]]
     assert grid["runs"]["Bang-bang"][0][1][0]["alive"] == [[1, 1]]
-    assert grid["runs"]["Bang-bang"][0][0][1]["alive"] == [[1, 10]]
+    assert grid["runs"]["Bang-bang"][0][0][1]["alive"] == [[1, 10], [277, 9]]
     s = ex.grid_summary(grid, level=0, spike=1, fish=1)
     assert list(ex.grid_summary(grid, 0, 1).n_fish) == [1, 1, 10, 10]
     assert ex.default_indices(grid) == dict(level=0, spike=1, fish=1)
-    assert list(s.controller) == ["Bang-bang", "PID"] and (s.deaths == 1).all()
+    assert list(s.controller) == ["Bang-bang", "PID"] and (s.deaths == 2).all()
 
 
 def test_grid_rejects_unknown_controller():
@@ -163,11 +164,11 @@ def test_live_explorer_updates():
     pytest.importorskip("ipywidgets")
     ui = ex.live_explorer(controllers={"Bang-bang": BangBang, "PID": PID})
     first = ui.image.value
-    assert first[:4] == b"\x89PNG" and "1/10" in ui.summary.value
+    assert first[:4] == b"\x89PNG" and "2/10" in ui.summary.value  # the spike's one, one of background
     ui.w_fish.value = 25
     assert "/25" in ui.summary.value and ui.image.value != first
-    ui.w_height.value = 0.0  # no spike: nobody dies
-    assert "0/25" in ui.summary.value
+    ui.w_height.value = 0.0  # no spike: only the accumulated background deaths (Case 2)
+    assert "2/25" in ui.summary.value
     ui.w_controller.value = "PID"
     r = simulate(case(2, n_fish=25), PID())
     assert f"{r.summary['rmse_pct']:.2f} %" in ui.summary.value

@@ -56,12 +56,16 @@ def test_factors_stay_in_unit_interval(T, DO, uia):
 
 @settings(max_examples=100, deadline=None)
 @given(xi=st.floats(0, 1e5), n=st.integers(1, 200), f=st.floats(0, 1), T=st.floats(15, 45),
-       DO=st.floats(0, 10), uia=st.floats(0, 2), growth=st.sampled_from(["printed", "per_capita"]))
-def test_day_step_never_negative_and_population_never_grows(xi, n, f, T, DO, uia, growth):
+       DO=st.floats(0, 10), uia=st.floats(0, 2), growth=st.sampled_from(["printed", "per_capita"]),
+       carry=st.floats(0, 0.999999))
+def test_day_step_never_negative_and_population_never_grows(xi, n, f, T, DO, uia, growth, carry):
     p = P.replace(growth=growth)
-    new, alive, deaths = model.step_day(xi, n, f, T, DO, uia, p)
+    new, alive, deaths, carry_next = model.step_day(xi, n, f, T, DO, uia, p, carry=carry)
     assert np.isfinite(new) and new >= 0
     assert 0 <= alive <= n and deaths == n - alive
+    assert 0 <= carry_next < 1
+    if alive > 0:  # conservation: carried in + expected today = died + carried out
+        assert carry + n * float(model.mortality(uia, p)) / 100 == pytest.approx(deaths + carry_next, abs=1e-8)
     if alive == 0:
         assert new == 0
 
@@ -122,7 +126,9 @@ def test_population_of_one_equals_individual_model_without_mortality():
 
 def test_per_capita_growth_does_not_depend_on_population_printed_does():
     f, T, DO, UIA = (np.ones(100), np.full(100, 29.7), np.full(100, 5.0), np.zeros(100))
-    pc = P.replace(growth="per_capita")
+    # the floor rule: with accumulated deaths, one of the 50 fish dies of the background k1
+    # (50 x 0.025 %/day x 100 days) and its death moves the mean weight
+    pc = P.replace(growth="per_capita", deaths_rule="floor")
     w1, _ = model.simulate_open_loop(6.24, f, T, DO, UIA, n_fish=1, params=pc)
     w50, _ = model.simulate_open_loop(6.24, f, T, DO, UIA, n_fish=50, params=pc)
     np.testing.assert_allclose(w1, w50, rtol=1e-12)
@@ -138,27 +144,33 @@ def test_first_day_growth_matches_hand_computation():
     assert float(model.biomass_rate(w, 1, 1.0, 29.7, 5.0, 0.0, P)) == pytest.approx(expected, rel=1e-12)
 
 
-def test_daily_deaths_floor():
+def test_daily_deaths_floor_rule():
     k1 = model.mortality(0.6543, P)  # ~18 %/day
-    assert model.daily_deaths(np.int64(10), 0.6543, P) == 1
-    assert model.daily_deaths(np.int64(25), 0.6543, P) == 4
-    assert model.daily_deaths(np.int64(1), 5.0, P) == 0  # k1 < 100: the last fish never dies by floor
+    pf = P.replace(deaths_rule="floor")
+    assert model.daily_deaths(np.int64(10), 0.6543, pf) == (1, 0.0)
+    assert model.daily_deaths(np.int64(25), 0.6543, pf)[0] == 4
+    assert model.daily_deaths(np.int64(1), 5.0, pf)[0] == 0  # k1 < 100: the last fish never dies by floor
     assert 17.5 < k1 < 18.5
+    # accumulated (the default): the same day with nothing carried kills as many, and carries the rest
+    d, c = model.daily_deaths(np.int64(10), 0.6543, P)
+    assert d == 1 and c == pytest.approx(10 * k1 / 100 - 1, rel=1e-12)
 
 
 def test_extinction_ends_cleanly():
     p = P.replace(Z=99.9)
-    xi, alive, deaths = model.step_day(100.0, np.int64(2), 1.0, 29.7, 5.0, 5.0, p.replace(Z=99.41))
-    assert alive == 1 and deaths == 1
+    xi, alive, deaths, carry = model.step_day(100.0, np.int64(2), 1.0, 29.7, 5.0, 5.0, p.replace(Z=99.41), carry=0.0)
+    assert alive == 1 and deaths == 1 and carry == pytest.approx(2 * 0.9941 - 1, abs=1e-6)
+    xi, alive, deaths, carry = model.step_day(xi, alive, 1.0, 29.7, 5.0, 5.0, p.replace(Z=99.41), carry=carry)
+    assert alive == 0 and deaths == 1 and carry == 0.0 and xi == 0.0
     w, alive = model.simulate_open_loop(6.24, np.ones(5), np.full(5, 29.7), np.full(5, 5.0), np.full(5, 3.0),
                                         n_fish=10, params=p)
-    assert np.isfinite(w).all() and (w >= 0).all()
+    assert np.isfinite(w).all() and (w >= 0).all() and alive[-1] == 0
 
 
 def test_deaths_only_mortality_reading_keeps_mean_weight_through_a_death():
     p = P.replace(mortality_term="deaths")
     # without growth (f = 0, catabolism negligible over a day is not zero: compare with no-death day)
-    xi_spike, alive, deaths = model.step_day(1000.0, np.int64(10), 0.5, 29.7, 5.0, 0.6543, p)
+    xi_spike, alive, deaths, _ = model.step_day(1000.0, np.int64(10), 0.5, 29.7, 5.0, 0.6543, p, carry=0.0)
     xi_calm = model.step_biomass(1000.0, 10, 0.5, 29.7, 5.0, 0.6543, p)
     assert deaths == 1 and alive == 9
     assert xi_spike / alive == pytest.approx(xi_calm / 10, rel=1e-12)

@@ -105,7 +105,7 @@ def test_solvers_agree_in_closed_loop():
 def test_mpc1_case1_closed_loop():
     r = fl.simulate(fl.case(1), MPC1())
     tr = r.trajectory
-    assert r.summary["deaths"] == 0 and r.summary["failed_solves"] == 0
+    assert r.summary["deaths"] == 1 and r.summary["failed_solves"] == 0  # background ammonia, day 265
     assert (tr["weight_g"] >= 0).all()
     assert tr["f"].between(0.1 - 1e-9, 1 + 1e-9).all()
     # MPC1 saves food against bang-bang at a similar tracking error
@@ -114,10 +114,10 @@ def test_mpc1_case1_closed_loop():
     assert abs(r.summary["rmse_pct"] - bb.summary["rmse_pct"]) < 2.0
 
 
-@pytest.mark.parametrize("n_fish, deaths", [(10, 1), (25, 4)])
-def test_mpc1_case3_deaths(n_fish, deaths):
+@pytest.mark.parametrize("n_fish, deaths, total", [(10, 1, 2), (25, 4, 6)])
+def test_mpc1_case3_deaths(n_fish, deaths, total):
     r = fl.simulate(fl.case(3, n_fish=n_fish), MPC1())
-    assert r.summary["deaths"] == deaths
+    assert r.summary["deaths"] == total  # the spike's, plus the accumulated background deaths
     assert r.trajectory.loc[r.trajectory.day == 75, "deaths"].item() == deaths
 
 

@@ -15,7 +15,8 @@ def test_feeding_only_controllers_deaths_and_weights(classic):
     table, res = classic
     for (case, label, n), r in res.items():
         assert (r.trajectory["weight_g"] >= 0).all()
-        expected = {("Case 3", 10): 1, ("Case 3", 25): 4}.get((case, n), 0)
+        # deaths depend on the UIA profile only (accumulated: the spike's 1 and 4, plus background)
+        expected = {("Case 1", 10): 1, ("Case 2", 10): 1, ("Case 3", 10): 2, ("Case 3", 25): 6}[(case, n)]
         assert r.summary["deaths"] == expected, (case, label, n)
 
 
@@ -47,10 +48,12 @@ def test_paper_table_is_data_not_results():
 
 
 def test_sensitivity_table_against_open_loop():
-    from fishlib import studies
+    from fishlib import params as fl_params, studies
 
     t = studies.sensitivity_table()
-    assert t.loc[t.case == "Time-varying UIA", "deaths"].item() == 9  # floor rule spares the last fish
+    assert t.loc[t.case == "Time-varying UIA", "deaths"].item() == 10  # the last fish dies too (9 by floor)
+    floor = studies.sensitivity_table(params=fl_params.Params(deaths_rule="floor"))
+    assert floor.loc[floor.case == "Time-varying UIA", "deaths"].item() == 9
     assert (t.loc[t.case != "Time-varying UIA", "deaths"] == 0).all()
     # f and DO swings move the anabolism by the same factor, so they give the same season
     f = t.loc[t.case == "Time-varying f", "weight_g"].item()

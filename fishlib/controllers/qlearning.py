@@ -53,6 +53,7 @@ from pathlib import Path
 import numpy as np
 
 from ..checks import check_int, check_real
+from ..data import SEASON_DAYS
 from .base import Controller, Decision, Observation
 
 GRIDS = ("uniform", "variable")
@@ -168,9 +169,13 @@ class QLearning(Controller):
 
         self.levels = check_levels(DEFAULT_FEED_LEVELS if feed_levels is None else feed_levels)
         self.lam = check_lam(DEFAULT_LAM if lam is None else lam)
-        # Validate the grid now (bad arguments fail at construction); n_days is set by train.
-        self.grid_config = dict(n_error=n_error, error_range=error_range, kind=grid, power=power, n_time=n_time)
-        Grid(**self.grid_config, n_days=max(336, check_int("n_time", n_time, 1)))
+        # Validate the grid now (bad arguments fail at construction); n_days is set by train,
+        # which checks n_time against the scenario's season again.
+        n_time = check_int("n_time", n_time, 1, SEASON_DAYS)
+        self.grid_config = dict(n_error=check_int("n_error", n_error, 2), error_range=error_range, kind=grid,
+                                power=power, n_time=n_time)
+        g = Grid(**self.grid_config, n_days=SEASON_DAYS)
+        self.grid_config.update(error_range=g.error_range, power=g.power)
         self.alpha = check_real("alpha", alpha, 0.0, 1.0, lo_open=True)
         self.alpha_end = check_real("alpha_end", alpha_end, 0.0, self.alpha)
         self.gamma = check_real("gamma", gamma, 0.0, 1.0, hi_open=True)
@@ -306,27 +311,127 @@ class QLearning(Controller):
         f = np.where((self.Q != 0).any(axis=1), f, np.nan)
         return f.reshape(self.grid.shape)
 
-    def save(self, path) -> Path:
-        """Write the Q-table and its configuration to a small ``.npz`` file."""
+    #: Version of the file layout written by :meth:`save`.
+    FILE_FORMAT = 2
+    _FLOATS = ("lam", "alpha", "alpha_end", "gamma", "eps_start", "eps_end", "explore_fraction", "error_range",
+               "power", "train_time_s")
+    _INTS = ("n_envs", "n_error", "n_time", "n_days", "env_steps", "file_format")
+
+    def save(self, path, overwrite: bool = False) -> Path:
+        """Write the Q-table, every hyperparameter and the training history to an ``.npz`` file.
+
+        ``.npz`` is appended to a path without it; the written path is returned. The file
+        is written to a temporary file beside it and moved into place with ``os.replace``,
+        so a failure mid-save leaves any previous file intact. An existing file raises
+        FileExistsError unless ``overwrite=True``.
+        """
+        import contextlib
+        import os
+        import tempfile
+
         self._require_trained()
+        if not isinstance(overwrite, bool):
+            raise ValueError(f"overwrite must be True or False, got {overwrite!r}")
         path = Path(path)
+        if path.suffix != ".npz":
+            path = path.with_name(path.name + ".npz")
+        if path.exists() and not overwrite:
+            raise FileExistsError(f"{path} exists; pass overwrite=True to replace it")
         cfg = self.grid.config()
-        np.savez_compressed(path, Q=self.Q, levels=self.levels, lam=self.lam, alpha=self.alpha, gamma=self.gamma,
-                            pop_edges=cfg.pop("pop_edges"), grid=np.array(str(cfg.pop("kind"))),
-                            **{k: np.asarray(v) for k, v in cfg.items()})
-        return path if path.suffix == ".npz" else path.with_name(path.name + ".npz")
+        arrays = dict(file_format=self.FILE_FORMAT, Q=self.Q, levels=self.levels, pop_edges=cfg.pop("pop_edges"),
+                      grid=np.array(str(cfg.pop("kind"))), shaping=np.array(self.shaping),
+                      trained_on=np.array(str(self.trained_on)), env_steps=self.env_steps,
+                      train_time_s=self.train_time_s, **cfg)
+        for name in ("lam", "alpha", "alpha_end", "gamma", "eps_start", "eps_end", "explore_fraction", "n_envs"):
+            arrays[name] = getattr(self, name)
+        hist = self.history
+        arrays["history_columns"] = np.array([str(c) for c in hist.columns])
+        for c in hist.columns:
+            arrays[f"history_{c}"] = hist[c].to_numpy()
+        arrays = {k: np.asarray(v) for k, v in arrays.items()}
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+        try:
+            with os.fdopen(fd, "wb") as fh:
+                np.savez_compressed(fh, **arrays)
+                fh.flush()
+                os.fsync(fh.fileno())
+            os.replace(tmp, path)
+        except BaseException:
+            with contextlib.suppress(FileNotFoundError):
+                os.unlink(tmp)
+            raise
+        return path
 
     @classmethod
     def load(cls, path) -> "QLearning":
-        """A trained controller from a file written by :meth:`save`."""
-        with np.load(path, allow_pickle=False) as z:
-            ql = cls(feed_levels=z["levels"], grid=str(z["grid"]), n_error=int(z["n_error"]),
-                     error_range=float(z["error_range"]), power=float(z["power"]), n_time=int(z["n_time"]),
-                     alpha=float(z["alpha"]), gamma=float(z["gamma"]), lam=float(z["lam"]))
-            ql.grid = Grid(**ql.grid_config, n_days=int(z["n_days"]), pop_edges=z["pop_edges"])
-            ql.Q = z["Q"].copy()
-        if ql.Q.shape != (ql.grid.n_states, ql.levels.size):
-            raise ValueError(f"{path}: Q-table shape {ql.Q.shape} does not match its grid")
+        """A trained controller from a file written by :meth:`save`.
+
+        A missing file raises FileNotFoundError; any problem with the file's content (not
+        an ``.npz`` archive, a corrupt archive, a missing key, a value of the wrong type or
+        shape) raises ValueError naming the file and the problem.
+        """
+        import pandas as pd
+
+        path = Path(path)
+        if not path.is_file():
+            raise FileNotFoundError(f"no saved Q-learning agent at {path}")
+        try:
+            z = np.load(path, allow_pickle=False)
+        except Exception as exc:  # numpy and zipfile raise several types for garbage
+            raise ValueError(f"{path} is not a readable .npz archive of a saved agent: {exc}") from None
+        if not isinstance(z, np.lib.npyio.NpzFile):
+            raise ValueError(f"{path} is not an .npz archive (it holds one array); save agents with QLearning.save")
+        try:
+            with z:
+                data = {k: z[k] for k in z.files}
+        except Exception as exc:
+            raise ValueError(f"{path} is not a readable .npz archive (corrupt member): {exc}") from None
+
+        def get(key):
+            if key not in data:
+                raise ValueError(f"{path}: missing key {key!r}; not a file written by QLearning.save "
+                                 f"(format {cls.FILE_FORMAT})")
+            return data[key]
+
+        def scalar(key, kinds):
+            arr = get(key)
+            if arr.shape != () or arr.dtype.kind not in kinds:
+                raise ValueError(f"{path}: {key} must be a single {'number' if 'f' in kinds else 'value'}, got {arr!r}")
+            return arr[()]
+
+        num = {k: float(scalar(k, "fiu")) for k in cls._FLOATS}
+        num.update({k: int(scalar(k, "iu")) for k in cls._INTS})
+        if num["file_format"] != cls.FILE_FORMAT:
+            raise ValueError(f"{path}: file format {num['file_format']}, this fishlib reads {cls.FILE_FORMAT}")
+        shaping = scalar("shaping", "b")
+        grid, trained_on = str(scalar("grid", "U")), str(scalar("trained_on", "U"))
+        levels, pop_edges, Q = get("levels"), get("pop_edges"), get("Q")
+        for key, arr, ndim in (("levels", levels, 1), ("pop_edges", pop_edges, 1), ("Q", Q, 2)):
+            if arr.ndim != ndim or arr.dtype.kind not in "fiu":
+                raise ValueError(f"{path}: {key} must be a {ndim}-D array of numbers, got shape {arr.shape}, "
+                                 f"dtype {arr.dtype}")
+        try:
+            ql = cls(feed_levels=levels, grid=grid, n_error=num["n_error"], error_range=num["error_range"],
+                     power=num["power"], n_time=num["n_time"], alpha=num["alpha"], alpha_end=num["alpha_end"],
+                     gamma=num["gamma"], lam=num["lam"], eps_start=num["eps_start"], eps_end=num["eps_end"],
+                     explore_fraction=num["explore_fraction"], n_envs=num["n_envs"], shaping=bool(shaping))
+            ql.grid = Grid(**ql.grid_config, n_days=num["n_days"], pop_edges=pop_edges)
+        except ValueError as exc:
+            raise ValueError(f"{path}: {exc}") from None
+        if Q.shape != (ql.grid.n_states, ql.levels.size):
+            raise ValueError(f"{path}: Q-table shape {Q.shape} does not match its grid and levels "
+                             f"({ql.grid.n_states}, {ql.levels.size})")
+        if not np.isfinite(Q).all():
+            raise ValueError(f"{path}: the Q-table holds NaN or inf")
+        columns = get("history_columns")
+        if columns.ndim != 1 or columns.dtype.kind != "U":
+            raise ValueError(f"{path}: history_columns must be a 1-D array of names, got {columns!r}")
+        hist = {str(c): get(f"history_{c}") for c in columns}
+        if any(v.ndim != 1 for v in hist.values()) or len({v.size for v in hist.values()}) > 1:
+            raise ValueError(f"{path}: the history columns must be 1-D arrays of one length")
+        ql.Q = Q.astype(float, copy=True)
+        ql.history = pd.DataFrame(hist)
+        ql.trained_on, ql.env_steps, ql.train_time_s = trained_on, num["env_steps"], num["train_time_s"]
         return ql
 
     def __repr__(self) -> str:
