@@ -158,3 +158,93 @@ def switch_day_vs_swing(amplitudes=(0.0, 2.0, 3.0, 4.0, 4.32, 5.0)) -> pd.DataFr
     return pd.DataFrame({"T_amp_degC": amplitudes,
                          "first day f < 1": [first_reduced_feeding_day(replace(CASE_WATER, T_amp=a))
                                              for a in amplitudes]})
+
+
+DEATHS_RULES = ("floor", "accumulate")
+#: The Case 3 spike (k1 in %/day) the floor rule was paired with: the middle of its window
+#: [16, 20) (``scenarios.spike_k1_window``), so that its runs are the book's tables before
+#: the accumulated deaths; the accumulated rule uses ``scenarios.SPIKE_K1``.
+FLOOR_SPIKE_K1 = 18.0
+
+
+def deaths_rule_tables(qlearning: bool = True, episodes: int = 4096, seed: int = 0,
+                       progress: bool = True) -> pd.DataFrame:
+    """Tables 1-3 under both readings of INT(p k1): ``floor`` (before) and ``accumulate`` (ours).
+
+    Every run of the paper's tables is simulated twice through the same code, once per
+    ``Params.deaths_rule``: Table 1's five open-loop seasons (10 fish, T_opt = 33 degC),
+    Table 2's feeding controllers (bang-bang, PID, MPC1 and, with ``qlearning``, an agent
+    trained from ``seed`` on each run under that rule) and Table 3's MPC2; Case 3's spike is
+    the middle of each rule's window (k1 = 18 %/day for floor, ``SPIKE_K1`` = 15.2 for
+    accumulate), so both keep the paper's 1 of 10 and 4 of 25 on the spike day. Returns one row
+    per run: table, case, controller, n_fish, and for each rule deaths, rmse_pct, food_g
+    (Tables 2-3) or the final total weight_g (Table 1), suffixed ``_floor`` and
+    ``_accumulate``.
+    """
+    from .controllers.qlearning import QLearning
+    from .progress import tqdm
+    from .results import TABLE2_RUNS, default_controllers
+    from .studies import sensitivity_table
+
+    rows = {}
+
+    def put(key, rule, **values):
+        rows.setdefault(key, {"table": key[0], "case": key[1], "controller": key[2], "n_fish": key[3]})
+        rows[key].update({f"{k}_{rule}": v for k, v in values.items()})
+
+    ctrls = dict(default_controllers())
+    jobs = [(2, c, n, label, make) for c, n in TABLE2_RUNS for label, make in ctrls.items()]
+    if qlearning:
+        jobs += [(2, c, n, "Q-learning", None) for c, n in TABLE2_RUNS]
+    try:
+        from .controllers import MPC2
+
+        jobs += [(3, 3, n, "MPC2", MPC2) for n in (10, 25)]
+    except ImportError:  # pragma: no cover - MPC needs casadi
+        pass
+    for rule in tqdm(DEATHS_RULES, desc="deaths rules", disable=not progress):
+        t1 = sensitivity_table(n_fish=10, params=Params(deaths_rule=rule))
+        for _, r in t1.iterrows():
+            put((1, r["case"], "open loop", 10), rule, deaths=int(r["deaths"]), weight_g=float(r["weight_g"]))
+        for table, c, n, label, make in tqdm(jobs, desc=f"Tables 2-3 ({rule})", disable=not progress, leave=False):
+            spike = {} if c != 3 or rule != "floor" else {"spike_height": model.uia_for_mortality(FLOOR_SPIKE_K1)}
+            sc = case(c, n_fish=n, params=Params.for_cases(deaths_rule=rule), **spike)
+            ctrl = QLearning().train(sc, episodes=episodes, seed=seed, progress=False) if make is None else make()
+            s = simulate(sc, ctrl).summary
+            put((table, f"Case {c}", label, n), rule, deaths=s["deaths"], rmse_pct=s["rmse_pct"], food_g=s["food_g"])
+    return pd.DataFrame(list(rows.values()))
+
+
+def deaths_rule_effect(tables: pd.DataFrame) -> dict:
+    """Headline numbers of :func:`deaths_rule_tables` for the assumptions chapter's prose."""
+    t2 = tables[tables.table >= 2]
+    d_rmse = t2["rmse_pct_accumulate"] - t2["rmse_pct_floor"]
+    d_food = (t2["food_g_accumulate"] - t2["food_g_floor"]) / t2["food_g_floor"]
+    uia = tables[(tables.table == 1) & (tables.case == "Time-varying UIA")].iloc[0]
+    ql = t2[t2.controller == "Q-learning"]
+    out = {
+        "runs": int(len(t2)),
+        "runs_more_deaths": int((t2["deaths_accumulate"] > t2["deaths_floor"]).sum()),
+        "max_abs_rmse_change": float(d_rmse.abs().max()),
+        "max_abs_food_change_pct": float(100 * d_food.abs().max()),
+        "uia_alive_floor": int(10 - uia["deaths_floor"]),
+        "uia_alive_accumulate": int(10 - uia["deaths_accumulate"]),
+        "uia_weight_floor": float(uia["weight_g_floor"]),
+    }
+    classic = t2[t2.controller != "Q-learning"]
+    out["max_abs_rmse_change_model_based"] = float((classic["rmse_pct_accumulate"]
+                                                    - classic["rmse_pct_floor"]).abs().max())
+    if len(ql):
+        out["ql_max_rmse_change"] = float((ql["rmse_pct_accumulate"] - ql["rmse_pct_floor"]).max())
+    return out
+
+
+def death_days(number: int, n_fish: int = 10, params: Params | None = None) -> list[int]:
+    """Days on which fish die in Case ``number`` (deaths depend on the UIA profile only)."""
+    p = Params.for_cases() if params is None else params
+    alive, carry, days = n_fish, 0.0, []
+    for day, u in enumerate(case(number, n_fish=n_fish, params=p).UIA, start=1):
+        d, carry = model.daily_deaths(alive, u, p, carry)
+        alive -= int(d)
+        days += [day] * int(d)
+    return days

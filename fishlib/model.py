@@ -34,6 +34,7 @@ from types import SimpleNamespace
 
 import numpy as np
 
+from .checks import check_int, check_real
 from .params import Params
 
 # np.maximum/np.minimum propagate NaN (np.fmax(nan, 0) would be 0: a NaN fish "alive at 0 g").
@@ -233,6 +234,7 @@ def simulate_open_loop(w0, f, T, DO, UIA, n_fish=1, params: Params | None = None
     state that becomes non-finite raises ValueError naming the day.
     """
     p = _p(params)
+    w0, n_fish = check_real("w0", w0, 0.0, lo_open=True), check_int("n_fish", n_fish, 1)
     f, T, DO, UIA = (np.asarray(x, float) for x in np.broadcast_arrays(f, T, DO, UIA))
     nd = f.shape[0]
     w = np.empty(nd + 1)
@@ -263,6 +265,5 @@ def psi_max(params: Params | None = None) -> float:
 def uia_for_mortality(k1_percent: float, params: Params | None = None) -> float:
     """Inverse of :func:`mortality`: the UIA (mg/L) at which k1 equals ``k1_percent``."""
     p = _p(params)
-    if not (0 < k1_percent < p.Z):
-        raise ValueError(f"k1_percent must be in (0, Z={p.Z}), got {k1_percent!r}")
+    k1_percent = check_real("k1_percent", k1_percent, 0.0, p.Z, lo_open=True, hi_open=True)
     return p.eta - math.log(p.Z / k1_percent - 1.0) / p.beta

@@ -34,9 +34,13 @@ class Result:
 
 
 def _as_decision(out, controller) -> Decision:
+    if isinstance(out, (bool, np.bool_)):  # True is not a feeding level
+        raise ValueError(f"{controller!r} returned f={out!r}; f must be a number in [0, 1], not a boolean")
     d = out if isinstance(out, Decision) else Decision(f=float(out))
     for name in ("f", "T", "DO", "UIA"):
         val = getattr(d, name)
+        if isinstance(val, (bool, np.bool_)):
+            raise ValueError(f"{controller!r} returned {name}={val!r}; a number is needed, not a boolean")
         if val is not None and not math.isfinite(val):
             raise ValueError(f"{controller!r} returned a non-finite {name}: {val!r}")
     if not (0.0 <= d.f <= 1.0):

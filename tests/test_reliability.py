@@ -336,3 +336,23 @@ def test_load_raises_one_clear_valueerror(agent, tmp_path):
         assert problem.strip().split("'")[0].split()[0] in str(err.value), (problem, str(err.value))
     with pytest.raises(FileNotFoundError, match="nothere"):
         QLearning.load(tmp_path / "nothere.npz")
+
+
+def test_booleans_refused_in_the_model_and_the_loop():
+    class SaysTrue(Controller):
+        def make_step(self, obs):
+            return True
+
+    with pytest.raises(ValueError, match="f"):
+        simulate(case(1), SaysTrue())
+    with pytest.raises(ValueError, match="k1_percent"):
+        model.uia_for_mortality(True)
+    n = 5
+    args = (np.ones(n), np.full(n, 29.7), np.full(n, 5.0), np.zeros(n))
+    with pytest.raises(ValueError, match="w0"):
+        model.simulate_open_loop(True, *args)
+    with pytest.raises(ValueError, match="n_fish"):
+        model.simulate_open_loop(6.24, *args, n_fish=True)
+    with pytest.raises(ValueError, match="n_fish"):
+        model.simulate_open_loop(6.24, *args, n_fish=2.5)
+    assert model.simulate_open_loop(np.float32(6.24), *args, n_fish=np.int64(3))[1][0] == 3
