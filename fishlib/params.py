@@ -17,7 +17,7 @@ in the book's "Assumptions and deviations" chapter):
 * ``rho = 1`` (photoperiod). The paper gives no value; the authors' earlier code made it
   depend on the calendar date the script runs, which is not reproducible.
 * ``mortality_term = "continuous"``: the printed biomass equation removes p (k1/100) xi_a =
-  (k1/100) xi every day, while whole fish die as floor(p k1/100); ``"deaths"`` removes only
+  (k1/100) xi every day, while whole fish die once a day; ``"deaths"`` removes only
   the biomass of the fish that die.
 * ``deaths_rule = "accumulate"``: the paper's INT(p k1) read as whole fish of the
   accumulated fractional deaths (p k1/100 a day, the remainder carried to the next day);

@@ -356,3 +356,15 @@ def test_booleans_refused_in_the_model_and_the_loop():
     with pytest.raises(ValueError, match="n_fish"):
         model.simulate_open_loop(6.24, *args, n_fish=2.5)
     assert model.simulate_open_loop(np.float32(6.24), *args, n_fish=np.int64(3))[1][0] == 3
+
+
+def test_death_days_agree_with_the_closed_loop_and_the_rules_table():
+    from fishlib import assumptions
+
+    for number, n in ((1, 10), (3, 10), (3, 25)):
+        t = simulate(case(number, n_fish=n), BangBang()).trajectory
+        assert assumptions.death_days(number, n) == [d for d, k in zip(t["day"], t["deaths"]) for _ in range(k)]
+    rules = assumptions.death_rules()   # its own loop over the UIA profile
+    acc = rules.set_index(["case", "n_fish"])["accumulate"]
+    assert acc[("Case 3", 25)] == len(assumptions.death_days(3, 25)) == 6
+    assert acc[("Case 1", 10)] == 1 and rules["floor"].tolist() == [0, 0, 0, 0, 1, 3]
