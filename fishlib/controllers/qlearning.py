@@ -10,9 +10,9 @@ Readings we chose where the paper is silent:
   relative tracking error e = (w - w_ref)/w_ref instead of w itself: e is the mean weight
   measured against the day's reference, it is what the reward penalises, and one grid fits
   the whole season (a weight grid would need cells from 6 g to 1.5 kg, most of them unused
-  on any given day). Added to it: the fraction of fish alive (3 bins, only Case 3 loses
-  fish) and, optionally, the time of the season (``n_time`` equal blocks; default 1, i.e.
-  no time feature, see below).
+  on any given day). Added to it: the fraction of fish alive (3 bins; the Case 3 spike
+  and the background ammonia kill fish) and, optionally, the time of the season
+  (``n_time`` equal blocks; default 1, i.e. no time feature, see below).
 * **Actions.** By default two levels, f in {0.1, 1} (bang-bang's). The value of one day's
   feeding is small: under a bang-bang continuation, Q(f=1) - Q(f=0.9) is 0.004-0.009
   (gamma 0.9, Case 1, days 40-110) against 0.03-0.08 for Q(f=1) - Q(f=0.1). With ten
