@@ -150,7 +150,7 @@ class QLearning(Controller):
     alias many states, and there it is not neutral: with ten levels and twelve time blocks
     it helped (greedy RMSE about 20 % instead of 23-27 % in Cases 1-3), with the default two
     levels and no time blocks it costs a little (16.37/16.36/17.33 % instead of
-    16.35/16.33/17.33 %).
+    16.35/16.33/17.33 %; measured with the floor deaths rule, before fish died in Cases 1-2).
 
     After ``train``: ``Q`` (n_states x n_actions), ``history`` (one row per round: episodes
     so far, epsilon, mean return and RMSE % of the exploring seasons, return and RMSE % of
