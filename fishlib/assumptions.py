@@ -79,15 +79,20 @@ def death_rules(n_fish=(10, 25)) -> pd.DataFrame:
     Deaths in the printed model depend only on the UIA profile, not on feeding, so no
     controller is needed. ``floor`` (ours): floor(p k1/100) fish a day; ``round``: the
     nearest integer; ``accumulate``: fractional deaths p k1/100 accumulate and a fish dies
-    each time the sum passes a whole fish.
+    each time the sum passes a whole fish. Case 3's spike is ``SPIKE_K1`` (18 %/day), except
+    for ``accumulate``, which is paired with :data:`ACCUMULATE_SPIKE_K1` (15.2 %/day), the
+    middle of the window in which it kills the paper's 1 of 10 and 4 of 25 on the spike day.
     """
     rows = []
     for number in (1, 2, 3):
-        uia = case(number).UIA
-        k1 = model.mortality(uia, Params.for_cases()) / 100.0
+        k1s = {}
+        for rule in ("floor", "round", "accumulate"):
+            spike = {"spike_height": model.uia_for_mortality(ACCUMULATE_SPIKE_K1)} \
+                if number == 3 and rule == "accumulate" else {}
+            k1s[rule] = model.mortality(case(number, **spike).UIA, Params.for_cases()) / 100.0
         for n in n_fish:
             out = {"case": f"Case {number}", "n_fish": n}
-            for rule in ("floor", "round", "accumulate"):
+            for rule, k1 in k1s.items():
                 p, acc = n, 0.0
                 for k in k1:
                     if rule == "floor":
@@ -158,3 +163,123 @@ def switch_day_vs_swing(amplitudes=(0.0, 2.0, 3.0, 4.0, 4.32, 5.0)) -> pd.DataFr
     return pd.DataFrame({"T_amp_degC": amplitudes,
                          "first day f < 1": [first_reduced_feeding_day(replace(CASE_WATER, T_amp=a))
                                              for a in amplitudes]})
+
+
+DEATHS_RULES = ("floor", "accumulate")
+#: The Case 3 spike (k1 in %/day) the accumulate alternative is paired with: the middle of its
+#: window [13.2, 17.2) (``scenarios.spike_k1_window``), so that it too kills the paper's 1 of 10
+#: and 4 of 25 on the spike day (the default floor rule uses ``scenarios.SPIKE_K1`` = 18, the
+#: middle of [16, 20); 18 would kill 2 of 10 and 5 of 25 under accumulate).
+ACCUMULATE_SPIKE_K1 = 15.2
+
+
+def starved_fish(alive, deaths, UIA, params: Params) -> int:
+    """Fish that the starvation rule killed in a season (biomass 0 g), beyond the deaths rule.
+
+    ``alive`` are the morning counts, ``deaths`` the deaths at each day's end, ``UIA`` the
+    day's ammonia. The deaths rule's own deaths are replayed (with its carry); a day on which
+    more fish died than the rule kills is a starvation day (all the fish died).
+    """
+    carry, starved = 0.0, 0
+    for n, d, u in zip(np.asarray(alive, int), np.asarray(deaths, int), np.asarray(UIA, float)):
+        if n <= 0:
+            break
+        rule, carry = model.daily_deaths(n, u, params, carry)
+        starved += max(int(d) - int(rule), 0)
+    return starved
+
+
+def deaths_rule_tables(qlearning: bool = True, episodes: int = 4096, seed: int = 0,
+                       progress: bool = True) -> pd.DataFrame:
+    """Tables 1-3 under both readings of INT(p k1): ``floor`` (ours) and ``accumulate``.
+
+    Every run of the paper's tables is simulated twice through the same code, once per
+    ``Params.deaths_rule``: Table 1's five open-loop seasons (10 fish, T_opt = 33 degC),
+    Table 2's feeding controllers (bang-bang, PID, MPC1 and, with ``qlearning``, an agent
+    trained from ``seed`` on each run under that rule) and Table 3's MPC2; Case 3's spike is
+    the middle of each rule's window (``SPIKE_K1`` = 18 %/day for floor,
+    :data:`ACCUMULATE_SPIKE_K1` = 15.2 for accumulate), so both keep the paper's 1 of 10 and
+    4 of 25 on the spike day. The starvation rule (biomass 0 g: every fish dies) acts under
+    both. Returns one row per run: table, case, controller, n_fish, and for each rule
+    deaths, starved (the fish the starvation rule killed beyond the deaths rule, see
+    :func:`starved_fish`), rmse_pct, food_g (Tables 2-3) or the final total weight_g
+    (Table 1), suffixed ``_floor`` and ``_accumulate``.
+    """
+    from .controllers.qlearning import QLearning
+    from .progress import tqdm
+    from .results import TABLE2_RUNS, default_controllers
+    from .studies import sensitivity_runs
+
+    rows = {}
+
+    def put(key, rule, **values):
+        rows.setdefault(key, {"table": key[0], "case": key[1], "controller": key[2], "n_fish": key[3]})
+        rows[key].update({f"{k}_{rule}": v for k, v in values.items()})
+
+    ctrls = dict(default_controllers())
+    jobs = [(2, c, n, label, make) for c, n in TABLE2_RUNS for label, make in ctrls.items()]
+    if qlearning:
+        jobs += [(2, c, n, "Q-learning", None) for c, n in TABLE2_RUNS]
+    try:
+        from .controllers import MPC2
+
+        jobs += [(3, 3, n, "MPC2", MPC2) for n in (10, 25)]
+    except ImportError:  # pragma: no cover - MPC needs casadi
+        pass
+    for rule in tqdm(DEATHS_RULES, desc="deaths rules", disable=not progress):
+        p1 = Params(deaths_rule=rule)
+        for name, (u, w, alive) in sensitivity_runs(10, p1).items():
+            starved = starved_fish(alive[:-1], alive[:-1] - alive[1:], np.broadcast_to(u["UIA"], alive[:-1].shape), p1)
+            put((1, name, "open loop", 10), rule, deaths=10 - int(alive[-1]), starved=starved,
+                weight_g=float(w[-1] * alive[-1]))
+        for table, c, n, label, make in tqdm(jobs, desc=f"Tables 2-3 ({rule})", disable=not progress, leave=False):
+            spike = {} if c != 3 or rule == "floor" else {"spike_height": model.uia_for_mortality(ACCUMULATE_SPIKE_K1)}
+            p = Params.for_cases(deaths_rule=rule)
+            sc = case(c, n_fish=n, params=p, **spike)
+            ctrl = QLearning().train(sc, episodes=episodes, seed=seed, progress=False) if make is None else make()
+            r = simulate(sc, ctrl)
+            s, t = r.summary, r.trajectory
+            put((table, f"Case {c}", label, n), rule, deaths=s["deaths"],
+                starved=starved_fish(t["alive"], t["deaths"], t["UIA"], p), rmse_pct=s["rmse_pct"],
+                food_g=s["food_g"])
+    return pd.DataFrame(list(rows.values()))
+
+
+def deaths_rule_effect(tables: pd.DataFrame) -> dict:
+    """Headline numbers of :func:`deaths_rule_tables` for the assumptions chapter's prose:
+    what the accumulate alternative changes against our floor rule, and the starvation rule."""
+    t2 = tables[tables.table >= 2]
+    d_rmse = t2["rmse_pct_accumulate"] - t2["rmse_pct_floor"]
+    d_food = (t2["food_g_accumulate"] - t2["food_g_floor"]) / t2["food_g_floor"]
+    uia = tables[(tables.table == 1) & (tables.case == "Time-varying UIA")].iloc[0]
+    ql = t2[t2.controller == "Q-learning"]
+    out = {
+        "runs": int(len(t2)),
+        "runs_more_deaths": int((t2["deaths_accumulate"] > t2["deaths_floor"]).sum()),
+        "max_abs_rmse_change": float(d_rmse.abs().max()),
+        "max_abs_food_change_pct": float(100 * d_food.abs().max()),
+        "uia_alive_floor": int(10 - uia["deaths_floor"]),
+        "uia_alive_accumulate": int(10 - uia["deaths_accumulate"]),
+        "uia_weight_floor": float(uia["weight_g_floor"]),
+        "all_runs": int(len(tables)),
+        "starved_floor": int(tables["starved_floor"].sum()),
+        "starved_accumulate": int(tables["starved_accumulate"].sum()),
+    }
+    classic = t2[t2.controller != "Q-learning"]
+    out["max_abs_rmse_change_model_based"] = float((classic["rmse_pct_accumulate"]
+                                                    - classic["rmse_pct_floor"]).abs().max())
+    if len(ql):
+        out["ql_max_rmse_change"] = float((ql["rmse_pct_accumulate"] - ql["rmse_pct_floor"]).max())
+    return out
+
+
+def death_days(number: int, n_fish: int = 10, params: Params | None = None, **case_options) -> list[int]:
+    """Days on which fish die in Case ``number`` (deaths depend on the UIA profile only, while
+    the biomass stays above 0 g)."""
+    p = Params.for_cases() if params is None else params
+    alive, carry, days = n_fish, 0.0, []
+    for day, u in enumerate(case(number, n_fish=n_fish, params=p, **case_options).UIA, start=1):
+        d, carry = model.daily_deaths(alive, u, p, carry)
+        alive -= int(d)
+        days += [day] * int(d)
+    return days

@@ -3,7 +3,9 @@
 One step is one day of a :class:`~fishlib.scenarios.Scenario`, with the same day semantics
 as :func:`fishlib.simulate`: the observation is the morning state of day d, the action picks
 a feeding level f_d, the plant (:func:`fishlib.model.step_day`) integrates day d with that
-day's water, then floor(p k1/100) fish die.
+day's water, then the day's deaths die (:func:`fishlib.model.daily_deaths`: floor(p k1/100)
+by default, with the carry of ``deaths_rule="accumulate"`` kept per season), and every fish
+dies once the biomass reaches 0 g (the starvation rule), which terminates the episode.
 
 Reward (paper Sec. 3.4), for the morning state s_t and the day's feeding f::
 
@@ -171,7 +173,8 @@ class FishFeedingEnv(gym.Env):
     the seed of ``reset`` only seeds ``self.np_random``.
 
     **Episode end.** ``terminated`` when the season ends (the day is part of the
-    observation, so the end is a true terminal state) or all fish are dead; never truncated.
+    observation, so the end is a true terminal state) or all fish are dead (by the deaths
+    rule, or starved: biomass 0 g, e.g. under UIA = 1.4 all season); never truncated.
     ``info`` holds the day's ``f``, ``food_g`` (ration of one average fish, R f w, with
     ``params.R``) and ``deaths``.
 
@@ -205,6 +208,7 @@ class FishFeedingEnv(gym.Env):
         self._xi = 0.0
         self._alive = 0
         self._weights: list[float] = []
+        self._carry = 0.0
 
     def _obs(self) -> np.ndarray:
         s = self.scenario
@@ -218,6 +222,7 @@ class FishFeedingEnv(gym.Env):
         self._alive = int(self.scenario.n_fish)
         self._xi = self.scenario.w0 * self._alive
         self._weights = [float(self.scenario.w0)]
+        self._carry = 0.0  # fractional deaths carried from day to day (deaths_rule="accumulate")
         return self._obs(), {}
 
     def step(self, action):
@@ -228,7 +233,8 @@ class FishFeedingEnv(gym.Env):
             raise RuntimeError("step() called on a finished season; call reset()")
         f = float(self.levels[int(action)])
         w = self._xi / self._alive
-        xi, alive, deaths = step_day(self._xi, self._alive, f, s.T[i], s.DO[i], s.UIA[i], self.params)
+        xi, alive, deaths, self._carry = step_day(self._xi, self._alive, f, s.T[i], s.DO[i], s.UIA[i], self.params,
+                                                  carry=self._carry)
         self._xi, self._alive, self._i = float(xi), int(alive), i + 1
         w_next = self._xi / self._alive if self._alive > 0 else 0.0
         self._weights.append(w_next)
@@ -309,6 +315,7 @@ class FishFeedingBatch(VectorEnv):
         self.alive[mask] = s.n_fish
         self.biomass[mask] = s.w0 * s.n_fish
         self.weight[mask] = s.w0
+        self.carry[mask] = 0.0
         self._autoreset[mask] = False
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
@@ -320,6 +327,7 @@ class FishFeedingBatch(VectorEnv):
         self.alive = np.zeros(n, dtype=np.int64)
         self.biomass = np.zeros(n)
         self.weight = np.zeros(n)
+        self.carry = np.zeros(n)   # fractional deaths carried from day to day (deaths_rule="accumulate")
         self._autoreset = np.zeros(n, dtype=bool)
         self._initial(np.ones(n, dtype=bool))
         self.index = 0
@@ -351,7 +359,8 @@ class FishFeedingBatch(VectorEnv):
             raise RuntimeError("advance() called after the season's last day; call reset()")
         f = self.levels[actions]
         living = self.alive > 0
-        xi, alive, _ = step_day(self.biomass, self.alive, f, self._T[i], self._DO[i], self._UIA[i], self.params)
+        xi, alive, _, self.carry = step_day(self.biomass, self.alive, f, self._T[i], self._DO[i], self._UIA[i],
+                                            self.params, carry=self.carry)
         self.biomass, self.alive = xi, alive
         self.weight = np.divide(xi, alive, out=np.zeros_like(xi), where=alive > 0)
         self.index = i + 1
@@ -372,11 +381,12 @@ class FishFeedingBatch(VectorEnv):
         i = self.day
         f = self.levels[a]
         w = self.weight.copy()
-        xi, alive, deaths = step_day(self.biomass, self.alive, f, s.T[np.minimum(i, s.n_days - 1)],
-                                     s.DO[np.minimum(i, s.n_days - 1)], s.UIA[np.minimum(i, s.n_days - 1)],
-                                     self.params)
+        xi, alive, deaths, carry = step_day(self.biomass, self.alive, f, s.T[np.minimum(i, s.n_days - 1)],
+                                            s.DO[np.minimum(i, s.n_days - 1)], s.UIA[np.minimum(i, s.n_days - 1)],
+                                            self.params, carry=self.carry)
         self.biomass = np.where(act, xi, self.biomass)
         self.alive = np.where(act, alive, self.alive)
+        self.carry = np.where(act, carry, self.carry)
         self.weight = np.divide(self.biomass, self.alive, out=np.zeros(n), where=self.alive > 0)
         self.day = np.where(act, i + 1, i)
         r = reward(self.weight, self._ref_arr[np.minimum(self.day, s.n_days - 1)], f, self.lam)

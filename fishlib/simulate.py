@@ -34,9 +34,13 @@ class Result:
 
 
 def _as_decision(out, controller) -> Decision:
+    if isinstance(out, (bool, np.bool_)):  # True is not a feeding level
+        raise ValueError(f"{controller!r} returned f={out!r}; f must be a number in [0, 1], not a boolean")
     d = out if isinstance(out, Decision) else Decision(f=float(out))
     for name in ("f", "T", "DO", "UIA"):
         val = getattr(d, name)
+        if isinstance(val, (bool, np.bool_)):
+            raise ValueError(f"{controller!r} returned {name}={val!r}; a number is needed, not a boolean")
         if val is not None and not math.isfinite(val):
             raise ValueError(f"{controller!r} returned a non-finite {name}: {val!r}")
     if not (0.0 <= d.f <= 1.0):
@@ -49,9 +53,12 @@ def simulate(scenario: Scenario, controller: Controller, params: Params | None =
     """Run ``controller`` on ``scenario`` for the whole season and return a :class:`Result`.
 
     Each day: the controller observes the morning state and decides f (and, for MPC2, the
-    water quality); the plant integrates the day; floor(p k1/100) fish die at its end. A
-    population that dies out ends the season early: later rows have no fish, no food.
-    ``params`` defaults to the scenario's parameters.
+    water quality); the plant integrates the day; the day's deaths die at its end
+    (floor(p k1/100) by default, :func:`fishlib.model.daily_deaths`; every fish dies once the
+    biomass reaches 0 g, :func:`fishlib.model.step_day`). A population that dies out ends
+    the season early: later rows have no fish, no food. ``params`` defaults to the
+    scenario's parameters. A state that becomes non-finite raises ValueError naming the
+    day and the quantity.
 
     The plant is not the model (issue 9), through keyword arguments that default to today's
     loop (plant = model, exact daily weight, the scenario's water):
@@ -107,8 +114,14 @@ def simulate(scenario: Scenario, controller: Controller, params: Params | None =
         T = obs.T if d.T is None else d.T
         DO = obs.DO if d.DO is None else d.DO
         UIA = obs.UIA if d.UIA is None else d.UIA
-        deaths = plant.step(d.f, T, DO, UIA)
-        xi, alive = plant.biomass, plant.alive
+        try:
+            deaths = plant.step(d.f, T, DO, UIA)
+            xi, alive = plant.biomass, plant.alive
+            if not math.isfinite(xi):   # a plant that does not check its own state
+                raise ValueError(f"the biomass became non-finite ({xi!r})")
+        except ValueError as exc:  # a non-finite state: stop, never report NaN as "alive at 0 g"
+            name = getattr(controller, "name", type(controller).__name__)
+            raise ValueError(f"day {i + 1} of {scenario.name} under {name}: {exc}") from None
         cols["f"][i], cols["T"][i], cols["DO"][i], cols["UIA"][i] = d.f, T, DO, UIA
         cols["solve_time_s"][i] = d.solve_time_s
         status[i] = d.status

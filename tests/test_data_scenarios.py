@@ -31,12 +31,32 @@ def test_missing_and_malformed_data_files(tmp_path):
 
 
 def test_case_spike_kills_1_of_10_and_4_of_25():
+    # the floor rule (default): the spike's deaths and no others, as in the paper
     for n, dead in ((10, 1), (25, 4)):
         r = fl.simulate(fl.case(3, n_fish=n), BangBang())
         assert r.summary["deaths"] == dead
         assert r.trajectory.loc[r.trajectory.day == 75, "deaths"].item() == dead
     for c in (1, 2):
         assert fl.simulate(fl.case(c), BangBang()).summary["deaths"] == 0
+    assert fl.scenarios.spike_k1_window() == (16.0, 20.0)
+    assert fl.scenarios.SPIKE_K1 == 18.0
+    # the accumulate alternative: its spike window, and the background deaths come later, on
+    # the day the carried fractions add up to a whole fish (Case 1: 10 x 0.0378 %/day x 265 days)
+    from fishlib.assumptions import ACCUMULATE_SPIKE_K1
+    acc = fl.Params.for_cases(deaths_rule="accumulate")
+    lo, hi = fl.scenarios.spike_k1_window(params=acc)
+    assert lo == pytest.approx(13.2203, abs=1e-4) and hi == pytest.approx(17.2203, abs=1e-4)
+    assert lo < ACCUMULATE_SPIKE_K1 < hi and abs(ACCUMULATE_SPIKE_K1 - (lo + hi) / 2) < 0.05
+    spike = {"spike_height": fl.model.uia_for_mortality(ACCUMULATE_SPIKE_K1)}
+    expected = {(3, 10): [[75, 1], [137, 1]], (3, 25): [[75, 4], [141, 1], [282, 1]],
+                (1, 10): [[265, 1]], (2, 10): [[276, 1]]}
+    for (c, n), days in expected.items():
+        t = fl.simulate(fl.case(c, n_fish=n, params=acc, **(spike if c == 3 else {})), BangBang()).trajectory
+        assert t.loc[t.deaths > 0, ["day", "deaths"]].values.tolist() == days
+    # the default spike of 18 kills one more of each stock on day 75 under accumulate
+    for n, dead in ((10, 2), (25, 5)):
+        t = fl.simulate(fl.case(3, n_fish=n, params=acc), BangBang()).trajectory
+        assert t.loc[t.day == 75, "deaths"].item() == dead
     uia = fl.case(2).UIA
     assert uia.max() < 0.06 and uia.min() > 0
 
@@ -81,7 +101,17 @@ def test_extinct_population_ends_cleanly():
     r = fl.simulate(sc, Constant(1.0))
     assert np.isfinite(r.trajectory["weight_g"]).all()
     assert (r.trajectory["weight_g"] >= 0).all()
-    assert r.summary["deaths"] == 2  # floor(1 * k1 / 100) = 0: the last fish survives the printed model
+    # floor(3 k1/100) = 2 on day 1; floor(k1/100) = 0 would spare the last fish for ever, but its
+    # biomass is eaten away to 0 g and the starvation rule kills it that day
+    t = r.trajectory
+    assert r.summary["deaths"] == 3 and r.summary["final_weight_g"] == 0.0
+    assert t["deaths"].iloc[0] == 2
+    last = int(t.index[t["deaths"] > 0][-1])
+    assert last > 1 and t["deaths"].iloc[last] == 1 and t["biomass_g"].iloc[last] > 0
+    assert (t["status"].iloc[last + 1:] == "no fish").all()
+    # the accumulate alternative: the last fish dies of its carried fraction on day 2
+    acc = fl.simulate(sc.with_(params=fl.Params.for_cases(deaths_rule="accumulate")), Constant(1.0))
+    assert acc.trajectory["deaths"].tolist()[:3] == [2, 1, 0] and acc.summary["final_weight_g"] == 0.0
 
 
 def test_same_inputs_identical_results():

@@ -340,7 +340,8 @@ class MPC1(_MPC):
       ``"persistence"`` holds today's measured water over the whole horizon.
     * Between weighings (``Observation.sampled`` False, see :mod:`fishlib.measurement`) MPC1
       does not use the held sample: it steps its own model (:func:`fishlib.model.step_day`,
-      its ``params``) from yesterday's estimate with the feeding it applied and the water it
+      its ``params``, with their deaths rule and its carry, and the starvation rule) from
+      yesterday's estimate with the feeding it applied and the water it
       measured yesterday, and solves from that mean weight times today's fish count.
       On a weighing day the estimate restarts from the sample.
     * The NLP solver is built once per process for a given configuration and model and
@@ -437,6 +438,7 @@ class MPC1(_MPC):
         Controller.setup(self, scenario, params)
         entry = self._cached(params)
         self.solver, self.cost_function = entry["solver"], entry["cost_function"]
+        self._retry, self._first = None, 0   # MPC1 has no second solver (the shared _solve reads them)
         self._lbx, self._ubx, self._lbg, self._ubg = entry["bounds"]
         self._plan = None
         self._lam_x = np.zeros(self.horizon)
@@ -447,8 +449,9 @@ class MPC1(_MPC):
         self._padded = {k: np.concatenate([np.asarray(getattr(scenario, k), float),
                                            np.full(N + 1, float(getattr(scenario, k)[-1]))])
                         for k in ("T", "DO", "UIA", "reference")}
-        self._estimate = None     # (biomass, fish) the model predicted for this morning
+        self._estimate = None     # (biomass, fish, deaths carry) the model predicted for this morning
         self._applied = None      # yesterday's (f, T, DO, UIA)
+        self._carry = 0.0         # the model's fractional deaths carried into today (deaths_rule="accumulate")
 
     def parameters(self, obs: Observation, biomass_g: float | None = None) -> np.ndarray:
         """The NLP parameter vector of a morning: state, water forecast, reference."""
@@ -465,8 +468,8 @@ class MPC1(_MPC):
         """This morning's biomass as MPC1 sees it: the sample's, or its model's between weighings."""
         if obs.sampled or self._estimate is None or self._applied is None:
             return obs.biomass_g
-        xi, n = self._estimate
-        xi_new, n_new, _ = model.step_day(xi, n, *self._applied, self.params)
+        xi, n, carry = self._estimate
+        xi_new, n_new, _, _ = model.step_day(xi, n, *self._applied, self.params, carry=carry)
         n_new = int(n_new)
         w = float(xi_new) / n_new if n_new > 0 else obs.weight_g
         return w * obs.alive
@@ -498,7 +501,9 @@ class MPC1(_MPC):
         else:
             plan, status, dt = self._solve_lockstep(obs, pvec, x0, *lockstep)
         f = float(plan[0, 0])
-        self._estimate, self._applied = (xi, obs.alive), (f, obs.T, obs.DO, obs.UIA)
+        self._estimate, self._applied = (xi, obs.alive, self._carry), (f, obs.T, obs.DO, obs.UIA)
+        # the deaths rule's carry of the model, advanced with the fish count observed (the plant's)
+        self._carry = float(model.daily_deaths(obs.alive, obs.UIA, self.params, self._carry)[1])
         return Decision(f=f, status=status, solve_time_s=dt)
 
     def __repr__(self) -> str:
