@@ -139,9 +139,9 @@ def biomass_rate(xi, n_alive, f, T, DO, UIA, params: Params | None = None, ops=N
 
 
 def daily_deaths(n_alive, UIA, params: Params | None = None, carry=0.0):
-    """Fish that the deaths rule kills on a day, and the fraction of a fish carried to the next.
+    """Fish that die on a day: floor(p k1(UIA) / 100) by default, our reading of the paper's INT(p k1).
 
-    Returns ``(deaths, carry)``. Our reading of the paper's INT(p k1), ``Params.deaths_rule``:
+    Returns ``(deaths, carry)``, the carry being the fraction of a fish carried to the next day. Our reading of the paper's INT(p k1), ``Params.deaths_rule``:
 
     * ``"floor"`` (default, the paper's printed rule): floor(p k1(UIA)/100) fish die, nothing
       is carried (the returned carry is 0). It reproduces the paper's deaths: none in Cases
