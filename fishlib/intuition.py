@@ -50,7 +50,7 @@ def pid_terms(result: Result, kp: float = 0.1, ki: float = 12.0, kd: float = 0.0
     t = t[t.alive > 0]
     e = (t.reference_g - t.weight_g).to_numpy(float)
     de = np.concatenate([[0.0], np.diff(e)])
-    P, I, D = kp * e, ki * np.cumsum(e), kd * de
+    P, I, D = kp * e, ki * np.cumsum(e), kd * de  # noqa: E741 (the PID terms keep their names)
     return pd.DataFrame({"day": t.day.to_numpy(), "error_g": e, "P": P, "I": I, "D": D, "u": P + I + D,
                          "f": t.f.to_numpy(float)})
 

@@ -17,8 +17,15 @@ in the book's "Assumptions and deviations" chapter):
 * ``rho = 1`` (photoperiod). The paper gives no value; the authors' earlier code made it
   depend on the calendar date the script runs, which is not reproducible.
 * ``mortality_term = "continuous"``: the printed biomass equation removes p (k1/100) xi_a =
-  (k1/100) xi every day, while whole fish die as floor(p k1/100); ``"deaths"`` removes only
+  (k1/100) xi every day, while whole fish die once a day; ``"deaths"`` removes only
   the biomass of the fish that die.
+* ``deaths_rule = "floor"``: the paper's INT(p k1) as printed, floor(p k1/100) fish die each
+  day; it reproduces the paper's deaths (none in Cases 1-2, 1 of 10 and 4 of 25 in Case 3,
+  Table 1's one survivor under time-varying UIA). ``"accumulate"`` (the measured
+  alternative) adds the fractional deaths p k1/100 up from day to day and kills the whole
+  fish of the sum. Under either rule a population whose biomass reaches 0 g is dead (the
+  starvation rule): since Z = 99.41 < 100, floor alone could never kill the last fish. See
+  ``fishlib.model.daily_deaths`` and ``fishlib.model.step_day``.
 * ``growth = "printed"``: anabolism and catabolism act on total biomass (xi**m, xi**n) as the
   paper prints; ``"per_capita"`` sums them over individual fish instead.
 """
@@ -30,6 +37,8 @@ from .checks import check_choice, check_real
 
 GROWTH_FORMS = ("printed", "per_capita")
 MORTALITY_TERMS = ("continuous", "deaths")
+DEATHS_RULES = ("floor", "accumulate")
+_CHOICES = {"growth": GROWTH_FORMS, "mortality_term": MORTALITY_TERMS, "deaths_rule": DEATHS_RULES}
 
 # Sources of the values, for the book's parameter table (Params.table).
 _TABLE = "paper's parameter table (Yang 1998)"
@@ -119,12 +128,16 @@ class Params:
     mortality_term: str = field(default="continuous", metadata={
         "symbol": "", "source": _READING,
         "unit": "-", "doc": "'continuous': biomass loses (k1/100) xi all day as printed; 'deaths': only dead fish remove biomass"})
+    deaths_rule: str = field(default="floor", metadata={
+        "symbol": "", "source": _READING,
+        "unit": "-", "doc": "'floor': floor(p k1/100) fish die a day as printed; 'accumulate': fractional deaths p k1/100 add up day to day, whole fish die"})
 
     def __post_init__(self) -> None:
         for f in fields(self):
-            if f.name in ("growth", "mortality_term"):
+            if f.name in _CHOICES:
                 continue
-            check_real(f"Params.{f.name}", getattr(self, f.name))
+            # numpy scalars are accepted and stored as Python floats; booleans are refused
+            object.__setattr__(self, f.name, check_real(f"Params.{f.name}", getattr(self, f.name)))
         for name in ("h", "m", "n", "k_min", "rho", "kappa", "Z", "beta"):
             check_real(f"Params.{name}", getattr(self, name), 0.0, lo_open=True)
         for name in ("j", "DO_min", "UIA_crit", "eta"):
@@ -140,8 +153,8 @@ class Params:
         if not (self.UIA_crit < self.UIA_max):
             raise ValueError(f"Params needs UIA_crit < UIA_max, got UIA_crit={self.UIA_crit}, UIA_max={self.UIA_max}")
         check_real("Params.R", self.R, 0.0, 1.0, lo_open=True)
-        check_choice("Params.mortality_term", self.mortality_term, MORTALITY_TERMS)
-        check_choice("Params.growth", self.growth, GROWTH_FORMS)
+        for name, choices in _CHOICES.items():
+            check_choice(f"Params.{name}", getattr(self, name), choices)
 
     @classmethod
     def for_cases(cls, **overrides) -> "Params":

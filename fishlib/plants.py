@@ -19,9 +19,12 @@ Plants (what ``simulate(..., plant=...)`` integrates):
   truncated at +/- 3 sd, cv0 = 0.75 / 5.57 = 13.5 %, the day-0 spread of Dampin et al.
   2012), and grows by the individual equation (paper Eq. 1) with the continuous mortality
   term applied to each fish (``-(k1/100) w_i``), so that the sum over fish is the per-capita
-  population equation. floor(p k1/100) fish die at the day's end, as in the population
-  model; *which* fish die is drawn at random (seeded), and a dead fish takes its weight
-  with it. With identical fish it therefore reproduces ``PopulationPlant`` with
+  population equation. The day's deaths of :func:`fishlib.model.daily_deaths` die at the
+  day's end, as in the population model (floor(p k1/100) by default, the carry of
+  ``deaths_rule="accumulate"`` kept from day to day); the starvation rule is per fish: a
+  fish whose weight reaches 0 g dies, and counts among the day's deaths. The other deaths
+  are drawn at random (seeded) among the fish still above 0 g, and a dead fish takes its
+  weight with it. With identical fish it therefore reproduces ``PopulationPlant`` with
   ``growth="per_capita"`` exactly on days without deaths, and always under
   ``mortality_term="deaths"`` (tests check both); under ``"continuous"`` the population
   model keeps the dead fish's biomass on the day they die, the individual plant does not. The printed reading
@@ -44,7 +47,7 @@ from .params import Params
 #: Parameters of the +/- x % box (issue 9): growth coefficient, photoperiod, the two exponents,
 #: fasting catabolism and its temperature coefficient, the optimal temperature.
 BOX_NAMES = ("h", "rho", "m", "n", "k_min", "j", "T_opt")
-_NUMERIC = tuple(f.name for f in fields(Params) if f.name not in ("growth", "mortality_term"))
+_NUMERIC = tuple(f.name for f in fields(Params) if f.name not in ("growth", "mortality_term", "deaths_rule"))
 
 
 def _check_names(names) -> tuple:
@@ -196,15 +199,32 @@ _SCALAR = SimpleNamespace(exp=lambda x: float(np.exp(x)), fmin=min, fmax=max,
                           where=lambda c, a, b: np.asarray(a if c else b), floor=math.floor)
 
 
-def step_day_scalar(xi: float, n_alive: int, f, T, DO, UIA, params: Params):
-    """:func:`fishlib.model.step_day` for Python scalars: (biomass, fish alive, deaths)."""
-    xi_new = float(model.step_biomass(xi, n_alive, f, T, DO, UIA, params, ops=_SCALAR))
+def step_day_scalar(xi: float, n_alive: int, f, T, DO, UIA, params: Params, carry: float = 0.0):
+    """:func:`fishlib.model.step_day` for Python scalars: (biomass, fish alive, deaths, carry).
+
+    The same deaths rule (``params.deaths_rule``, with its ``carry``), the same starvation
+    rule (biomass 0 g: every fish dies) and the same ValueError on a non-finite biomass.
+    """
+    try:
+        xi_new = float(model.step_biomass(xi, n_alive, f, T, DO, UIA, params, ops=_SCALAR))
+    except OverflowError:   # Python floats raise where numpy overflows to inf
+        xi_new = math.inf
+    model.check_finite("biomass", xi_new)
     k1 = float(model.mortality(UIA, params, ops=_SCALAR))
-    deaths = min(int(math.floor(n_alive * k1 / 100.0 + 1e-9)), n_alive)   # as model.daily_deaths
+    expected = n_alive * k1 / 100.0        # as model.daily_deaths
+    if params.deaths_rule == "accumulate":
+        expected = expected + carry
+    deaths = min(int(math.floor(expected + 1e-9)), n_alive)
+    if params.deaths_rule == "accumulate" and n_alive - deaths > 0:
+        carry = min(max(expected - deaths, 0.0), 1.0)
+    else:
+        carry = 0.0
+    if xi_new <= 0.0:                      # the starvation rule
+        deaths, carry = n_alive, 0.0
     alive = n_alive - deaths
     if params.mortality_term == "deaths":
         xi_new = xi_new * alive / max(n_alive, 1)
-    return (xi_new if alive > 0 else 0.0), alive, deaths
+    return (xi_new if alive > 0 else 0.0), alive, deaths, carry
 
 
 class PopulationPlant(Plant):
@@ -220,10 +240,11 @@ class PopulationPlant(Plant):
 
     def reset(self, scenario, rng=None) -> None:
         self.biomass, self.alive = float(scenario.w0 * scenario.n_fish), int(scenario.n_fish)
+        self.carry = 0.0   # fractional deaths carried from day to day (deaths_rule="accumulate")
 
     def step(self, f, T, DO, UIA) -> int:
-        self.biomass, self.alive, deaths = step_day_scalar(self.biomass, self.alive, float(f), float(T), float(DO),
-                                                           float(UIA), self.params)
+        self.biomass, self.alive, deaths, self.carry = step_day_scalar(
+            self.biomass, self.alive, float(f), float(T), float(DO), float(UIA), self.params, self.carry)
         return deaths
 
     def __repr__(self) -> str:
@@ -250,6 +271,7 @@ class IndividualFish(Plant):
         z = np.clip(rng.standard_normal(scenario.n_fish), -3.0, 3.0)
         self.w = scenario.w0 * (1.0 + self.cv0 * z)
         self._rng = rng
+        self.carry = 0.0   # fractional deaths carried from day to day (deaths_rule="accumulate")
 
     @property
     def alive(self) -> int:
@@ -267,17 +289,26 @@ class IndividualFish(Plant):
         p = self.params
         r = model.individual_rate(w, f, T, DO, UIA, p)
         if p.mortality_term == "continuous":  # the printed (k1/100) xi, shared out per fish
-            r = r - model.mortality(UIA, p) / 100.0 * np.fmax(w, 0.0)
+            r = r - model.mortality(UIA, p) / 100.0 * np.maximum(w, 0.0)   # NaN stays NaN
         return r
 
     def step(self, f, T, DO, UIA) -> int:
         if self.w.size == 0:
             return 0
-        w = np.fmax(model.rk4(lambda x: self._rate(x, f, T, DO, UIA), self.w), 0.0)
-        deaths = int(model.daily_deaths(np.int64(w.size), UIA, self.params))
+        with np.errstate(over="ignore", invalid="ignore"):
+            w = np.maximum(model.rk4(lambda x: self._rate(x, f, T, DO, UIA), self.w), 0.0)
+        model.check_finite("weight", w)
+        deaths, self.carry = model.daily_deaths(np.int64(w.size), UIA, self.params, self.carry)
+        starved = np.flatnonzero(w <= 0.0)         # the starvation rule, fish by fish
+        deaths = max(int(deaths), starved.size)
         if deaths:
-            dead = self._rng.choice(w.size, size=deaths, replace=False)
-            w = np.delete(w, dead)
+            others = deaths - starved.size
+            if others:
+                fed = np.flatnonzero(w > 0.0)
+                starved = np.concatenate([starved, self._rng.choice(fed, size=others, replace=False)])
+            w = np.delete(w, starved)
+        if w.size == 0:
+            self.carry = 0.0
         self.w = w
         return deaths
 

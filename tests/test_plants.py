@@ -65,13 +65,57 @@ def test_scalar_plant_step_is_bit_identical_to_step_day():
 
     rng = np.random.default_rng(0)
     readings = [Params.for_cases(), _per_capita(), Params.for_cases(mortality_term="deaths")]
+    readings += [p.replace(deaths_rule="accumulate") for p in readings]
+    starved = 0
     for _ in range(3000):
-        xi, n = rng.uniform(1, 5000), int(rng.integers(1, 40))
+        # a tiny biomass now and then, so that the starvation rule (biomass 0 g) fires
+        xi = rng.uniform(1, 5000) if rng.uniform() < 0.8 else 10.0 ** rng.uniform(-20, -14)
+        n, carry = int(rng.integers(1, 40)), rng.uniform(0, 1)
         u = (rng.uniform(0, 1), rng.uniform(18, 42), rng.uniform(0, 6), rng.choice([rng.uniform(0, 1.5), 0.653]))
         for p in readings:
-            a = step_day(xi, n, *u, p)
-            b = step_day_scalar(xi, n, *map(float, u), p)
-            assert (float(a[0]), int(a[1]), int(a[2])) == b
+            a = step_day(xi, n, *u, p, carry=carry)
+            b = step_day_scalar(xi, n, *map(float, u), p, carry)
+            assert (float(a[0]), int(a[1]), int(a[2]), float(a[3])) == b
+            starved += a[1] == 0 and a[2] == n
+    assert starved > 100
+
+
+def test_population_plant_carries_the_deaths_and_starves_like_step_day():
+    from fishlib.model import step_day
+    from fishlib.plants import PopulationPlant
+
+    toxic = fishlib.case(1, n_fish=10).with_(UIA=np.full(336, 1.4))
+    for rule in ("floor", "accumulate"):
+        p = Params.for_cases(deaths_rule=rule)
+        for sc in (fishlib.case(1, n_fish=25, params=p), toxic.with_(params=p)):
+            plant = PopulationPlant(p)
+            plant.reset(sc)
+            xi, n, carry = sc.w0 * sc.n_fish, sc.n_fish, 0.0
+            for i in range(sc.n_days):
+                if n == 0:
+                    break
+                d = plant.step(1.0, sc.T[i], sc.DO[i], sc.UIA[i])
+                xi, n, dd, carry = step_day(xi, n, 1.0, sc.T[i], sc.DO[i], sc.UIA[i], p, carry=carry)
+                assert (plant.biomass, plant.alive, d, plant.carry) == (float(xi), int(n), int(dd), float(carry))
+        assert n == 0   # the toxic season ends under both rules (floor: the last fish starves)
+
+
+def test_individual_fish_starve_at_zero_weight():
+    # under UIA = 1.4 the floor rule kills 9 of 10 on day 1 and never the last fish; the
+    # continuous mortality term eats it away to 0 g, and then it dies (population model too)
+    p = _per_capita()
+    sc = fishlib.case(1, n_fish=10, params=p).with_(UIA=np.full(336, 1.4))
+    pop = fishlib.simulate(sc, BangBang()).trajectory
+    ind = fishlib.simulate(sc, BangBang(), plant=IndividualFish(p, cv0=0.0), seed=1).trajectory
+    for t in (pop, ind):
+        assert t["alive"].iloc[-1] == 0 and t["deaths"].iloc[0] == 9 and t["deaths"].sum() == 10
+        last = int(t.index[t["deaths"] > 0][-1])
+        assert last > 20 and (t["status"].iloc[last + 1:] == "no fish").all()
+    # a plant step: the fish at 0 g die first and count among the rule's deaths
+    plant = IndividualFish(p, cv0=0.0)
+    plant.reset(fishlib.case(1, n_fish=4, params=p), np.random.default_rng(0))
+    plant.w = np.array([1e-18, 5.0, 1e-18, 6.0])
+    assert plant.step(0.0, 29.7, 5.0, 0.04) == 2 and plant.alive == 2 and (plant.w > 4).all()
 
 
 # --- individual fish ------------------------------------------------------------------
