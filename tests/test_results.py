@@ -67,7 +67,8 @@ def test_paper_table_is_data_not_results():
 
 
 def test_sensitivity_table_against_open_loop():
-    from fishlib import params as fl_params, studies
+    from fishlib import params as fl_params
+    from fishlib import studies
 
     t = studies.sensitivity_table()
     # the floor rule spares the last fish (the paper's one survivor; it does not starve: 2.5 g)
