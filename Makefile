@@ -94,3 +94,11 @@ calibrate: $(STAMP)
 test-extra: $(STAMP)
 	$(BIN)/python -m pip install --quiet -r requirements-extra.txt
 	FISHLIB_PROGRESS=off $(BIN)/python -m pytest -q -m sb3 tests
+
+# The robustness study (issue 9, book/robustness.ipynb): 500 plants per distribution and setting,
+# every controller, on a Dask LocalCluster of 2 workers; writes data/robustness_study.parquet and
+# its timings (data/robustness_study.json). Tens of minutes on 2 shared cores (see data/README.md).
+.PHONY: study
+STUDY_ARGS ?= --plants 500 --dask 2
+study: $(STAMP)
+	FISHLIB_PROGRESS=text $(BIN)/python -m fishlib.robustness $(STUDY_ARGS)

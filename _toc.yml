@@ -17,6 +17,7 @@ parts:
   - caption: Results
     chapters:
       - file: book/results
+      - file: book/robustness
   - caption: Explorer
     chapters:
       - file: book/explorer

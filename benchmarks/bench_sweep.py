@@ -2,7 +2,8 @@
 
 Everything is measured in this run, on Case 1 with 10 fish and a +/- 10 % box of plants:
 
-1. Seasons/s in this process (one core) for bang-bang, PID and MPC1, MPC1 three ways:
+1. Seasons/s in this process (one core) for bang-bang, PID, a trained Q-learning policy, MPC1 with
+   online estimation (``AdaptiveMPC1``, lockstep) and MPC1, MPC1 three ways:
    *before* (the loop as it was: the NLP built every season, one solver call a day),
    *cached* (solver built once per process, one call a day) and *lockstep* (the sweep's
    default: a chunk's MPC1 seasons share one mapped solver call a day), and *compiled*
@@ -24,7 +25,7 @@ import time
 
 
 import fishlib
-from fishlib.controllers import MPC1, PID, BangBang
+from fishlib.controllers import MPC1, PID, AdaptiveMPC1, BangBang, QLearning
 from fishlib.controllers import mpc as mpc_module
 from fishlib.plants import box_plants
 from fishlib.sweep import TIMING_COLUMNS, run_study
@@ -55,6 +56,12 @@ def per_controller(n_plants: int):
     rates["MPC1 cached"] = _rate(lambda: run_study(SC, plants, {"MPC1": MPC1()}, lockstep=False,
                                                     progress=False), n_plants)
     rates["MPC1 lockstep"] = _rate(lambda: run_study(SC, plants, {"MPC1": MPC1()}, progress=False), n_plants)
+    # the robustness study's controllers (issue 9): MPC1 with online estimation (lockstep, its own
+    # solver built once, not timed) and a trained Q-learning policy (trained on 256 episodes, not timed)
+    run_study(SC, plants[:2], {"A": AdaptiveMPC1()}, progress=False)
+    rates["MPC1 adaptive"] = _rate(lambda: run_study(SC, plants, {"A": AdaptiveMPC1()}, progress=False), n_plants)
+    ql = QLearning().train(SC, episodes=256, seed=0, progress=False)
+    rates["Q-learning"] = _rate(lambda: run_study(SC, plants, {"Q": ql}, progress=False), n_plants)
     try:   # compiled NLP functions: compiled once per machine (not timed), then reused
         run_study(SC, plants[:1], {"MPC1": MPC1(compiled=True)}, progress=False)
     except ValueError as exc:

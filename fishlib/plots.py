@@ -35,3 +35,54 @@ def closed_loop(results, water: bool = False, title: str | None = None, dpi: int
         fig.suptitle(title)
     fig.tight_layout()
     return fig
+
+
+def study_boxes(df, metrics=("rmse_pct", "food_g", "fcr"), settings=None, controllers=None, labels=None,
+                dpi: int = 80):
+    """Box plots of a study table (:func:`fishlib.sweep.run_study`): one row per metric, one column per setting.
+
+    ``df`` holds one distribution's rows; every box is one controller's seasons (whiskers at
+    the 5th and 95th percentiles, no outlier marks). Only reads the table.
+    """
+    settings = list(dict.fromkeys(df["setting"])) if settings is None else list(settings)
+    controllers = list(dict.fromkeys(df["controller"])) if controllers is None else list(controllers)
+    labels = labels or {}
+    fig, axes = plt.subplots(len(metrics), len(settings), figsize=(3.6 * len(settings), 2.6 * len(metrics)),
+                             dpi=dpi, squeeze=False, sharey="row")
+    for j, s in enumerate(settings):
+        sub = df[df["setting"] == s]
+        for i, m in enumerate(metrics):
+            ax = axes[i, j]
+            present = [c for c in controllers if (sub["controller"] == c).any()]
+            data = [sub.loc[sub["controller"] == c, m].to_numpy(float) for c in present]
+            ax.boxplot(data, whis=(5, 95), showfliers=False, widths=0.6)
+            ax.set_xticks(range(1, len(present) + 1), present, rotation=60, ha="right", fontsize=7)
+            if j == 0:
+                ax.set_ylabel(labels.get(m, m))
+            if i == 0:
+                ax.set_title(s, fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+def paired_intervals(pdiff, metric: str, settings=None, label: str | None = None, dpi: int = 80):
+    """Mean paired differences against the baseline with their CIs (:func:`fishlib.robustness.paired_differences`).
+
+    One panel per setting; a dot and a bar per controller, a vertical line at zero.
+    """
+    sub = pdiff[pdiff["metric"] == metric]
+    settings = list(dict.fromkeys(sub["setting"])) if settings is None else list(settings)
+    fig, axes = plt.subplots(1, len(settings), figsize=(3.4 * len(settings), 2.8), dpi=dpi, squeeze=False,
+                             sharey=True)
+    for ax, s in zip(axes[0], settings):
+        g = sub[sub["setting"] == s].reset_index(drop=True)
+        y = range(len(g))
+        ax.errorbar(g["mean_diff"], y, xerr=[g["mean_diff"] - g["ci_lo"], g["ci_hi"] - g["mean_diff"]], fmt="o",
+                    ms=4, capsize=3)
+        ax.axvline(0.0, color="k", lw=0.8)
+        ax.set_yticks(list(y), g["controller"], fontsize=8)
+        ax.set_title(s, fontsize=9)
+        ax.set_xlabel(label or metric)
+    axes[0, 0].invert_yaxis()
+    fig.tight_layout()
+    return fig

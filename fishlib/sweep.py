@@ -139,7 +139,7 @@ def _run_chunk(scenario, cells, lockstep=True):
     out, groups = [], {}
     for cell in cells:
         ctrl = own[id(cell[3])]
-        if lockstep and type(ctrl) is MPC1:
+        if lockstep and isinstance(ctrl, MPC1):   # MPC1 and its subclasses (AdaptiveMPC1)
             groups.setdefault(id(ctrl), []).append(cell)
         else:
             out.append((cell[0], _job(scenario, cell, ctrl)))

@@ -3,8 +3,9 @@ from .base import Controller, Decision, Observation
 from .classic import PID, BangBang, Constant
 from .mpc import MPC1, MPC2
 from .policy import PolicyController
+from .adaptive import AdaptiveMPC1
 
-__all__ = ["Controller", "Decision", "Observation", "Constant", "BangBang", "PID", "MPC1", "MPC2", "PolicyController"]
+__all__ = ["Controller", "Decision", "Observation", "Constant", "BangBang", "PID", "MPC1", "MPC2", "PolicyController", "AdaptiveMPC1"]
 from .qlearning import QLearning  # noqa: E402  (imports gymnasium only when training)
 
 __all__ += ["QLearning"]

@@ -438,6 +438,7 @@ class MPC1(_MPC):
         entry = self._cached(params)
         self.solver, self.cost_function = entry["solver"], entry["cost_function"]
         self._lbx, self._ubx, self._lbg, self._ubg = entry["bounds"]
+        self._retry, self._first = None, 0   # MPC1 has no second solver (_MPC.setup is not called)
         self._plan = None
         self._lam_x = np.zeros(self.horizon)
         self._lam_g = np.zeros(0)

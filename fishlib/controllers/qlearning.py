@@ -114,6 +114,31 @@ class Grid:
                     n_time=self.n_time, n_days=self.n_days, pop_edges=self.pop_edges)
 
 
+def stack_params(plants, n: int):
+    """``n`` Params as one namespace of arrays (one entry per season), for the numpy model.
+
+    The model's numpy functions broadcast over parameter arrays as over states, so a batch of
+    seasons can integrate a batch of plants. The readings (growth, mortality_term) must agree.
+    """
+    from ..params import Params
+
+    plants = list(plants)
+    if len(plants) != n or not all(isinstance(p, Params) for p in plants):
+        raise ValueError(f"plant_sampler must return {n} fishlib Params, got {len(plants)} items")
+    out = {}
+    for name in plants[0].__dataclass_fields__:
+        vals = [getattr(p, name) for p in plants]
+        if name in ("growth", "mortality_term"):
+            if len(set(vals)) != 1:
+                raise ValueError(f"plant_sampler's plants must share one {name} reading, got {sorted(set(vals))}")
+            out[name] = vals[0]
+        else:
+            out[name] = np.asarray(vals, float)
+    from types import SimpleNamespace
+
+    return SimpleNamespace(**out)
+
+
 def td_update(Q: np.ndarray, s, a, r, s_next, done, alpha: float, gamma: float) -> None:
     """In place: Q[s,a] += alpha * (mean TD error of the batch entries at (s,a)).
 
@@ -195,12 +220,18 @@ class QLearning(Controller):
         frac = episode / (self.explore_fraction * episodes)
         return max(self.eps_end, self.eps_start + (self.eps_end - self.eps_start) * frac)
 
-    def train(self, scenario, episodes: int = 4096, seed: int = 0, progress: bool = True, params=None) -> "QLearning":
+    def train(self, scenario, episodes: int = 4096, seed: int = 0, progress: bool = True, params=None,
+              plant_sampler=None) -> "QLearning":
         """Learn a Q-table on ``scenario`` from ``episodes`` seasons; returns ``self``.
 
         Episodes run in rounds of ``n_envs`` seasons in lock-step (the last round may be
         smaller). Everything random comes from ``np.random.default_rng(seed)``: the same
         seed gives the same table, bit for bit.
+
+        ``plant_sampler`` (domain randomisation, issue 9): a callable ``(rng, n) -> n Params``;
+        every episode then runs on its own plant, drawn with a generator of its own
+        (``default_rng([seed, 1])``, so the exploration draws are those of the plain training).
+        None (default) trains on ``params`` (or the scenario's) as before.
         """
         from ..progress import tqdm
 
@@ -216,6 +247,9 @@ class QLearning(Controller):
         n_a = self.levels.size
         Q = np.zeros((grid.n_states, n_a))
         rng = np.random.default_rng(seed)
+        if plant_sampler is not None and not callable(plant_sampler):
+            raise ValueError(f"plant_sampler must be None or a callable (rng, n) -> n Params, got {plant_sampler!r}")
+        plant_rng = np.random.default_rng([seed, 1])
         n_fish = float(scenario.n_fish)
         ref = scenario.reference
         rows = []
@@ -232,6 +266,8 @@ class QLearning(Controller):
             eps_row[0] = 0.0  # season 0 of the round is greedy: the learning curve
             greedy_before = Q.argmax(axis=1)
             plant = FishFeedingBatch(scenario, B, self.levels, self.lam, params)
+            if plant_sampler is not None:   # one plant per season of the round (vectorised Params)
+                plant.params = stack_params(plant_sampler(plant_rng, B), B)
             ret = np.zeros(B)
             sq = np.zeros(B)
             s = grid.index((plant.weight - ref[0]) / ref[0], plant.alive / n_fish, 0)

@@ -1,0 +1,402 @@
+"""The robustness study (issue 9): the controllers on plants that are not their model.
+
+Question: when the plant differs from the controllers' model, the weighing is a noisy
+sample and tomorrow's water is not known, which controller still tracks the reference, at
+what food and feed conversion?
+
+Setup, every choice stated:
+
+* **Model.** Every controller's model is the calibrated one (:meth:`fishlib.Params.calibrated`:
+  h and k_min fitted to the measured tilapia, per-capita growth, deaths-only mortality
+  term), on Case 1 with 10 fish and the calibrated Case water
+  (:func:`fishlib.results.calibrated_water`): a model that grows like real fish.
+* **Plants** (what is integrated), three distributions:
+
+  - ``"calibration"``: (h, k_min) drawn from the calibration's Gauss-Newton estimate and
+    covariance (``data/calibrated_parameters.csv``: ``estimate``, ``cov_h``, ``cov_k_min``)
+    by :func:`fishlib.plants.gaussian_plants`; non-positive draws are rejected and redrawn
+    (the normal truncated to h, k_min > 0; with standard errors of 4 % of the estimates,
+    a rejection is a > 20-sigma event and never happens in practice);
+  - ``"box"``: h, rho, m, n, k_min, j and T_opt each uniform in +/- :data:`BOX_REL` (10 %)
+    around the calibrated values (:func:`fishlib.plants.box_plants`): structural error
+    the calibration cannot see;
+  - ``"nominal"``: the model itself, one plant (the reference point).
+* **Settings** (:func:`settings`): ``"model error"`` (the true mean weight every morning, the
+  water known in advance); ``"noisy weighing"`` (a sample of 5 fish weekly, the data's
+  spread, :class:`fishlib.measurement.Sampling`); ``"forecast error"`` (AR(1) water around
+  the Case water with the pond's measured spreads, phi = 0.9, :class:`fishlib.water.WaterModel`;
+  the MPCs' forecast is the seasonal mean). The box plants meet only ``"model error"``
+  (the box is about model error; the noise settings are studied on the calibration's plants).
+* **Controllers** (:func:`study_controllers`): bang-bang; PID with clamping anti-windup;
+  MPC1 (nominal model); MPC1 adaptive (:class:`fishlib.controllers.AdaptiveMPC1`, growth
+  factor by RPEM); Q-learning trained on the nominal model; Q-learning trained with domain
+  randomisation (a new plant every episode from the distribution it is tested on); MPC2 on
+  the first :data:`MPC2_PLANTS` plants of each calibration setting only (seconds a season).
+* **Common random numbers.** :func:`fishlib.sweep.run_study` gives every (plant, setting)
+  pair one SeedSequence shared by all controllers, so the differences are paired.
+
+Presentation: :func:`summary_table` (medians with 5-95 % ranges), :func:`paired_differences`
+(mean paired difference against bang-bang with a seeded percentile bootstrap CI), and
+:func:`check_rows`, which recomputes rows of a committed study and says whether fishlib
+still produces them.
+"""
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .checks import check_int, check_real
+from .params import Params
+from .plants import box_plants, gaussian_plants
+from .sweep import TIMING_COLUMNS, Setting, run_cell, run_study
+
+#: Half-width of the box of plants around the calibrated parameters.
+BOX_REL = 0.10
+DISTRIBUTIONS = ("nominal", "calibration", "box")
+METRICS = ("rmse_pct", "food_g", "fcr", "deaths", "final_biomass_g")
+METRIC_LABELS = {"rmse_pct": "RMSE (%)", "food_g": "food (g/fish)", "fcr": "FCR (-)", "deaths": "deaths",
+                 "final_biomass_g": "final biomass (g)"}
+#: Plants per calibration setting that MPC2 meets (its seasons cost seconds each).
+MPC2_PLANTS = 10
+BASELINE = "bang-bang"
+STUDY_PATH = Path(__file__).resolve().parent.parent / "data" / "robustness_study.parquet"
+
+
+# --- plants ---------------------------------------------------------------------------------
+
+def calibration_moments(path=None) -> tuple[tuple, np.ndarray, np.ndarray]:
+    """(names, mean, covariance) of the calibrated parameters from ``data/calibrated_parameters.csv``.
+
+    The mean is the ``estimate`` column; the covariance the Gauss-Newton ``cov_<name>``
+    columns (one row per parameter).
+    """
+    from .estimation import read_calibration
+
+    t = read_calibration(path)
+    names = tuple(str(n) for n in t["parameter"])
+    missing = [f"cov_{n}" for n in names if f"cov_{n}" not in t.columns]
+    if missing:
+        raise ValueError(f"calibration file has no covariance columns {missing}")
+    mean = t["estimate"].to_numpy(float)
+    cov = t[[f"cov_{n}" for n in names]].to_numpy(float)
+    return names, mean, cov
+
+
+def calibration_plants(n: int, seed=0, path=None) -> list[Params]:
+    """``n`` plants with the calibrated parameters drawn from the calibration's estimate and covariance.
+
+    Every other parameter is :meth:`Params.calibrated`'s. Draws with a non-positive
+    parameter are rejected and redrawn (see :func:`fishlib.plants.gaussian_plants`).
+
+    Parameters
+    ----------
+    n : int
+        Number of plants (>= 1).
+    seed : int, SeedSequence or Generator
+        Seed of the draw.
+    path : path-like, optional
+        The calibration file (default ``data/calibrated_parameters.csv``).
+
+    Returns
+    -------
+    list of Params
+    """
+    names, mean, cov = calibration_moments(path)
+    return gaussian_plants(n, names, mean, cov, base=Params.calibrated(path=path), seed=seed)
+
+
+def calibrated_box_plants(n: int, rel: float = BOX_REL, seed=0) -> list[Params]:
+    """``n`` plants in the +/- ``rel`` box (h, rho, m, n, k_min, j, T_opt) around :meth:`Params.calibrated`."""
+    return box_plants(n, rel, base=Params.calibrated(), seed=seed)
+
+
+def plants(distribution: str, n: int, seed: int = 0) -> list[Params]:
+    """The plants of one of :data:`DISTRIBUTIONS`, drawn from ``SeedSequence([seed, k])`` (k its index)."""
+    if distribution not in DISTRIBUTIONS:
+        raise ValueError(f"distribution must be one of {DISTRIBUTIONS}, got {distribution!r}")
+    n = check_int("n", n, 1)
+    ss = np.random.SeedSequence([check_int("seed", seed, 0), DISTRIBUTIONS.index(distribution)])
+    if distribution == "nominal":
+        return [Params.calibrated()]
+    if distribution == "calibration":
+        return calibration_plants(n, seed=ss)
+    return calibrated_box_plants(n, seed=ss)
+
+
+def plant_sampler(distribution: str):
+    """A ``(rng, n) -> n Params`` draw from ``distribution``, for domain-randomised Q-learning."""
+    if distribution == "calibration":
+        return lambda rng, n: calibration_plants(n, seed=rng)
+    if distribution == "box":
+        return lambda rng, n: calibrated_box_plants(n, seed=rng)
+    raise ValueError(f"plant_sampler needs distribution 'calibration' or 'box', got {distribution!r}")
+
+
+# --- the study ------------------------------------------------------------------------------
+
+def study_scenario():
+    """Case 1, 10 fish, the calibrated model and the calibrated Case water."""
+    from .results import calibrated_water
+    from .scenarios import case
+
+    params = Params.calibrated()
+    return case(1, n_fish=10, water=calibrated_water(params), params=params)
+
+
+def settings(distribution: str = "calibration") -> list[Setting]:
+    """The noise settings a distribution's plants meet (see the module docstring)."""
+    from .measurement import Sampling
+    from .water import WaterModel
+
+    out = [Setting("model error")]
+    if distribution in ("calibration", "nominal"):
+        out += [Setting("noisy weighing", measurement=Sampling(k=5, every=7)),
+                Setting("forecast error", water=WaterModel.pond(around="scenario"))]
+    return out
+
+
+def train_agents(scenario, seed: int = 0, episodes: int = 4096, progress: bool = True) -> dict:
+    """The Q-learning agents: trained on the nominal model, and with domain randomisation per distribution.
+
+    Returns {"nominal": QLearning, "calibration": QLearning, "box": QLearning}; all from ``seed``.
+    """
+    from .controllers import QLearning
+
+    agents = {"nominal": QLearning().train(scenario, episodes=episodes, seed=seed, progress=progress)}
+    for d in ("calibration", "box"):
+        agents[d] = QLearning().train(scenario, episodes=episodes, seed=seed, progress=progress,
+                                      plant_sampler=plant_sampler(d))
+    return agents
+
+
+def study_controllers(distribution: str, agents: dict | None = None) -> dict:
+    """Label -> controller for one distribution (MPC2 is run separately, on a subset)."""
+    from .controllers import MPC1, PID, AdaptiveMPC1, BangBang
+
+    out = {"bang-bang": BangBang(), "PID": PID(anti_windup="clamping"), "MPC1": MPC1(),
+           "MPC1 adaptive": AdaptiveMPC1()}
+    agents = agents or {}
+    if "nominal" in agents:
+        out["Q-learning"] = agents["nominal"]
+    # on the nominal plant: the agent randomised over the calibration's plants (what DR costs there)
+    dr = "calibration" if distribution == "nominal" else distribution
+    if dr in agents:
+        out["Q-learning DR"] = agents[dr]
+    return out
+
+
+CONTROLLERS = ("bang-bang", "PID", "MPC1", "MPC1 adaptive", "Q-learning", "Q-learning DR", "MPC2")
+
+
+def _run_seed(seed: int, distribution: str) -> int:
+    return 3 * seed + DISTRIBUTIONS.index(distribution)
+
+
+def run_robustness(n_plants: int = 500, mpc2_plants: int = MPC2_PLANTS, seed: int = 0, episodes: int = 4096,
+                   client=None, workers=None, progress: bool = True) -> tuple[pd.DataFrame, dict]:
+    """Run the whole study; returns (table, info).
+
+    The table is :func:`fishlib.sweep.run_study`'s, one row per (distribution, plant,
+    setting, controller), with a first column ``distribution``. ``info`` holds the timings
+    (``train_s``, ``sweep_s``, ``mpc2_s``) and the configuration. ``client``/``workers`` go to
+    ``run_study`` (Dask or local processes).
+    """
+    n_plants = check_int("n_plants", n_plants, 1)
+    mpc2_plants = check_int("mpc2_plants", mpc2_plants, 0, n_plants)
+    seed = check_int("seed", seed, 0)
+    from .controllers import MPC2
+
+    sc = study_scenario()
+    t0 = time.perf_counter()
+    agents = train_agents(sc, seed=seed, episodes=episodes, progress=progress)
+    info = {"train_s": time.perf_counter() - t0, "n_plants": n_plants, "mpc2_plants": mpc2_plants, "seed": seed,
+            "episodes": episodes}
+    frames = []
+    t0 = time.perf_counter()
+    kw = dict(client=client, workers=workers, progress=progress)
+    for d in DISTRIBUTIONS:
+        ps = plants(d, n_plants, seed)
+        df = run_study(sc, ps, study_controllers(d, agents), settings(d), seed=_run_seed(seed, d), **kw)
+        frames.append(df.assign(distribution=d))
+    info["sweep_s"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    for d in ("nominal", "calibration"):
+        m = 1 if d == "nominal" else mpc2_plants
+        if m:
+            ps = plants(d, n_plants, seed)[:m]   # the same (plant, setting) seeds as the full sweep
+            df = run_study(sc, ps, {"MPC2": MPC2()}, settings(d), seed=_run_seed(seed, d), **kw)
+            frames.append(df.assign(distribution=d))
+    info["mpc2_s"] = time.perf_counter() - t0
+    out = pd.concat(frames, ignore_index=True)
+    out = out[["distribution"] + [c for c in out.columns if c != "distribution"]]
+    order = {c: i for i, c in enumerate(CONTROLLERS)}
+    out = out.sort_values(["distribution", "setting", "plant", "controller"],
+                          key=lambda s: s.map(order) if s.name == "controller" else
+                          (s.map({d: i for i, d in enumerate(DISTRIBUTIONS)}) if s.name == "distribution" else s),
+                          kind="stable").reset_index(drop=True)
+    return out, info
+
+
+def check_rows(df: pd.DataFrame, rows, seed: int = 0, agents: dict | None = None) -> pd.DataFrame:
+    """Recompute rows of a committed study with today's fishlib; one row per checked row.
+
+    ``rows`` are index labels of ``df``. A Q-learning row needs its trained agent in
+    ``agents`` (keys as :func:`train_agents`'s). Returns columns distribution, plant,
+    setting, controller, stored_rmse_pct, recomputed_rmse_pct and equal (exact equality of
+    every result column except the wall-clock ones).
+    """
+    from .controllers import MPC2
+    from .sweep import RESULT_KEYS
+
+    seed = check_int("seed", seed, 0)
+    sc = study_scenario()
+    out = []
+    for ix in rows:
+        r = df.loc[ix]
+        d, ctrl_label, setting_name, i = r["distribution"], r["controller"], r["setting"], int(r["plant"])
+        sets = settings(d)
+        s = [k for k, st in enumerate(sets) if st.name == setting_name]
+        if not s:
+            raise ValueError(f"row {ix}: unknown setting {setting_name!r} for distribution {d!r}")
+        s = s[0]
+        n_total = int(df.loc[df["distribution"] == d, "plant"].max()) + 1
+        plant = plants(d, n_total, seed)[i]
+        known = {"MPC2": MPC2(), **study_controllers(d, agents)}
+        if ctrl_label not in known:
+            raise ValueError(f"row {ix}: controller {ctrl_label!r} cannot be rebuilt (a Q-learning row needs its "
+                             "trained agent in agents=)")
+        ctrl = known[ctrl_label]
+        ss = np.random.SeedSequence(_run_seed(seed, d)).spawn(n_total * len(sets))[i * len(sets) + s]
+        res = run_cell(sc, plant, sets[s], ctrl, ss)
+        keys = [k for k in RESULT_KEYS if k not in TIMING_COLUMNS]
+        equal = all(res[k] == r[k] for k in keys)
+        out.append({"distribution": d, "plant": i, "setting": setting_name, "controller": ctrl_label,
+                    "stored_rmse_pct": float(r["rmse_pct"]), "recomputed_rmse_pct": float(res["rmse_pct"]),
+                    "equal": bool(equal)})
+    return pd.DataFrame(out)
+
+
+# --- summaries --------------------------------------------------------------------------------
+
+def summary_table(df: pd.DataFrame, metrics=METRICS, lo: float = 5.0, hi: float = 95.0) -> pd.DataFrame:
+    """Median with the ``lo``-``hi`` percentile range per (distribution, setting, controller).
+
+    Returns numeric columns ``<metric>_median``, ``<metric>_p5`` and ``<metric>_p95`` (named
+    after ``lo`` and ``hi``) and ``n`` (seasons).
+    """
+    lo, hi = check_real("lo", lo, 0.0, 100.0), check_real("hi", hi, 0.0, 100.0)
+    keys = ["distribution", "setting", "controller"]
+    rows = []
+    for k, g in df.groupby(keys, sort=False):
+        row = dict(zip(keys, k), n=len(g))
+        for m in metrics:
+            x = g[m].to_numpy(float)
+            row[f"{m}_median"] = float(np.median(x))
+            row[f"{m}_p{lo:g}"] = float(np.percentile(x, lo))
+            row[f"{m}_p{hi:g}"] = float(np.percentile(x, hi))
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def formatted_summary(summary: pd.DataFrame, metrics=METRICS, digits=None) -> pd.DataFrame:
+    """:func:`summary_table` as 'median [p5, p95]' strings, one column per metric."""
+    digits = digits or {"rmse_pct": 2, "food_g": 0, "fcr": 2, "deaths": 0, "final_biomass_g": 0}
+    out = summary[["distribution", "setting", "controller", "n"]].copy()
+    for m in metrics:
+        d = digits.get(m, 2)
+        out[METRIC_LABELS.get(m, m)] = [f"{a:.{d}f} [{b:.{d}f}, {c:.{d}f}]" for a, b, c in
+                                        zip(summary[f"{m}_median"], summary[f"{m}_p5"], summary[f"{m}_p95"])]
+    return out
+
+
+def bootstrap_ci(x, n_boot: int = 2000, level: float = 0.95, seed: int = 0, stat=np.mean) -> tuple[float, float, float]:
+    """(statistic, low, high): a percentile bootstrap confidence interval of ``stat(x)``.
+
+    ``n_boot`` resamples of ``x`` with replacement, drawn with ``np.random.default_rng(seed)``.
+    """
+    x = np.asarray(x, float)
+    if x.ndim != 1 or x.size < 2 or not np.isfinite(x).all():
+        raise ValueError(f"x must be at least 2 finite numbers, got shape {x.shape}")
+    n_boot = check_int("n_boot", n_boot, 10)
+    level = check_real("level", level, 0.0, 1.0, lo_open=True, hi_open=True)
+    rng = np.random.default_rng(check_int("seed", seed, 0))
+    idx = rng.integers(0, x.size, size=(n_boot, x.size))
+    boots = stat(x[idx], axis=1)
+    a = 100.0 * (1.0 - level) / 2.0
+    return float(stat(x)), float(np.percentile(boots, a)), float(np.percentile(boots, 100.0 - a))
+
+
+def paired_differences(df: pd.DataFrame, metrics=METRICS, baseline: str = BASELINE, n_boot: int = 2000,
+                       level: float = 0.95, seed: int = 0) -> pd.DataFrame:
+    """Mean paired difference (controller - ``baseline``) with a bootstrap CI, per group and metric.
+
+    Pairs are the same (distribution, plant, setting): the same plant and noise draws. The
+    resampling unit is the plant; every group is resampled with ``seed``. Columns:
+    distribution, setting, controller, metric, n (pairs), mean_diff, ci_lo, ci_hi,
+    baseline_mean (the baseline's mean over the same plants), rel_diff_pct (mean_diff over
+    baseline_mean).
+    """
+    keys = ["distribution", "plant", "setting"]
+    base = df[df["controller"] == baseline]
+    if base.empty:
+        raise ValueError(f"baseline {baseline!r} is not among the controllers {sorted(df['controller'].unique())}")
+    rows = []
+    for (d, s, c), g in df[df["controller"] != baseline].groupby(["distribution", "setting", "controller"],
+                                                                  sort=False):
+        m = g.merge(base, on=keys, suffixes=("", "_b"))
+        for metric in metrics:
+            diff = (m[metric] - m[f"{metric}_b"]).to_numpy(float)
+            bmean = float(m[f"{metric}_b"].mean())
+            if diff.size >= 2:
+                est, lo, hi = bootstrap_ci(diff, n_boot, level, seed)
+            else:
+                est, lo, hi = float(diff.mean()), np.nan, np.nan
+            rows.append({"distribution": d, "setting": s, "controller": c, "metric": metric, "n": int(diff.size),
+                         "mean_diff": est, "ci_lo": lo, "ci_hi": hi, "baseline_mean": bmean,
+                         "rel_diff_pct": 100.0 * est / bmean if bmean else np.nan})
+    return pd.DataFrame(rows)
+
+
+def main(argv=None) -> int:
+    """``make study``: run the study and write data/robustness_study.parquet (+ .json with timings)."""
+    import argparse
+    import json
+
+    from .sweep import save_study
+
+    ap = argparse.ArgumentParser(prog="python -m fishlib.robustness", description=main.__doc__)
+    ap.add_argument("--plants", type=int, default=500, help="plants per distribution and setting")
+    ap.add_argument("--mpc2-plants", type=int, default=MPC2_PLANTS)
+    ap.add_argument("--episodes", type=int, default=4096, help="Q-learning training episodes")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--dask", type=int, default=0, help="run on a Dask LocalCluster with this many workers")
+    ap.add_argument("--workers", type=int, default=None, help="run on this many local processes")
+    ap.add_argument("--out", default=str(STUDY_PATH))
+    a = ap.parse_args(argv)
+    t0 = time.perf_counter()
+    if a.dask:
+        from distributed import Client, LocalCluster
+
+        with LocalCluster(n_workers=a.dask, threads_per_worker=1, processes=True) as cluster, Client(cluster) as client:
+            df, info = run_robustness(a.plants, a.mpc2_plants, a.seed, a.episodes, client=client)
+    else:
+        df, info = run_robustness(a.plants, a.mpc2_plants, a.seed, a.episodes, workers=a.workers)
+    info.update(total_s=time.perf_counter() - t0, executor=f"dask LocalCluster({a.dask})" if a.dask else
+                (f"processes({a.workers})" if a.workers else "in-process"), rows=len(df))
+    out = save_study(df, a.out)
+    Path(out).with_suffix(".json").write_text(json.dumps(info, indent=1) + "\n")
+    print(json.dumps(info, indent=1))
+    return 0
+
+
+__all__ = ["BOX_REL", "DISTRIBUTIONS", "METRICS", "MPC2_PLANTS", "CONTROLLERS", "calibration_moments",
+           "calibration_plants", "calibrated_box_plants", "plants", "plant_sampler", "study_scenario", "settings",
+           "train_agents", "study_controllers", "run_robustness", "check_rows", "summary_table",
+           "formatted_summary", "bootstrap_ci", "paired_differences", "STUDY_PATH"]
+
+
+if __name__ == "__main__":   # pragma: no cover
+    raise SystemExit(main())

@@ -1,0 +1,202 @@
+"""The robustness study's pieces: plant draws, the adaptive MPC1, domain randomisation, summaries."""
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import fishlib
+from fishlib import Params
+from fishlib import robustness as rb
+from fishlib.controllers import MPC1, AdaptiveMPC1, BangBang, QLearning
+from fishlib.controllers.qlearning import stack_params
+from fishlib.measurement import Sampling
+from fishlib.model import step_day
+
+
+@pytest.fixture(scope="module")
+def sc():
+    return rb.study_scenario()
+
+
+# --- plants -----------------------------------------------------------------------------------
+
+def test_calibration_moments_are_the_files_columns():
+    names, mean, cov = rb.calibration_moments()
+    t = pd.read_csv(Path(__file__).resolve().parents[1] / "data" / "calibrated_parameters.csv")
+    assert names == tuple(t["parameter"])
+    np.testing.assert_array_equal(mean, t["estimate"].to_numpy())
+    np.testing.assert_array_equal(cov, t[[f"cov_{n}" for n in names]].to_numpy())
+    assert np.allclose(cov, cov.T) and np.linalg.eigvalsh(cov).min() > 0
+
+
+def test_calibration_plants_have_the_files_mean_and_covariance():
+    names, mean, cov = rb.calibration_moments()
+    ps = rb.calibration_plants(20000, seed=3)
+    x = np.array([[getattr(p, n) for n in names] for p in ps])
+    sd = np.sqrt(np.diag(cov))
+    # sample mean within 4 standard errors, sample sd within 3 %, correlation within 0.03
+    assert np.all(np.abs(x.mean(0) - mean) < 4 * sd / np.sqrt(len(ps)))
+    np.testing.assert_allclose(x.std(0, ddof=1), sd, rtol=0.03)
+    r_file = cov[0, 1] / (sd[0] * sd[1])
+    assert abs(np.corrcoef(x.T)[0, 1] - r_file) < 0.03
+    # every other parameter is the calibrated model's
+    base = Params.calibrated()
+    assert all(p.replace(**{n: getattr(base, n) for n in names}) == base for p in ps[:50])
+
+
+def test_plants_repeat_with_the_seed_and_differ_between_seeds():
+    for d in ("calibration", "box"):
+        assert rb.plants(d, 5, seed=1) == rb.plants(d, 5, seed=1)
+        assert rb.plants(d, 5, seed=1) != rb.plants(d, 5, seed=2)
+    assert rb.plants("nominal", 5) == [Params.calibrated()]
+    box = rb.plants("box", 300, seed=0)
+    base = Params.calibrated()
+    h = np.array([p.h for p in box]) / base.h
+    assert h.min() >= 0.9 and h.max() <= 1.1 and h.max() - h.min() > 0.18
+    with pytest.raises(ValueError, match="distribution"):
+        rb.plants("uniform", 3)
+
+
+# --- the adaptive MPC1 ----------------------------------------------------------------------------
+
+def test_adaptive_mpc1_converges_to_the_plants_growth_factor(sc):
+    p = sc.params
+    for true in (0.9, 1.15):
+        ctrl = AdaptiveMPC1()
+        r = fishlib.simulate(sc, ctrl, plant=p.replace(h=p.h * true))
+        th = np.array(ctrl.theta_history)
+        assert th[0] == 1.0 and len(th) == sc.n_days
+        assert abs(th[-1] - true) < 0.01 * true
+        assert r.summary["failed_solves"] == 0
+
+
+def test_adaptive_mpc1_converges_from_noisy_weekly_samples(sc):
+    p = sc.params
+    ctrl = AdaptiveMPC1()
+    fishlib.simulate(sc, ctrl, plant=p.replace(h=p.h * 1.15), measurement=Sampling(k=5, every=7), seed=4)
+    th = np.array(ctrl.theta_history)
+    assert abs(th[-1] - 1.15) < 0.05
+    # theta only moves on weighing days (day 1, 8, 15, ...; the first has nothing to compare)
+    moved = np.flatnonzero(np.diff(th) != 0) + 1
+    assert set(moved) <= set(range(7, sc.n_days, 7))
+
+
+def test_adaptive_mpc1_on_the_nominal_plant_is_mpc1(sc):
+    """theta stays 1 when the plant is the model, and the season is MPC1's to solver tolerance."""
+    a, m = AdaptiveMPC1(), MPC1()
+    ra, rm = fishlib.simulate(sc, a), fishlib.simulate(sc, m)
+    assert np.max(np.abs(np.array(a.theta_history) - 1.0)) < 1e-4
+    assert abs(ra.summary["rmse_pct"] - rm.summary["rmse_pct"]) < 1e-3
+
+
+def test_adaptive_mpc1_rejects_bad_arguments():
+    with pytest.raises(ValueError, match="p0"):
+        AdaptiveMPC1(p0=0)
+    with pytest.raises(ValueError, match="forget"):
+        AdaptiveMPC1(forget=1.5)
+    with pytest.raises(ValueError, match="theta_bounds"):
+        AdaptiveMPC1(theta_bounds=(1.2, 2.0))
+
+
+def test_adaptive_mpc1_lockstep_equals_one_by_one(sc):
+    ps = rb.plants("box", 3, seed=5)
+    kw = dict(settings=rb.settings("calibration")[:2], seed=1, progress=False)
+    a = fishlib.sweep.run_study(sc, ps, {"A": AdaptiveMPC1()}, lockstep=True, **kw)
+    b = fishlib.sweep.run_study(sc, ps, {"A": AdaptiveMPC1()}, lockstep=False, **kw)
+    cols = [c for c in a.columns if c != "solve_time_s"]
+    pd.testing.assert_frame_equal(a[cols], b[cols], check_exact=False, rtol=1e-9)
+
+
+# --- domain randomisation --------------------------------------------------------------------------
+
+def test_stack_params_reproduces_each_plant(sc):
+    ps = rb.plants("box", 4, seed=2)
+    stacked = stack_params(ps, 4)
+    xi = np.full(4, 62.4)
+    out, alive, _ = step_day(xi, np.full(4, 10), 1.0, 29.0, 2.0, 0.01, stacked)
+    for k, p in enumerate(ps):
+        one, _, _ = step_day(62.4, 10, 1.0, 29.0, 2.0, 0.01, p)
+        assert out[k] == pytest.approx(float(one), rel=1e-12)
+    with pytest.raises(ValueError, match="must return 4"):
+        stack_params(ps[:3], 4)
+
+
+def test_domain_randomised_training_is_seeded_and_leaves_the_default_unchanged(sc):
+    plain = QLearning(n_envs=16).train(sc, episodes=64, seed=3, progress=False)
+    again = QLearning(n_envs=16).train(sc, episodes=64, seed=3, progress=False, plant_sampler=None)
+    np.testing.assert_array_equal(plain.Q, again.Q)
+    dr1 = QLearning(n_envs=16).train(sc, episodes=64, seed=3, progress=False, plant_sampler=rb.plant_sampler("box"))
+    dr2 = QLearning(n_envs=16).train(sc, episodes=64, seed=3, progress=False, plant_sampler=rb.plant_sampler("box"))
+    np.testing.assert_array_equal(dr1.Q, dr2.Q)
+    assert not np.array_equal(dr1.Q, plain.Q)
+    with pytest.raises(ValueError, match="plant_sampler"):
+        QLearning().train(sc, episodes=8, plant_sampler=3, progress=False)
+
+
+def test_plant_sampler_draws_fresh_plants(sc):
+    rng = np.random.default_rng(0)
+    s = rb.plant_sampler("calibration")
+    a, b = s(rng, 3), s(rng, 3)
+    assert len(a) == 3 and a != b
+
+
+# --- summaries --------------------------------------------------------------------------------------
+
+def test_bootstrap_ci_known_cases():
+    est, lo, hi = rb.bootstrap_ci(np.full(50, 2.5), seed=1)
+    assert est == lo == hi == 2.5
+    x = np.random.default_rng(7).normal(1.0, 2.0, 4000)
+    est, lo, hi = rb.bootstrap_ci(x, n_boot=4000, seed=2)
+    se = x.std(ddof=1) / np.sqrt(x.size)
+    assert est == pytest.approx(x.mean())
+    assert lo == pytest.approx(est - 1.96 * se, abs=0.1 * se) and hi == pytest.approx(est + 1.96 * se, abs=0.1 * se)
+    assert rb.bootstrap_ci(x, seed=5) == rb.bootstrap_ci(x, seed=5)
+    with pytest.raises(ValueError, match="level"):
+        rb.bootstrap_ci(x, level=1.0)
+    with pytest.raises(ValueError, match="x must"):
+        rb.bootstrap_ci([1.0])
+
+
+def _toy():
+    rows = []
+    rng = np.random.default_rng(0)
+    for i in range(40):
+        b = rng.normal(10, 1)
+        for c, shift in (("bang-bang", 0.0), ("A", -1.0), ("B", 0.5)):
+            rows.append({"distribution": "d", "plant": i, "setting": "s", "controller": c, "rmse_pct": b + shift,
+                         "food_g": 100 + shift})
+    return pd.DataFrame(rows)
+
+
+def test_paired_differences_on_a_known_shift():
+    pdiff = rb.paired_differences(_toy(), metrics=("rmse_pct", "food_g"), seed=0)
+    a = pdiff[(pdiff.controller == "A") & (pdiff.metric == "rmse_pct")].iloc[0]
+    # the shift is the same on every plant: the paired difference has no spread at all
+    assert a.mean_diff == pytest.approx(-1.0) and a.ci_lo == pytest.approx(-1.0) and a.ci_hi == pytest.approx(-1.0)
+    assert a.n == 40
+    b = pdiff[(pdiff.controller == "B") & (pdiff.metric == "food_g")].iloc[0]
+    assert b.rel_diff_pct == pytest.approx(0.5)
+    with pytest.raises(ValueError, match="baseline"):
+        rb.paired_differences(_toy(), baseline="nobody")
+
+
+def test_summary_table_medians_and_ranges():
+    t = rb.summary_table(_toy(), metrics=("food_g",))
+    a = t[t.controller == "A"].iloc[0]
+    assert a.food_g_median == 99.0 and a.food_g_p5 == 99.0 and a.n == 40
+    f = rb.formatted_summary(t, metrics=("food_g",))
+    assert f[f.controller == "A"]["food (g/fish)"].iloc[0] == "99 [99, 99]"
+
+
+def test_check_rows_recomputes_a_small_study(sc):
+    """A study run with run_robustness's seeds is reproduced row by row by check_rows."""
+    ps = rb.plants("calibration", 3, seed=0)
+    sets = rb.settings("calibration")
+    df = fishlib.sweep.run_study(sc, ps, {"bang-bang": BangBang(), "MPC1 adaptive": AdaptiveMPC1()}, sets,
+                                 seed=rb._run_seed(0, "calibration"), progress=False).assign(distribution="calibration")
+    chk = rb.check_rows(df, [0, 7, len(df) - 1])
+    assert chk["equal"].all() and len(chk) == 3
+    bad = df.copy()
+    bad.loc[7, "rmse_pct"] += 1e-9
+    assert not rb.check_rows(bad, [7])["equal"].iloc[0]
