@@ -61,7 +61,6 @@ def study_boxes(df, metrics=("rmse_pct", "food_g", "fcr"), settings=None, contro
                 ax.set_ylabel(labels.get(m, m))
             if i == 0:
                 ax.set_title(s, fontsize=9)
-    fig.tight_layout()
     return fig
 
 
@@ -72,17 +71,17 @@ def paired_intervals(pdiff, metric: str, settings=None, label: str | None = None
     """
     sub = pdiff[pdiff["metric"] == metric]
     settings = list(dict.fromkeys(sub["setting"])) if settings is None else list(settings)
+    order = list(dict.fromkeys(sub["controller"]))      # one row per controller, the same in every panel
     fig, axes = plt.subplots(1, len(settings), figsize=(3.4 * len(settings), 2.8), dpi=dpi, squeeze=False,
                              sharey=True)
     for ax, s in zip(axes[0], settings):
-        g = sub[sub["setting"] == s].reset_index(drop=True)
-        y = range(len(g))
+        g = sub[sub["setting"] == s]
+        y = [order.index(c) for c in g["controller"]]
         ax.errorbar(g["mean_diff"], y, xerr=[g["mean_diff"] - g["ci_lo"], g["ci_hi"] - g["mean_diff"]], fmt="o",
                     ms=4, capsize=3)
         ax.axvline(0.0, color="k", lw=0.8)
-        ax.set_yticks(list(y), g["controller"], fontsize=8)
         ax.set_title(s, fontsize=9)
         ax.set_xlabel(label or metric)
+    axes[0, 0].set_yticks(range(len(order)), order, fontsize=8)
     axes[0, 0].invert_yaxis()
-    fig.tight_layout()
     return fig
