@@ -200,3 +200,41 @@ def test_check_rows_recomputes_a_small_study(sc):
     bad = df.copy()
     bad.loc[7, "rmse_pct"] += 1e-9
     assert not rb.check_rows(bad, [7])["equal"].iloc[0]
+
+
+def test_check_rows_rebuilds_a_q_learning_row_from_its_agent(sc):
+    agent = QLearning(n_envs=16).train(sc, episodes=32, seed=0, progress=False)
+    ps = rb.plants("box", 2, seed=0)
+    df = fishlib.sweep.run_study(sc, ps, {"Q-learning": agent}, rb.settings("box"), seed=rb._run_seed(0, "box"),
+                                 progress=False).assign(distribution="box")
+    assert rb.check_rows(df, [1], agents={"nominal": agent})["equal"].all()
+    with pytest.raises(ValueError, match="agents="):
+        rb.check_rows(df, [1])
+
+
+def test_run_robustness_small(sc):
+    df, info = rb.run_robustness(n_plants=2, mpc2_plants=1, episodes=16, progress=False)
+    assert list(df.columns[:4]) == ["distribution", "plant", "setting", "controller"]
+    n = df.groupby(["distribution", "controller"]).size()
+    assert n[("nominal", "bang-bang")] == 3 and n[("calibration", "MPC1 adaptive")] == 6
+    assert n[("box", "Q-learning DR")] == 2 and ("box", "MPC2") not in n.index
+    assert n[("calibration", "MPC2")] == 3 and n[("nominal", "MPC2")] == 3
+    assert set(info) >= {"train_s", "sweep_s", "mpc2_s"}
+    # the MPC2 subset met the same plants and noise as the full sweep: its rows recompute from the sweep's seeds
+    rows = df.index[(df.controller.isin(["MPC2", "MPC1 adaptive"])) & (df.distribution == "calibration")
+                    & (df.setting == "noisy weighing")]
+    assert rb.check_rows(df, list(rows))["equal"].all()
+
+
+def test_study_plots_only_read_the_table():
+    import matplotlib.pyplot as plt
+
+    from fishlib import plots
+
+    df = _toy()
+    fig = plots.study_boxes(df, metrics=("rmse_pct", "food_g"))
+    assert len(fig.axes) == 2 and [t.get_text() for t in fig.axes[0].get_xticklabels()] == ["bang-bang", "A", "B"]
+    pdiff = rb.paired_differences(df, metrics=("rmse_pct",))
+    fig2 = plots.paired_intervals(pdiff, "rmse_pct")
+    assert [t.get_text() for t in fig2.axes[0].get_yticklabels()] == ["A", "B"]
+    plt.close("all")
