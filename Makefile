@@ -134,3 +134,11 @@ test-extra: $(STAMP)
 .PHONY: prose
 prose: $(STAMP)
 	$(BIN)/python tools/check_prose_numbers.py --report
+
+# The robustness study (issue 9, book/robustness.ipynb): 500 plants per distribution and setting,
+# every controller, on a Dask LocalCluster of 2 workers; writes data/robustness_study.parquet and
+# its timings (data/robustness_study.json). Tens of minutes on 2 shared cores (see data/README.md).
+.PHONY: study
+STUDY_ARGS ?= --plants 500 --dask 2
+study: $(STAMP)
+	FISHLIB_PROGRESS=text $(BIN)/python -m fishlib.robustness $(STUDY_ARGS)

@@ -432,7 +432,6 @@ class MPC1(_MPC):
         Controller.setup(self, scenario, params)
         entry = self._cached(params)
         self.solver, self.cost_function = entry["solver"], entry["cost_function"]
-        self._retry, self._first = None, 0   # MPC1 has no second solver (the shared _solve reads them)
         self._lbx, self._ubx, self._lbg, self._ubg = entry["bounds"]
         self._retry, self._first = None, 0   # MPC1 has no second solver (_MPC.setup is not called)
         self._plan = None
