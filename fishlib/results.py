@@ -283,3 +283,45 @@ def conclusions(table2: pd.DataFrame, table3: pd.DataFrame) -> pd.DataFrame:
         ("25 fish track worse than 10 (RMSE ratio 25/10 fish, Case 3)", rmse25, rmse25 > 1.2),
     ]
     return pd.DataFrame(rows, columns=["conclusion", "value", "holds"])
+
+
+def compact_beside(ours: pd.DataFrame, table: int, extra: dict | None = None, decimals: int = 1):
+    """A narrow Styler of ours beside the paper: (metric, ours | paper) columns, no deviation text.
+
+    For the text column of the book, where :func:`beside_paper`'s eleven columns do not fit.
+    ``ours`` as for :func:`beside_paper` (Tables 2-3); ``extra`` maps a column label to a
+    sequence of values appended after the paper's metrics (e.g. food at another ration).
+    Cells that deviate from the paper by more than :data:`FLAG_ABOVE` are highlighted.
+    """
+    import hashlib
+
+    if table not in (2, 3):
+        raise ValueError(f"table must be 2 or 3, got {table!r}")
+    keys = ["case", "controller", "n_fish"]
+    merged = ours.merge(paper_table(table)[keys + ["deaths", "rmse_pct", "food_g"]], on=keys, how="left",
+                        suffixes=("", "_paper")).reset_index(drop=True)
+    cols = {("", "case"): merged.case, ("", "fish"): merged.n_fish}
+    cols[("deaths", "ours")] = merged.deaths.astype(int)
+    cols[("deaths", "paper")] = merged.deaths_paper
+    names = {"rmse_pct": "RMSE [%]", "food_g": "food [g]"}
+    flags = {}
+    for m, label in names.items():
+        o, p = merged[m].astype(float), merged[m + "_paper"].astype(float)
+        cols[(label, "ours")], cols[(label, "paper")] = o, p
+        flags[(label, "ours")] = [abs(_dev(a, b)) > FLAG_ABOVE if np.isfinite(b) else False for a, b in zip(o, p)]
+    for label, values in (extra or {}).items():
+        cols[(label, "ours")] = list(values)
+    df = pd.DataFrame(cols)
+    df.columns = pd.MultiIndex.from_tuples(df.columns)
+
+    def mark(frame):
+        out = pd.DataFrame("", index=frame.index, columns=frame.columns)
+        for c, f in flags.items():
+            out[c] = ["background-color: #ffd6d6" if x else "" for x in f]
+        return out
+
+    uid = hashlib.sha1(df.to_csv().encode()).hexdigest()[:10]
+    num = [c for c in df.columns if c[0] not in ("", "deaths")]
+    return (df.style.set_uuid(uid).apply(mark, axis=None).hide(axis="index")
+            .format("{:." + str(decimals) + "f}", subset=num, na_rep="")
+            .format("{:.0f}", subset=[("deaths", "paper")], na_rep=""))

@@ -133,6 +133,75 @@ def td_update(Q: np.ndarray, s, a, r, s_next, done, alpha: float, gamma: float) 
     Q.reshape(-1)[hit] += alpha * (sums[hit] / counts[hit])
 
 
+
+def q_table_frame(agent, pop: int = -1, time: int = 0, errors=None):
+    """The trained Q-table as a DataFrame, one row per error cell of one population/time cell.
+
+    Parameters
+    ----------
+    agent : QLearning
+        A trained agent.
+    pop, time : int
+        Population cell (``-1``: all fish alive) and time block of the rows shown.
+    errors : (float, float), optional
+        Keep only the error cells that overlap this interval of e.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns ``e from``, ``e to`` (cell bounds), one ``Q(f=level)`` column per action and
+        ``greedy f`` (NaN in a cell never visited, whose values are still the initial zeros).
+    """
+    import pandas as pd
+
+    agent._require_trained()
+    g = agent.grid
+    n_pop, n_time = g.n_pop, g.n_time
+    pop = check_int("pop", pop % n_pop if pop < 0 else pop, 0, n_pop - 1)
+    time = check_int("time", time, 0, n_time - 1)
+    rows = (np.arange(g.n_error) * n_pop + pop) * n_time + time
+    b = g.error_bounds
+    df = pd.DataFrame({"e from": b[:-1], "e to": b[1:]})
+    for k, level in enumerate(agent.levels):
+        df[f"Q(f={level:g})"] = agent.Q[rows, k]
+    df["greedy f"] = agent.greedy_policy()[:, pop, time]
+    if errors is not None:
+        lo, hi = errors
+        df = df[(df["e to"] > lo) & (df["e from"] < hi)]
+    return df
+
+
+def td_example(agent, result, day: int, alpha: float | None = None) -> dict:
+    """One Q-learning update by hand on a real transition of ``result`` (a season of ``agent``).
+
+    The transition is the morning of ``day`` (1-based) to the next one. Everything is read
+    from the trained table: state s and next state s', the action a the greedy policy took,
+    the paper's reward r (no shaping), Q(s, a) and max Q(s', .). Returns those, the TD error
+    delta = r + gamma max Q(s', .) - Q(s, a) and the updated value Q(s, a) + alpha delta
+    (``alpha`` defaults to the agent's initial learning rate). The table is not changed.
+    """
+    from ..rl import reward
+
+    agent._require_trained()
+    t, sc = result.trajectory, result.scenario
+    n_days = len(t)
+    day = check_int("day", day, 1, n_days - 1)
+    alpha = agent.alpha if alpha is None else check_real("alpha", alpha, 0.0, 1.0, lo_open=True)
+    i = day - 1
+    w, w1 = t.weight_g.iloc[i], t.weight_g.iloc[i + 1]
+    ref, ref1 = sc.reference[i], sc.reference[i + 1]
+    n = float(sc.n_fish)
+    e, e1 = (w - ref) / ref, (w1 - ref1) / ref1
+    s = int(agent.grid.index(e, t.alive.iloc[i] / n, i))
+    s1 = int(agent.grid.index(e1, t.alive.iloc[i + 1] / n, i + 1))
+    f = float(t.f.iloc[i])
+    a = int(np.flatnonzero(np.isclose(agent.levels, f))[0])
+    r = float(reward(w1, ref1, f, agent.lam))
+    q, q_next = float(agent.Q[s, a]), float(agent.Q[s1].max())
+    delta = r + agent.gamma * q_next - q
+    return dict(day=day, e=float(e), e_next=float(e1), s=s, s_next=s1, f=f, a=a, reward=r, q=q, q_next_max=q_next,
+                gamma=agent.gamma, alpha=alpha, td_error=delta, q_new=q + alpha * delta)
+
 class QLearning(Controller):
     """Tabular Q-learning feeding controller; ``train`` it, then ``simulate`` it.
 
@@ -351,6 +420,57 @@ def mean_reward(result, lam: float | None = None) -> float:
     f = t["f"].to_numpy()
     return float(np.mean(reward(w, ref, f, lam)))
 
+
+
+def bangbang_action_values(scenario, days, levels=(0.1, 0.9, 1.0), gamma: float = 0.9, lam: float | None = None,
+                           params=None):
+    """Q(s_d, f) under a bang-bang continuation: the value of one day's feeding level.
+
+    On each morning ``d`` of ``days`` (1-based) of the bang-bang season, feed ``f`` that day
+    and bang-bang (1 below the reference, 0.1 above) afterwards; the value is the discounted
+    sum of the paper's rewards to the end of the season. Returns a DataFrame, one row per
+    day, one column per level: the differences between columns are the action gaps that a
+    Q-table has to resolve.
+    """
+    import pandas as pd
+
+    from .. import model
+    from ..params import Params
+    from ..rl import DEFAULT_LAM, check_lam, check_levels, reward
+
+    lam = check_lam(DEFAULT_LAM if lam is None else lam)
+    levels = check_levels(levels)
+    gamma = check_real("gamma", gamma, 0.0, 1.0, hi_open=True)
+    p = scenario.params if params is None else params
+    p = Params.for_cases() if p is None else p
+    ref, n_days = scenario.reference, scenario.n_days
+    days = [check_int("days", int(d), 1, n_days) for d in days]
+
+    def step(xi, n, f, i):
+        xi, n, _ = model.step_day(xi, n, f, scenario.T[i], scenario.DO[i], scenario.UIA[i], p)
+        return float(xi), int(n)
+
+    def value_from(xi, n, i, f_first):
+        total, disc = 0.0, 1.0
+        for k in range(i, n_days):
+            w = xi / n
+            f = f_first if k == i else (1.0 if ref[k] - w > 0 else 0.1)
+            xi, n = step(xi, n, f, k)
+            ref_next = ref[k + 1] if k + 1 < n_days else ref[-1]
+            total += disc * float(reward(xi / max(n, 1), ref_next, f, lam))
+            disc *= gamma
+            if n == 0:
+                break
+        return total
+
+    xi, n = scenario.w0 * scenario.n_fish, int(scenario.n_fish)
+    rows, want = [], set(d - 1 for d in days)
+    for i in range(max(want) + 1):
+        if i in want:
+            rows.append({"day": i + 1, **{f"Q(f={f:g})": value_from(xi, n, i, float(f)) for f in levels}})
+        w = xi / n
+        xi, n = step(xi, n, 1.0 if ref[i] - w > 0 else 0.1, i)
+    return pd.DataFrame(rows).set_index("day")
 
 def train_table(runs=((1, 10), (2, 10), (3, 10), (3, 25)), episodes: int = 4096, seed: int = 0,
                 progress: bool = True, label: str = "Q-learning", **options):
