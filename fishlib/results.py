@@ -322,6 +322,16 @@ def compact_beside(ours: pd.DataFrame, table: int, extra: dict | None = None, de
 
     uid = hashlib.sha1(df.to_csv().encode()).hexdigest()[:10]
     num = [c for c in df.columns if c[0] not in ("", "deaths")]
-    return (df.style.set_uuid(uid).apply(mark, axis=None).hide(axis="index")
+    return (padded(df.style.set_uuid(uid)).apply(mark, axis=None).hide(axis="index")
             .format("{:." + str(decimals) + "f}", subset=num, na_rep="")
             .format("{:.0f}", subset=[("deaths", "paper")], na_rep=""))
+
+
+#: Cell padding of the book's narrow tables: without it adjacent columns run together.
+TABLE_STYLES = [{"selector": "th, td", "props": "padding: 0.15em 0.7em; text-align: right"},
+                {"selector": "th.col_heading", "props": "text-align: center"}]
+
+
+def padded(styler):
+    """``styler`` with :data:`TABLE_STYLES` (cell padding), for tables shown in the book."""
+    return styler.set_table_styles(TABLE_STYLES, overwrite=False)
