@@ -545,3 +545,55 @@ def compact_beside(ours: pd.DataFrame, table: int = 2):
 
 #: Cell padding for the chapters' narrow HTML tables (pandas' default leaves none).
 TABLE_PADDING = [{"selector": "td, th", "props": [("padding", "2px 8px")]}]
+
+
+def narrow_beside(ours: pd.DataFrame, table: int, extra: dict | None = None, decimals: int = 1):
+    """A narrow Styler of ours beside the paper: (metric, ours | paper) columns, no deviation text.
+
+    For the text column of the book, where :func:`beside_paper`'s eleven columns do not fit.
+    ``ours`` as for :func:`beside_paper` (Tables 2-3); ``extra`` maps a column label to a
+    sequence of values appended after the paper's metrics (e.g. food at another ration).
+    Cells that deviate from the paper by more than :data:`FLAG_ABOVE` are highlighted.
+    """
+    import hashlib
+
+    if table not in (2, 3):
+        raise ValueError(f"table must be 2 or 3, got {table!r}")
+    keys = ["case", "controller", "n_fish"]
+    merged = ours.merge(paper_table(table)[keys + ["deaths", "rmse_pct", "food_g"]], on=keys, how="left",
+                        suffixes=("", "_paper")).reset_index(drop=True)
+    cols = {("", "case"): merged.case, ("", "fish"): merged.n_fish}
+    cols[("deaths", "ours")] = merged.deaths.astype(int)
+    cols[("deaths", "paper")] = merged.deaths_paper
+    names = {"rmse_pct": "RMSE [%]", "food_g": "food [g]"}
+    flags = {}
+    for m, label in names.items():
+        o, p = merged[m].astype(float), merged[m + "_paper"].astype(float)
+        cols[(label, "ours")], cols[(label, "paper")] = o, p
+        flags[(label, "ours")] = [abs(_dev(a, b)) > FLAG_ABOVE if np.isfinite(b) else False for a, b in zip(o, p)]
+    for label, values in (extra or {}).items():
+        cols[(label, "ours")] = list(values)
+    df = pd.DataFrame(cols)
+    df.columns = pd.MultiIndex.from_tuples(df.columns)
+
+    def mark(frame):
+        out = pd.DataFrame("", index=frame.index, columns=frame.columns)
+        for c, f in flags.items():
+            out[c] = ["background-color: #ffd6d6" if x else "" for x in f]
+        return out
+
+    uid = hashlib.sha1(df.to_csv().encode()).hexdigest()[:10]
+    num = [c for c in df.columns if c[0] not in ("", "deaths")]
+    return (padded(df.style.set_uuid(uid)).apply(mark, axis=None).hide(axis="index")
+            .format("{:." + str(decimals) + "f}", subset=num, na_rep="")
+            .format("{:.0f}", subset=[("deaths", "paper")], na_rep=""))
+
+
+#: Cell padding of the book's narrow tables: without it adjacent columns run together.
+TABLE_STYLES = [{"selector": "th, td", "props": "padding: 0.15em 0.7em; text-align: right"},
+                {"selector": "th.col_heading", "props": "text-align: center"}]
+
+
+def padded(styler):
+    """``styler`` with :data:`TABLE_STYLES` (cell padding), for tables shown in the book."""
+    return styler.set_table_styles(TABLE_STYLES, overwrite=False)
