@@ -69,6 +69,8 @@ def controllers_bars(tables: dict, case: str = "Case 3", n_fish: int = 10, contr
     axes[1].set_title("food")
     handles, labels = axes[0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="outside upper center", ncol=len(tables), frameon=False)
+    return fig
+
 
 # --- figures in the book's style (fishlib.style): at most 3 panels a row, legends off the data ----
 
@@ -172,6 +174,8 @@ def receding_horizon(plans, result, window: int = 12):
     ax[1].xaxis.set_major_locator(MaxNLocator(integer=True))
     for a in ax:
         a.legend(loc="center left", bbox_to_anchor=(1.01, 0.5))
+    return fig
+
 
 def study_boxes(df, metrics=("rmse_pct", "food_g", "fcr"), settings=None, controllers=None, labels=None,
                 dpi: int = 80):

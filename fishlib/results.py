@@ -281,6 +281,10 @@ def styled(beside: pd.DataFrame):
 
     # a content-derived id keeps the HTML identical from build to build (pandas draws a random one)
     uid = hashlib.sha1(beside.to_csv().encode()).hexdigest()[:10]
+    if isinstance(beside.columns, pd.MultiIndex):  # a narrow(...) table: already text, flags end in "*"
+        def mark(col):
+            return ["background-color: #ffd6d6" if isinstance(v, str) and v.endswith("*") else "" for v in col]
+        return beside.style.set_uuid(uid).apply(mark).hide(axis="index")
     st = beside.style.set_uuid(uid).hide(axis="index")
     for c, fmt in _formatters(beside).items():
         for i, label in enumerate(beside.index):
@@ -471,6 +475,13 @@ def narrow(table: pd.DataFrame, digits: int = 2, sources=("ours", "paper", "dev"
     :func:`three_way`). Numbers are printed with ``digits`` decimals (deviations as they
     are), so the table fits the text column.
     """
+    if any(c.endswith(" dev") for c in table.columns) and not any(
+            isinstance(v, str) for c in table.columns if c.endswith(" dev") for v in table[c]):
+        # a numeric beside_paper table: its one formatting first (deaths "d/n", flagged deviations)
+        text = table.copy()
+        for c, fmt in _formatters(table).items():
+            text[c] = [fmt(v, i) for i, v in enumerate(table[c])]
+        table = text
     keys = [c for c in ("case", "controller", "n_fish") if c in table]
     cols, data = [], {}
     for k in keys:

@@ -52,7 +52,7 @@ def test_narrow_keeps_values_and_shortens_headers():
                                  ("food (g)", "ours"), ("food (g)", "paper"), ("food (g)", "dev")]
     row = nar.iloc[0]
     assert row[("RMSE (%)", "ours")] == "5.4" and row[("RMSE (%)", "paper")] == "2.7"
-    assert row[("RMSE (%)", "dev")] == wide["rmse_pct dev"].iloc[0]          # deviations untouched
+    assert row[("RMSE (%)", "dev")] == results._fmt_dev(wide["rmse_pct dev"].iloc[0])  # deviations as formatted
     assert row[("deaths", "ours")] == "0/10"
 
 
