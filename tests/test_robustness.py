@@ -114,9 +114,9 @@ def test_stack_params_reproduces_each_plant(sc):
     ps = rb.plants("box", 4, seed=2)
     stacked = stack_params(ps, 4)
     xi = np.full(4, 62.4)
-    out, alive, _ = step_day(xi, np.full(4, 10), 1.0, 29.0, 2.0, 0.01, stacked)
+    out, alive, _, _ = step_day(xi, np.full(4, 10), 1.0, 29.0, 2.0, 0.01, stacked, carry=0.0)
     for k, p in enumerate(ps):
-        one, _, _ = step_day(62.4, 10, 1.0, 29.0, 2.0, 0.01, p)
+        one, _, _, _ = step_day(62.4, 10, 1.0, 29.0, 2.0, 0.01, p, carry=0.0)
         assert out[k] == pytest.approx(float(one), rel=1e-12)
     with pytest.raises(ValueError, match="must return 4"):
         stack_params(ps[:3], 4)

@@ -122,7 +122,7 @@ class AdaptiveMPC1(MPC1):
         w, th = self._w_hat, self.theta
 
         def F(w_, th_):
-            xi, alive, _ = step_day_scalar(w_ * n, n, f, T, DO, UIA, _scaled(p, th_))
+            xi, alive, _, _ = step_day_scalar(w_ * n, n, f, T, DO, UIA, _scaled(p, th_))
             return xi / alive if alive > 0 else w_
 
         base = F(w, th)
@@ -155,8 +155,9 @@ class AdaptiveMPC1(MPC1):
     def state_estimate(self, obs: Observation) -> float:
         if obs.sampled or self._estimate is None or self._applied is None:
             return obs.biomass_g
-        xi, n = self._estimate
-        xi_new, n_new, _ = step_day_scalar(float(xi), int(n), *self._applied, _scaled(self.params, self.theta))
+        xi, n, carry = self._estimate
+        xi_new, n_new, _, _ = step_day_scalar(float(xi), int(n), *self._applied, _scaled(self.params, self.theta),
+                                              carry)
         w = float(xi_new) / n_new if n_new > 0 else obs.weight_g
         return w * obs.alive
 

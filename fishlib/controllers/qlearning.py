@@ -115,7 +115,8 @@ def stack_params(plants, n: int):
     """``n`` Params as one namespace of arrays (one entry per season), for the numpy model.
 
     The model's numpy functions broadcast over parameter arrays as over states, so a batch of
-    seasons can integrate a batch of plants. The readings (growth, mortality_term) must agree.
+    seasons can integrate a batch of plants. The readings (growth, mortality_term, deaths_rule)
+    must agree.
     """
     from ..params import Params
 
@@ -125,7 +126,7 @@ def stack_params(plants, n: int):
     out = {}
     for name in plants[0].__dataclass_fields__:
         vals = [getattr(p, name) for p in plants]
-        if name in ("growth", "mortality_term"):
+        if isinstance(vals[0], str):  # the readings (growth, mortality_term, deaths_rule)
             if len(set(vals)) != 1:
                 raise ValueError(f"plant_sampler's plants must share one {name} reading, got {sorted(set(vals))}")
             out[name] = vals[0]
@@ -579,7 +580,8 @@ def bangbang_action_values(scenario, days, levels=(0.1, 0.9, 1.0), gamma: float 
     days = [check_int("days", int(d), 1, n_days) for d in days]
 
     def step(xi, n, f, i):
-        xi, n, _ = model.step_day(xi, n, f, scenario.T[i], scenario.DO[i], scenario.UIA[i], p)
+        # the default floor rule carries nothing (carry = 0); this look-ahead does not track a carry
+        xi, n, _, _ = model.step_day(xi, n, f, scenario.T[i], scenario.DO[i], scenario.UIA[i], p, carry=0.0)
         return float(xi), int(n)
 
     def value_from(xi, n, i, f_first):
