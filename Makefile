@@ -129,11 +129,11 @@ test-extra: $(STAMP)
 	$(BIN)/python -m pip install --quiet -r requirements-extra.txt
 	FISHLIB_PROGRESS=off $(BIN)/python -m pytest -q -m sb3 tests
 
-# Typed result-like numbers in the chapters' prose (issue 8 section 6, tools/check_prose_numbers.py).
-# Report-only until the chapters are glued: drop --report to make it fail the build.
+# Typed result-like numbers in the chapters' prose (issue 8 section 6, tools/check_prose_numbers.py):
+# a number a computation produced must be glued; the paper's constants are on the allowlist.
 .PHONY: prose
 prose: $(STAMP)
-	$(BIN)/python tools/check_prose_numbers.py --report
+	$(BIN)/python tools/check_prose_numbers.py
 
 # The robustness study (issue 9, book/robustness.ipynb): 500 plants per distribution and setting,
 # every controller, on a Dask LocalCluster of 2 workers; writes data/robustness_study.parquet and
