@@ -178,53 +178,76 @@ def receding_horizon(plans, result, window: int = 12):
 
 
 def study_boxes(df, metrics=("rmse_pct", "food_g", "fcr"), settings=None, controllers=None, labels=None,
-                dpi: int = 80):
+                ncols: int = 3):
     """Box plots of a study table (:func:`fishlib.sweep.run_study`): one row per metric, one column per setting.
 
     ``df`` holds one distribution's rows; every box is one controller's seasons (whiskers at
-    the 5th and 95th percentiles, no outlier marks). Only reads the table.
+    the 5th and 95th percentiles, no outlier marks). Only reads the table. The figure is the
+    style's width (``figure.figsize``, 7.5 in in the book) at the style's dpi, at most
+    ``ncols`` settings a row (more settings wrap onto further rows of metric blocks), with
+    the style's fonts, so its text stays readable where the book shows it.
     """
+    from .checks import check_int
+
+    ncols = check_int("ncols", ncols, 1, 3)
     settings = list(dict.fromkeys(df["setting"])) if settings is None else list(settings)
     controllers = list(dict.fromkeys(df["controller"])) if controllers is None else list(controllers)
     labels = labels or {}
-    fig, axes = plt.subplots(len(metrics), len(settings), figsize=(3.6 * len(settings), 2.6 * len(metrics)),
-                             dpi=dpi, squeeze=False, sharey="row")
+    cols = min(ncols, len(settings))
+    blocks = -(-len(settings) // cols)
+    width = min(plt.rcParams["figure.figsize"][0], 2.6 * cols + 1.0)
+    fig, axes = plt.subplots(len(metrics) * blocks, cols, figsize=(width, 2.4 * len(metrics) * blocks),
+                             squeeze=False, sharey="row")
+    for extra in axes.flat:
+        extra.set_visible(False)
     for j, s in enumerate(settings):
         sub = df[df["setting"] == s]
+        b, col = divmod(j, cols)
         for i, m in enumerate(metrics):
-            ax = axes[i, j]
+            ax = axes[b * len(metrics) + i, col]
+            ax.set_visible(True)
             present = [c for c in controllers if (sub["controller"] == c).any()]
             data = [sub.loc[sub["controller"] == c, m].to_numpy(float) for c in present]
             ax.boxplot(data, whis=(5, 95), showfliers=False, widths=0.6)
-            ax.set_xticks(range(1, len(present) + 1), present, rotation=60, ha="right", fontsize=7)
-            if j == 0:
+            ax.set_xticks(range(1, len(present) + 1), present, rotation=60, ha="right")
+            if col == 0:
                 ax.set_ylabel(labels.get(m, m))
             if i == 0:
-                ax.set_title(s, fontsize=9)
+                ax.set_title(s)
     return fig
 
 
-def paired_intervals(pdiff, metric: str, settings=None, label: str | None = None, dpi: int = 80):
+def paired_intervals(pdiff, metric: str, settings=None, label: str | None = None, ncols: int = 2):
     """Mean paired differences against the baseline with their CIs (:func:`fishlib.robustness.paired_differences`).
 
-    One panel per setting; a dot and a bar per controller, a vertical line at zero.
+    One panel per setting, at most ``ncols`` a row; a dot and a bar per controller, a vertical
+    line at zero. The figure is the style's width at the style's dpi and fonts.
     """
+    from .checks import check_int
+
+    ncols = check_int("ncols", ncols, 1, 3)
     sub = pdiff[pdiff["metric"] == metric]
     settings = list(dict.fromkeys(sub["setting"])) if settings is None else list(settings)
     order = list(dict.fromkeys(sub["controller"]))      # one row per controller, the same in every panel
-    fig, axes = plt.subplots(1, len(settings), figsize=(3.4 * len(settings), 2.8), dpi=dpi, squeeze=False,
+    cols = min(ncols, len(settings))
+    rows = -(-len(settings) // cols)
+    width = min(plt.rcParams["figure.figsize"][0], 3.2 * cols + 1.3)
+    fig, axes = plt.subplots(rows, cols, figsize=(width, (0.3 * len(order) + 1.3) * rows), squeeze=False,
                              sharey=True)
-    for ax, s in zip(axes[0], settings):
+    for extra in axes.flat[len(settings):]:
+        extra.set_visible(False)
+    for ax, s in zip(axes.flat, settings):
         g = sub[sub["setting"] == s]
         y = [order.index(c) for c in g["controller"]]
         ax.errorbar(g["mean_diff"], y, xerr=[g["mean_diff"] - g["ci_lo"], g["ci_hi"] - g["mean_diff"]], fmt="o",
                     ms=4, capsize=3)
         ax.axvline(0.0, color="k", lw=0.8)
-        ax.set_title(s, fontsize=9)
+        ax.set_title(s)
         ax.set_xlabel(label or metric)
-    axes[0, 0].set_yticks(range(len(order)), order, fontsize=8)
+    axes[0, 0].set_yticks(range(len(order)), order)
     axes[0, 0].invert_yaxis()
     return fig
+
 
 def closed_loop_grid(results, water: bool = False, uncontrolled=None, ncols: int = 3, title: str | None = None):
     """:func:`closed_loop` in the book's style: at most ``ncols`` panels a row, legend below.
