@@ -87,9 +87,6 @@ site: $(STAMP) chromium
 
 # chromium first, so the browser test in `unit` runs rather than skips on a fresh machine;
 # nbval before book, so the book renders the notebooks nbval executed.
-# READABILITY=warn until the last pages meet the readability rules (listed by `make site`);
-# `make site` alone keeps the strict default.
-test: READABILITY = warn
 test: chromium lint unit doctest prose nbval book site
 
 bench: $(STAMP)
