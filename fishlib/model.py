@@ -159,6 +159,28 @@ def individual_rate(w, f, T, DO, UIA, params: Params | None = None, ops=NUMPY):
     return anabolism(f, T, DO, p, ops) * v(UIA, p, ops) * w**p.m - catabolism(T, p, ops) * w**p.n
 
 
+def _day_coefficients(f, T, DO, UIA, p: Params, ops):
+    """The day's constants of Eq. 2: (Psi v, k, k1/100 or None). Inputs are constant within a day."""
+    psi_v = anabolism(f, T, DO, p, ops) * v(UIA, p, ops)
+    k = catabolism(T, p, ops)
+    mort = None if p.mortality_term == "deaths" else mortality(UIA, p, ops) / 100.0
+    return psi_v, k, mort
+
+
+def _biomass_rate(xi, n_alive, coeffs, p: Params, ops, stocking):
+    psi_v, k, mort = coeffs
+    xi = ops.fmax(xi, 0.0)
+    if p.growth == "printed":
+        growth = psi_v * xi**p.m - k * xi**p.n
+    else:
+        nz = ops.fmax(n_alive, 1e-12)
+        wbar = xi / nz
+        growth = n_alive * (psi_v * wbar**p.m - k * wbar**p.n)
+    if mort is None:
+        return stocking + growth
+    return stocking + growth - mort * xi
+
+
 def biomass_rate(xi, n_alive, f, T, DO, UIA, params: Params | None = None, ops=NUMPY, stocking=0.0):
     """dxi/dt of the population (paper Eq. 2), g/day; ``stocking`` is p_s xi_i in g/day.
 
@@ -171,18 +193,7 @@ def biomass_rate(xi, n_alive, f, T, DO, UIA, params: Params | None = None, ops=N
     5.0127
     """
     p = _p(params)
-    xi = ops.fmax(xi, 0.0)
-    psi_v = anabolism(f, T, DO, p, ops) * v(UIA, p, ops)
-    k = catabolism(T, p, ops)
-    if p.growth == "printed":
-        growth = psi_v * xi**p.m - k * xi**p.n
-    else:
-        nz = ops.fmax(n_alive, 1e-12)
-        wbar = xi / nz
-        growth = n_alive * (psi_v * wbar**p.m - k * wbar**p.n)
-    if p.mortality_term == "deaths":
-        return stocking + growth
-    return stocking + growth - mortality(UIA, p, ops) / 100.0 * xi
+    return _biomass_rate(xi, n_alive, _day_coefficients(f, T, DO, UIA, p, ops), p, ops, stocking)
 
 
 def daily_deaths(n_alive, UIA, params: Params | None = None, carry=0.0):
@@ -255,8 +266,16 @@ def rk4(rate, x, dt=1.0, substeps=SUBSTEPS):
 def step_biomass(xi, n_alive, f, T, DO, UIA, params: Params | None = None, ops=NUMPY, substeps=SUBSTEPS):
     """Biomass after one day of constant inputs (RK4), never negative. Vectorised in numpy."""
     p = _p(params)
-    new = rk4(lambda x: biomass_rate(x, n_alive, f, T, DO, UIA, p, ops), xi, 1.0, substeps)
-    return ops.fmax(new, 0.0)
+    if ops is CASADI:
+        # symbolic: each RK4 stage builds its own factors, the graph the committed robustness
+        # study's MPC models were solved on (sharing them moves IPOPT's iterates in the last bits)
+        rate = lambda x: biomass_rate(x, n_alive, f, T, DO, UIA, p, ops)  # noqa: E731
+    else:
+        # numeric: the water and the ration are constant within the day, so their factors are
+        # computed once, the same floating-point operations as per stage, bit for bit
+        coeffs = _day_coefficients(f, T, DO, UIA, p, ops)
+        rate = lambda x: _biomass_rate(x, n_alive, coeffs, p, ops, 0.0)  # noqa: E731
+    return ops.fmax(rk4(rate, xi, 1.0, substeps), 0.0)
 
 
 def step_day(xi, n_alive, f, T, DO, UIA, params: Params | None = None, substeps=SUBSTEPS, *, carry):

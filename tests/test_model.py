@@ -193,3 +193,17 @@ def test_deaths_only_mortality_reading_keeps_mean_weight_through_a_death():
     assert xi_spike / alive == pytest.approx(xi_calm / 10, rel=1e-12)
     with pytest.raises(ValueError, match="mortality_term"):
         Params(mortality_term="sometimes")
+
+
+@pytest.mark.parametrize("growth, term", [("printed", "continuous"), ("per_capita", "deaths"),
+                                          ("per_capita", "continuous")])
+def test_step_biomass_hoisted_factors_are_bit_identical_to_per_stage_rates(growth, term):
+    # step_biomass computes the day's factors once; RK4 over biomass_rate recomputes them at
+    # every stage: the same floating-point operations, so the same bits, on arrays and scalars
+    p = Params(growth=growth, mortality_term=term)
+    rng = np.random.default_rng(3)
+    xi, n = rng.uniform(1, 500, 64), rng.integers(1, 30, 64)
+    f, T, DO, uia = rng.uniform(0, 1, 64), rng.uniform(20, 34, 64), rng.uniform(2, 9, 64), rng.uniform(0, 1.2, 64)
+    per_stage = np.maximum(model.rk4(lambda x: model.biomass_rate(x, n, f, T, DO, uia, p), xi), 0.0)
+    assert np.array_equal(model.step_biomass(xi, n, f, T, DO, uia, p), per_stage)
+    assert model.step_biomass(xi[0], n[0], f[0], T[0], DO[0], uia[0], p) == per_stage[0]
