@@ -1,6 +1,7 @@
 """Measured data shipped in the repository's ``data/`` folder (see data/README.md)."""
 from __future__ import annotations
 
+import functools
 from pathlib import Path
 
 import numpy as np
@@ -19,6 +20,13 @@ CALIBRATED_FILE = DATA_DIR / "calibrated_parameters.csv"
 def _read(path: Path, columns: list[str]) -> pd.DataFrame:
     if not path.is_file():
         raise FileNotFoundError(f"data file not found: {path}")
+    st = path.stat()
+    # every Scenario reads the growth file: parse a file once per version of its bytes
+    return _parse(str(path.resolve()), st.st_mtime_ns, st.st_size, tuple(columns)).copy()
+
+
+@functools.lru_cache(maxsize=32)
+def _parse(path: str, mtime_ns: int, size: int, columns: tuple[str, ...]) -> pd.DataFrame:
     try:
         df = pd.read_csv(path)
     except Exception as exc:  # pandas raises several types for garbage
