@@ -61,9 +61,13 @@ def test_td_example_agrees_with_the_training_update(trained):
         td_example(ql, r, 336)
 
 
-def test_bangbang_action_values_match_the_bangbang_season():
-    sc = fl.case(1)
+@pytest.mark.parametrize("rule", ["floor", "accumulate"])
+def test_bangbang_action_values_match_the_bangbang_season(rule):
+    # under "accumulate" one fish of Case 1 dies on day 265: the look-ahead must carry the
+    # fractional deaths from the morning it starts on, as the season does
+    sc = fl.case(1, params=fl.Params.for_cases(deaths_rule=rule))
     bb = fl.simulate(sc, BangBang())
+    assert bb.summary["deaths"] == (1 if rule == "accumulate" else 0)
     t = bb.trajectory
     w_next = np.append(t.weight_g.to_numpy()[1:], bb.summary["final_weight_g"])
     ref_next = np.append(sc.reference[1:], sc.reference[-1])

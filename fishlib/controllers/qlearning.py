@@ -579,17 +579,17 @@ def bangbang_action_values(scenario, days, levels=(0.1, 0.9, 1.0), gamma: float 
     ref, n_days = scenario.reference, scenario.n_days
     days = [check_int("days", int(d), 1, n_days) for d in days]
 
-    def step(xi, n, f, i):
-        # the default floor rule carries nothing (carry = 0); this look-ahead does not track a carry
-        xi, n, _, _ = model.step_day(xi, n, f, scenario.T[i], scenario.DO[i], scenario.UIA[i], p, carry=0.0)
-        return float(xi), int(n)
+    def step(xi, n, carry, f, i):
+        # the carry of fractional deaths (Params.deaths_rule "accumulate"; always 0 under "floor")
+        xi, n, _, carry = model.step_day(xi, n, f, scenario.T[i], scenario.DO[i], scenario.UIA[i], p, carry=carry)
+        return float(xi), int(n), float(carry)
 
-    def value_from(xi, n, i, f_first):
+    def value_from(xi, n, carry, i, f_first):
         total, disc = 0.0, 1.0
         for k in range(i, n_days):
             w = xi / n
             f = f_first if k == i else (1.0 if ref[k] - w > 0 else 0.1)
-            xi, n = step(xi, n, f, k)
+            xi, n, carry = step(xi, n, carry, f, k)
             ref_next = ref[k + 1] if k + 1 < n_days else ref[-1]
             total += disc * float(reward(xi / max(n, 1), ref_next, f, lam))
             disc *= gamma
@@ -597,13 +597,13 @@ def bangbang_action_values(scenario, days, levels=(0.1, 0.9, 1.0), gamma: float 
                 break
         return total
 
-    xi, n = scenario.w0 * scenario.n_fish, int(scenario.n_fish)
+    xi, n, carry = scenario.w0 * scenario.n_fish, int(scenario.n_fish), 0.0
     rows, want = [], set(d - 1 for d in days)
     for i in range(max(want) + 1):
         if i in want:
-            rows.append({"day": i + 1, **{f"Q(f={f:g})": value_from(xi, n, i, float(f)) for f in levels}})
+            rows.append({"day": i + 1, **{f"Q(f={f:g})": value_from(xi, n, carry, i, float(f)) for f in levels}})
         w = xi / n
-        xi, n = step(xi, n, 1.0 if ref[i] - w > 0 else 0.1, i)
+        xi, n, carry = step(xi, n, carry, 1.0 if ref[i] - w > 0 else 0.1, i)
     return pd.DataFrame(rows).set_index("day")
 
 
