@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: book book-inputs test lint unit doctest nbval site chromium bench lab clean pdf tex
+.PHONY: book book-inputs test lint unit doctest nbval check site chromium bench lab clean pdf tex
 
 $(BIN)/python:
 	$(PY) -m venv $(VENV)
@@ -51,7 +51,7 @@ lint: $(STAMP)
 	$(BIN)/ruff check fishlib tests tools benchmarks book
 
 unit: $(STAMP)
-	$(BIN)/python -m pytest -q tests
+	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) tests
 
 # The docstrings' examples (numpydoc "Examples" sections) run as doctests.
 doctest: $(STAMP)
@@ -59,12 +59,22 @@ doctest: $(STAMP)
 
 # nbval executes every notebook and compares the cells marked NBVAL_CHECK_OUTPUT; each notebook
 # that passes whole is handed to the book build (tools/nbval_record.py), which renders it
-# without executing it again. pytest-xdist spreads the notebooks over NBVAL_WORKERS processes
-# (one notebook stays on one worker: --dist loadscope); NBVAL_WORKERS=0 runs them in one.
-NBVAL_WORKERS ?= 2
+# without executing it again. pytest-xdist spreads the work over TEST_WORKERS processes;
+# tools/test_session.py keeps each notebook on one worker, sets the book's environment for the
+# kernels only, queues the longest work first and runs the notebooks that reuse each other's
+# cached results (SAME_WORKER) on one worker, in order. TEST_WORKERS=0 runs everything in one.
+TEST_WORKERS ?= 2
+SAME_WORKER := book/qlearning.ipynb,book/results.ipynb,book/conclusions.ipynb,book/explorer.ipynb
+SESSION = PYTHONPATH=tools $(BIN)/python -m pytest -q -p no:randomly -p test_session -p nbval_record \
+  --nbval-record $(JCACHE) --kernel-env FISHLIB_PROGRESS=off --kernel-env FISHLIB_CACHE_DIR=$(abspath $(QL_CACHE)) \
+  --same-worker $(SAME_WORKER) -n $(TEST_WORKERS) --dist loadgroup --no-loadscope-reorder
 nbval: $(STAMP) book-inputs
-	$(NB_ENV) PYTHONPATH=tools $(BIN)/python -m pytest -q --nbval-lax -p no:randomly \
-	  -n $(NBVAL_WORKERS) --dist loadscope -p nbval_record --nbval-record $(JCACHE) book/
+	$(SESSION) --nbval-lax book/
+
+# The unit tests, the doctests and the notebooks in one session, so that both cores stay busy
+# until it ends (what `make test` runs; `make unit`, `make doctest` and `make nbval` are its parts).
+check: $(STAMP) book-inputs
+	$(SESSION) --nbval-lax --doctest-modules tests fishlib book/
 
 # Headless Chromium (Debian's package) for `make site`; the emoji font makes the status marks
 # readable in the screenshots. Installed once, as root (CI runs as root on a fresh machine).
@@ -85,9 +95,9 @@ site: $(STAMP) chromium
 	$(BIN)/python tools/check_site.py _build/html --toc _toc.yml --readability $(READABILITY) \
 	  --screenshots _build/screenshots --json _build/site-check.json
 
-# chromium first, so the browser test in `unit` runs rather than skips on a fresh machine;
-# nbval before book, so the book renders the notebooks nbval executed.
-test: chromium lint unit doctest prose nbval book site
+# chromium first, so the browser tests in `check` run rather than skip on a fresh machine;
+# check before book, so the book renders the notebooks check executed.
+test: chromium lint prose check book site
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/run_all.py

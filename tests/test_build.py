@@ -215,3 +215,75 @@ def test_nbval_hands_over_only_notebooks_that_passed_whole(tmp_path, cells):
     assert nbval_record.executed_notebook(notebook(tmp_path), cells) is None
     assert not nbval_record.Recorder(tmp_path / "jc").store(notebook(tmp_path), cells, 0.0)
     assert not (tmp_path / "jc").exists()
+
+
+def test_unit_tests_never_see_the_books_environment():
+    # `make check` runs the unit tests in the same processes as the notebooks: the book's cache
+    # and progress settings reach the kernels only (tools/test_session.py --kernel-env)
+    import os
+
+    assert "FISHLIB_CACHE_DIR" not in os.environ
+    assert "FISHLIB_PROGRESS" not in os.environ
+
+
+
+class _Item:  # what the session plugin reads of a pytest item
+    def __init__(self, nodeid):
+        self.nodeid, self.marks = nodeid, []
+
+    def add_marker(self, mark):
+        self.marks.append(mark)
+
+
+class _Config:
+    def __init__(self, **options):
+        self.options = options
+
+    def getoption(self, name):
+        return self.options.get(name, [])
+
+
+def test_session_plugin_groups_notebooks_queues_the_longest_first_and_keeps_same_worker_order():
+    import test_session
+
+    ids = ["tests/test_a.py::t1", "fishlib/model.py::fishlib.model.tau", "book/c.ipynb::Cell 0",
+           "tests/test_b.py::t1", "tests/test_b.py::t2", "book/r.ipynb::Cell 0", "book/r.ipynb::Cell 1",
+           "book/q.ipynb::Cell 0", "book/q.ipynb::Cell 1", "book/big.ipynb::Cell 0", "book/big.ipynb::Cell 1",
+           "book/big.ipynb::Cell 2", "book/big.ipynb::Cell 3", "book/big.ipynb::Cell 4"]
+    items = [_Item(i) for i in ids]
+    test_session.pytest_collection_modifyitems(_Config(same_worker=["book/q.ipynb,book/r.ipynb"]), items)
+    order = [it.nodeid for it in items]
+    # notebooks first, largest group first (q then r: 4 cells, in the order given), cells in
+    # order; then test modules by size; doctests last
+    assert order == ["book/big.ipynb::Cell 0", "book/big.ipynb::Cell 1", "book/big.ipynb::Cell 2",
+                     "book/big.ipynb::Cell 3", "book/big.ipynb::Cell 4",
+                     "book/q.ipynb::Cell 0", "book/q.ipynb::Cell 1", "book/r.ipynb::Cell 0", "book/r.ipynb::Cell 1",
+                     "book/c.ipynb::Cell 0", "tests/test_b.py::t1", "tests/test_b.py::t2", "tests/test_a.py::t1",
+                     "fishlib/model.py::fishlib.model.tau"]
+    group = {it.nodeid: it.marks[0].args[0] for it in items}
+    assert group["book/q.ipynb::Cell 1"] == group["book/r.ipynb::Cell 0"] == "q+r"
+    assert group["book/big.ipynb::Cell 0"] == "big" and group["tests/test_b.py::t2"] == "tests/test_b.py"
+
+
+def test_session_plugin_sets_the_kernel_env_during_a_kernel_start_only(monkeypatch):
+    import test_session
+
+    class Parent:
+        kernel = None
+
+    class Cell(_Item):
+        parent = Parent()
+        config = _Config(kernel_env=["KERNEL_X=42"])
+
+    monkeypatch.delenv("KERNEL_X", raising=False)
+    seen = []
+    for item in (Cell("book/a.ipynb::Cell 0"), _Item("tests/test_a.py::t")):
+        item.config = Cell.config
+        item.parent = Parent()
+        gen = test_session.pytest_runtest_setup(item)
+        next(gen)
+        seen.append(os.environ.get("KERNEL_X"))
+        with pytest.raises(StopIteration):
+            next(gen)
+        assert "KERNEL_X" not in os.environ
+    assert seen == ["42", None]
