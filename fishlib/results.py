@@ -104,6 +104,23 @@ def run_table(controllers: dict[str, Callable[[], Controller]], runs: Iterable[t
     return pd.DataFrame(rows), results
 
 
+def trained_agent(scenario, episodes: int = 4096, seed: int = 0, progress: bool = True, **options) -> QLearning:
+    """``QLearning(**options)`` trained on ``scenario``, once per build where the book caches.
+
+    Every chapter that needs an agent asks here, so one configuration has one cache key
+    (:func:`fishlib.cache.cached`, on when ``FISHLIB_CACHE_DIR`` is set, as in the book).
+
+    Examples
+    --------
+    >>> from fishlib import case
+    >>> week = case(1).with_(T=case(1).T[:7], DO=case(1).DO[:7], UIA=case(1).UIA[:7], reference=case(1).reference[:7])
+    >>> trained_agent(week, episodes=4, progress=False, n_envs=2).Q.shape[1]  # two feeding levels
+    2
+    """
+    return cached("qlearning", dict(scenario=scenario, episodes=episodes, seed=seed, options=options),
+                  lambda: QLearning(**options).train(scenario, episodes=episodes, seed=seed, progress=progress))
+
+
 def train_table(runs=TABLE2_RUNS, episodes: int = 4096, seed: int = 0,
                 progress: bool = True, label: str = "Q-learning", **options):
     """Train one agent per (case, fish) run from ``seed`` and simulate it there.
@@ -117,9 +134,7 @@ def train_table(runs=TABLE2_RUNS, episodes: int = 4096, seed: int = 0,
     rows, results, agents = [], {}, {}
     for number, n_fish in runs:
         sc = case(number, n_fish=n_fish)
-        # trained once per build: the book sets FISHLIB_CACHE_DIR (see fishlib.cache)
-        ql = cached("qlearning", dict(scenario=sc, episodes=episodes, seed=seed, options=options),
-                    lambda: QLearning(**options).train(sc, episodes=episodes, seed=seed, progress=progress))
+        ql = trained_agent(sc, episodes, seed, progress, **options)
         r = simulate(sc, ql)
         key = RunKey(sc.name, label, n_fish)
         results[key], agents[key] = r, ql

@@ -22,7 +22,7 @@ from ..checks import check_int, check_real
 from ..controllers import MPC2, Controller, QLearning
 from ..data import SEASON_DAYS
 from ..model import uia_for_mortality
-from ..results import default_controllers
+from ..results import default_controllers, trained_agent
 from ..scenarios import SPIKE_DAY, SPIKE_K1, case
 from ..simulate import Result, simulate
 
@@ -52,7 +52,8 @@ SURVIVOR_NOTE = ("This is the mean-weight model, not the fish: that day its cont
 def trained_qlearning() -> QLearning:
     """The explorer's Q-learning agent, trained once per session (see QLEARNING_TRAINING)."""
     cfg = QLEARNING_TRAINING
-    return QLearning().train(case(cfg["case"], n_fish=cfg["n_fish"]), seed=cfg["seed"], progress=True)
+    # the Q-learning chapter's Case 3 agent: the book trains it once per build
+    return trained_agent(case(cfg["case"], n_fish=cfg["n_fish"]), seed=cfg["seed"])
 
 
 #: Controller name -> factory of a fresh (or, for Q-learning, the trained) controller:
