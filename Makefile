@@ -64,7 +64,10 @@ doctest: $(STAMP)
 # kernels only, queues the longest work first and runs the notebooks that reuse each other's
 # cached results (SAME_WORKER) on one worker, in order. TEST_WORKERS=0 runs everything in one.
 TEST_WORKERS ?= 2
-SAME_WORKER := book/qlearning.ipynb,book/results.ipynb,book/conclusions.ipynb,book/explorer.ipynb
+# The Q-learning chapter trains the agents that results.book_tables, the explorer and the
+# assumptions chapter's floor-rule tables reuse (results.trained_agent), and the conclusions
+# read the results chapter's cached tables: on one worker, in this order, each is computed once.
+SAME_WORKER := book/qlearning.ipynb,book/results.ipynb,book/conclusions.ipynb,book/explorer.ipynb,book/assumptions.ipynb
 SESSION = PYTHONPATH=tools $(BIN)/python -m pytest -q -p no:randomly -p test_session -p nbval_record \
   --nbval-record $(JCACHE) --kernel-env FISHLIB_PROGRESS=off --kernel-env FISHLIB_CACHE_DIR=$(abspath $(QL_CACHE)) \
   --same-worker $(SAME_WORKER) -n $(TEST_WORKERS) --dist loadgroup --no-loadscope-reorder

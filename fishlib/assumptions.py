@@ -204,9 +204,8 @@ def deaths_rule_tables(qlearning: bool = True, episodes: int = 4096, seed: int =
     :func:`starved_fish`), rmse_pct, food_g (Tables 2-3) or the final total weight_g
     (Table 1), suffixed ``_floor`` and ``_accumulate``.
     """
-    from .controllers.qlearning import QLearning
     from .progress import tqdm
-    from .results import TABLE2_RUNS, default_controllers
+    from .results import TABLE2_RUNS, default_controllers, trained_agent
     from .studies import sensitivity_runs
 
     rows = {}
@@ -235,7 +234,7 @@ def deaths_rule_tables(qlearning: bool = True, episodes: int = 4096, seed: int =
             spike = {} if c != 3 or rule == "floor" else {"spike_height": model.uia_for_mortality(ACCUMULATE_SPIKE_K1)}
             p = Params.for_cases(deaths_rule=rule)
             sc = case(c, n_fish=n, params=p, **spike)
-            ctrl = QLearning().train(sc, episodes=episodes, seed=seed, progress=False) if make is None else make()
+            ctrl = trained_agent(sc, episodes, seed, progress=False) if make is None else make()
             r = simulate(sc, ctrl)
             s, t = r.summary, r.trajectory
             put((table, f"Case {c}", label, n), rule, deaths=s["deaths"],
