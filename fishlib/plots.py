@@ -1,40 +1,96 @@
-"""Figures that only read :class:`~fishlib.simulate.Result` objects (never re-run anything)."""
+"""Every figure of the book: they only read results and tables, never re-run anything.
+
+A chapter's figure cell is one call of a function here; the data it needs (a
+:class:`~fishlib.simulate.Result`, a study table, a calibration) is computed by the other
+fishlib modules and passed in. The panels of a season (weight against the reference, the
+ration, the fish alive, the water) are drawn by :func:`trajectory_line`,
+:func:`reference_line` and :func:`label_panel`, with the labels and units of :data:`LABELS`,
+in every figure and in the explorer's (:class:`fishlib.explorer.ExplorerFigure`). Sizes and
+fonts come from the current matplotlib style: call ``fishlib.style.use()`` first.
+"""
 from __future__ import annotations
 
 import matplotlib.pyplot as plt
+import numpy as np
+
+#: The x label of every season's panel.
+DAY = "Day"
+#: The y label of each trajectory column (:attr:`fishlib.simulate.Result.trajectory`).
+LABELS = {"weight_g": "Mean weight [g]", "f": "Relative feeding f", "alive": "Fish alive",
+          "T": "Temperature [°C]", "DO": "Dissolved oxygen [mg/L]", "UIA": "Unionized ammonia [mg/L]"}
+#: Columns drawn as steps: a day's ration (and the stock) holds until the next morning.
+STEPS = ("f", "alive")
+#: The y range of the ration's panel: f lies in [0.1, 1].
+F_LIMITS = (0.0, 1.08)
+#: The measured reference: its legend label and its line (grey, short dashes, off the cycle).
+REFERENCE_LABEL = "Reference (measured)"
+REFERENCE_STYLE = {"color": "0.4", "ls": (0, (2, 2)), "lw": 1.5}
 
 
-def closed_loop(results, water: bool = False, title: str | None = None, dpi: int = 80):
-    """Weight against reference and feeding over the season (and T, DO, UIA if ``water``).
+def label_panel(ax, column: str) -> None:
+    """Label ``ax`` as the panel of trajectory ``column`` (:data:`LABELS`; the ration's y range too).
 
-    ``results`` is a Result or a dict label -> Result, drawn on the same axes.
+    Examples
+    --------
+    >>> import matplotlib.figure
+    >>> ax = matplotlib.figure.Figure().subplots()
+    >>> label_panel(ax, "f")
+    >>> ax.get_xlabel(), ax.get_ylabel(), tuple(map(float, ax.get_ylim()))
+    ('Day', 'Relative feeding f', (0.0, 1.08))
     """
+    if column not in LABELS:
+        raise ValueError(f"column must be one of {sorted(LABELS)}, got {column!r}")
+    ax.set(xlabel=DAY, ylabel=LABELS[column])
+    if column == "f":
+        ax.set_ylim(*F_LIMITS)
+
+
+def trajectory_line(ax, column: str, trajectory=None, **kw):
+    """One season's ``column`` against the day on ``ax`` (steps for :data:`STEPS`); returns the line.
+
+    ``trajectory`` is a :attr:`Result.trajectory <fishlib.simulate.Result.trajectory>` (None:
+    an empty line, whose data :meth:`~matplotlib.lines.Line2D.set_data` fills later, as the
+    explorer does); ``kw`` go to :meth:`~matplotlib.axes.Axes.plot`.
+
+    Examples
+    --------
+    >>> import matplotlib.figure, pandas as pd
+    >>> ax = matplotlib.figure.Figure().subplots()
+    >>> line = trajectory_line(ax, "f", pd.DataFrame({"day": [1, 2], "f": [1.0, 0.1]}))
+    >>> line.get_drawstyle(), line.get_ydata().tolist()
+    ('steps-post', [1.0, 0.1])
+    """
+    if column not in LABELS:
+        raise ValueError(f"column must be one of {sorted(LABELS)}, got {column!r}")
+    x, y = ([], []) if trajectory is None else (trajectory["day"], trajectory[column])
+    return ax.plot(x, y, drawstyle="steps-post" if column in STEPS else "default", **kw)[0]
+
+
+def reference_line(ax, trajectory=None, label: str = REFERENCE_LABEL):
+    """The measured reference of ``trajectory`` (its ``reference_g``) in :data:`REFERENCE_STYLE`.
+
+    Examples
+    --------
+    >>> import matplotlib.figure, pandas as pd
+    >>> ax = matplotlib.figure.Figure().subplots()
+    >>> reference_line(ax, pd.DataFrame({"day": [1, 2], "reference_g": [6.0, 7.0]})).get_label()
+    'Reference (measured)'
+    """
+    x, y = ([], []) if trajectory is None else (trajectory["day"], trajectory["reference_g"])
+    return ax.plot(x, y, label=label, **REFERENCE_STYLE)[0]
+
+
+def _as_results(results) -> dict:
     if not isinstance(results, dict):
         results = {results.controller: results}
-    ncol = 5 if water else 2
-    fig, ax = plt.subplots(1, ncol, figsize=(4.2 * ncol if water else 11, 3.4), dpi=dpi)
-    first = next(iter(results.values())).trajectory
-    ax[0].plot(first.day, first.reference_g, "k--", lw=1.5, label="Experimental (reference)")
-    for label, r in results.items():
-        t = r.trajectory
-        ax[0].plot(t.day, t.weight_g, label=label)
-        ax[1].step(t.day, t.f, where="post", lw=1, label=label)
-        if water:
-            for k, col in enumerate(("T", "DO", "UIA")):
-                ax[2 + k].plot(t.day, t[col], lw=1, label=label)
-    ax[0].set(xlabel="Culture period [day]", ylabel="Individual weight [g/fish]")
-    ax[1].set(xlabel="Culture period [day]", ylabel="Relative feeding", ylim=(0, 1.05))
-    if water:
-        ax[2].set(xlabel="Culture period [day]", ylabel="Temperature [°C]")
-        ax[3].set(xlabel="Culture period [day]", ylabel="Dissolved oxygen [mg/L]")
-        ax[4].set(xlabel="Culture period [day]", ylabel="Unionized ammonia [mg/L]")
-    ax[0].legend(fontsize=7)
-    if len(results) > 1:
-        ax[1].legend(fontsize=7)
-    if title:
-        fig.suptitle(title)
-    fig.tight_layout()
-    return fig
+    if not results:
+        raise ValueError("results must hold at least one Result")
+    return results
+
+
+def _like(line, lw: float = 1.2, **kw) -> dict:
+    """Keywords that draw a companion panel's line in ``line``'s colour and dashes."""
+    return {"color": line.get_color(), "ls": line.get_linestyle(), "lw": lw, **kw}
 
 
 def controllers_bars(tables: dict, case: str = "Case 3", n_fish: int = 10, controllers=None):
@@ -45,8 +101,6 @@ def controllers_bars(tables: dict, case: str = "Case 3", n_fish: int = 10, contr
     Bars are hatched as well as coloured, so the sets stay apart in grey print; the legend
     sits above the panels, off the data.
     """
-    import numpy as np
-
     if not tables:
         raise ValueError("tables must map at least one label to a table")
     first = next(iter(tables.values()))
@@ -77,27 +131,44 @@ def controllers_bars(tables: dict, case: str = "Case 3", n_fish: int = 10, contr
 def tracking_and_feeding(results, title: str | None = None, styles: dict | None = None):
     """Mean weight against the reference (left) and the daily ration (right), side by side.
 
-    Like :func:`closed_loop` without the water, sized for the book's column (7.5 in) and
-    drawn with the current matplotlib style (call ``fishlib.style.use()`` first). The
-    legend sits under the panels, off the data. ``results`` is a Result or a dict
-    label -> Result; ``styles`` optionally maps a label to extra ``plot`` keywords (to
-    draw coinciding curves with distinct dashes, say; ``alpha``, ``lw`` and ``zorder`` also
-    apply to the ration's step curve, to keep a chattering curve from hiding the others).
+    Sized for the book's column (7.5 in) and drawn with the current matplotlib style (call
+    ``fishlib.style.use()`` first). The legend sits under the panels, off the data.
+
+    Parameters
+    ----------
+    results : Result or dict
+        One season, or label -> Result, drawn on the same axes.
+    title : str, optional
+        The figure's title.
+    styles : dict, optional
+        Label -> extra ``plot`` keywords (to draw coinciding curves with distinct dashes, say;
+        ``alpha``, ``lw`` and ``zorder`` also apply to the ration's step curve, to keep a
+        chattering curve from hiding the others).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> import fishlib as fl
+    >>> r = fl.simulate(fl.case(1), fl.controllers.BangBang())
+    >>> fig = tracking_and_feeding(r)
+    >>> [ax.get_ylabel() for ax in fig.axes]
+    ['Mean weight [g]', 'Relative feeding f']
+    >>> plt.close(fig)
     """
-    if not isinstance(results, dict):
-        results = {results.controller: results}
+    results = _as_results(results)
     styles = styles or {}
     fig, ax = plt.subplots(1, 2, figsize=(7.5, 3.4))
-    first = next(iter(results.values())).trajectory
-    ax[0].plot(first.day, first.reference_g, color="0.4", ls=(0, (2, 2)), lw=1.5, label="Reference (measured)")
-    for i, (label, r) in enumerate(results.items()):
-        t = r.trajectory
+    reference_line(ax[0], next(iter(results.values())).trajectory)
+    for label, r in results.items():
         kw = styles.get(label, {})
-        (line,) = ax[0].plot(t.day, t.weight_g, label=label, **kw)
-        ax[1].step(t.day, t.f, where="post", lw=kw.get("lw", 1.2), color=line.get_color(), ls=line.get_linestyle(),
-                   alpha=kw.get("alpha"), zorder=kw.get("zorder"), label=label)
-    ax[0].set(xlabel="Day", ylabel="Mean weight [g]")
-    ax[1].set(xlabel="Day", ylabel="Relative feeding f", ylim=(0, 1.08))
+        line = trajectory_line(ax[0], "weight_g", r.trajectory, label=label, **kw)
+        trajectory_line(ax[1], "f", r.trajectory, label=label,
+                        **_like(line, lw=kw.get("lw", 1.2), alpha=kw.get("alpha"), zorder=kw.get("zorder")))
+    label_panel(ax[0], "weight_g")
+    label_panel(ax[1], "f")
     handles, labels = ax[0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="outside lower center", ncol=min(4, len(labels)), frameon=False)
     if title:
@@ -250,43 +321,57 @@ def paired_intervals(pdiff, metric: str, settings=None, label: str | None = None
 
 
 def closed_loop_grid(results, water: bool = False, uncontrolled=None, ncols: int = 3, title: str | None = None):
-    """:func:`closed_loop` in the book's style: at most ``ncols`` panels a row, legend below.
+    """A season's panels at most ``ncols`` a row: weight and reference, ration and, with ``water``, T, DO, UIA.
 
-    Panels: weight against the reference, relative feeding and, with ``water``, T, DO and
-    UIA. ``uncontrolled`` (a Scenario) adds its water profiles in grey, the water without
-    control. The legend sits under the panels, off the data. Call ``fishlib.style.use()``
-    first for the book's fonts and line styles.
+    Parameters
+    ----------
+    results : Result or dict
+        One season, or label -> Result, drawn on the same axes.
+    water : bool
+        Add the temperature, dissolved oxygen and unionized ammonia panels.
+    uncontrolled : Scenario, optional
+        Its water profiles are drawn in grey: the water without control.
+    ncols : int
+        Panels a row, 1 to 3. The legend sits under the panels, off the data.
+    title : str, optional
+        The figure's title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> import fishlib as fl
+    >>> sc = fl.case(3)
+    >>> r = fl.simulate(sc, fl.controllers.BangBang())
+    >>> fig = closed_loop_grid(r, water=True, uncontrolled=sc)
+    >>> [ax.get_ylabel() for ax in fig.axes if ax.get_visible()][-1]
+    'Unionized ammonia [mg/L]'
+    >>> plt.close(fig)
     """
     from .checks import check_int
 
-    if not isinstance(results, dict):
-        results = {results.controller: results}
+    results = _as_results(results)
     ncols = check_int("ncols", ncols, 1, 3)
-    names = ["weight", "f"] + (["T", "DO", "UIA"] if water else [])
+    names = ["weight_g", "f"] + (["T", "DO", "UIA"] if water else [])
     nrows = -(-len(names) // ncols)
     width = plt.rcParams["figure.figsize"][0]
     fig, axes = plt.subplots(nrows, ncols, figsize=(width, 2.6 * nrows + 0.5), squeeze=False)
     ax = dict(zip(names, axes.flat))
     for extra in axes.flat[len(names):]:
         extra.set_visible(False)
-    first = next(iter(results.values())).trajectory
-    ax["weight"].plot(first.day, first.reference_g, color="k", ls=(0, (2, 2)), lw=1.5, label="Reference")
+    reference_line(ax["weight_g"], next(iter(results.values())).trajectory)
     for label, r in results.items():
-        t = r.trajectory
-        line, = ax["weight"].plot(t.day, t.weight_g, label=label)
-        ax["f"].step(t.day, t.f, where="post", lw=1.2, color=line.get_color(), ls=line.get_linestyle())
-        if water:
-            for col in ("T", "DO", "UIA"):
-                ax[col].plot(t.day, t[col], lw=1.2, color=line.get_color(), ls=line.get_linestyle())
+        line = trajectory_line(ax["weight_g"], "weight_g", r.trajectory, label=label)
+        for col in names[1:]:
+            trajectory_line(ax[col], col, r.trajectory, **_like(line))
     if water and uncontrolled is not None:
         for col in ("T", "DO", "UIA"):
             ax[col].plot(uncontrolled.days, getattr(uncontrolled, col), color="0.6", lw=0.8, ls="-", zorder=0,
                          label="uncontrolled" if col == "T" else None)
-    labels = {"weight": "Weight [g/fish]", "f": "Relative feeding f", "T": "Temperature [°C]",
-              "DO": "Dissolved oxygen [mg/L]", "UIA": "Unionized ammonia [mg/L]"}
-    for k, a in ax.items():
-        a.set(xlabel="Day", ylabel=labels[k])
-    ax["f"].set_ylim(0, 1.05)
+    for col, a in ax.items():
+        label_panel(a, col)
     handles, labs = [], []
     for a in ax.values():
         h, lab = a.get_legend_handles_labels()
@@ -295,4 +380,559 @@ def closed_loop_grid(results, water: bool = False, uncontrolled=None, ncols: int
     fig.legend(handles, labs, loc="outside lower center", ncols=min(len(labs), 4))
     if title:
         fig.suptitle(title)
+    return fig
+
+
+# --- the chapters' own figures (one function per figure; the data is computed elsewhere) -------
+
+def growth_factors(params: dict, n: int = 400):
+    """The model's environmental factors: τ(T), σ(DO), v(UIA) and the ammonia mortality k₁(UIA).
+
+    Four panels, two a row. ``params`` maps a label to a :class:`~fishlib.params.Params`:
+    each one's τ(T) is drawn (their optimal temperatures differ), the other three panels use
+    the first. The curves are :mod:`fishlib.model`'s functions on ``n`` points.
+
+    Parameters
+    ----------
+    params : dict
+        Label -> Params, e.g. ``{"paper": Params(), "Cases": Params.for_cases()}``.
+    n : int
+        Points per curve.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> import fishlib as fl
+    >>> fig = growth_factors({"paper": fl.Params(), "Cases": fl.Params.for_cases()}, n=20)
+    >>> len(fig.axes), len(fig.axes[0].lines)
+    (4, 2)
+    >>> plt.close(fig)
+    """
+    from . import model
+
+    if not params:
+        raise ValueError("params must map at least one label to a Params")
+    T, DO, UIA = np.linspace(20, 42, n), np.linspace(0, 2, n), np.linspace(0, 1.6, n)
+    first = next(iter(params.values()))
+    fig, axes = plt.subplots(2, 2, figsize=(7.5, 5.2))
+    ax = axes[0, 0]
+    for who, p in params.items():
+        ax.plot(T, model.tau(T, p), label=f"$T_{{opt}}$ = {p.T_opt:g} °C ({who})")
+    ax.set(xlabel="Temperature T [°C]", ylabel=r"$\tau(T)$", title="Temperature factor", ylim=(-0.05, 1.6),
+           yticks=np.linspace(0, 1, 6))
+    ax.legend(loc="upper center")  # above the plateau, off the curves
+    axes[0, 1].plot(DO, model.sigma(DO, first))
+    axes[0, 1].set(xlabel="Dissolved oxygen DO [mg/L]", ylabel=r"$\sigma(DO)$", title="Oxygen factor")
+    axes[1, 0].plot(UIA, model.v(UIA, first))
+    axes[1, 0].set(xlabel="UIA [mg/L]", ylabel=r"$v(UIA)$", title="Ammonia factor (feeding)")
+    axes[1, 1].plot(UIA, model.mortality(UIA, first))
+    axes[1, 1].set(xlabel="UIA [mg/L]", ylabel=r"$k_1$ [% of fish per day]", title="Ammonia mortality")
+    return fig
+
+
+def factor_limits(params, n: int = 400):
+    """τ(T), σ(DO) and v(UIA) side by side, each with its limits dashed (the sensitivity chapter).
+
+    Parameters
+    ----------
+    params : Params
+        Its T_min, T_opt, T_max, DO_min, DO_crit, UIA_crit and UIA_max are marked.
+    n : int
+        Points per curve.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> import fishlib as fl
+    >>> fig = factor_limits(fl.Params(), n=20)
+    >>> [len(ax.lines) for ax in fig.axes]  # each curve and its limits
+    [4, 3, 3]
+    >>> plt.close(fig)
+    """
+    from . import model
+
+    T, DO, UIA = np.linspace(20, 44, n), np.linspace(0, 2, n), np.linspace(0, 1.6, n)
+    fig, ax = plt.subplots(1, 3, figsize=(7.5, 2.8), sharey=True)
+    ax[0].plot(T, model.tau(T, params))
+    ax[1].plot(DO, model.sigma(DO, params))
+    ax[2].plot(UIA, model.v(UIA, params))
+    limits = ((params.T_min, params.T_opt, params.T_max), (params.DO_min, params.DO_crit),
+              (params.UIA_crit, params.UIA_max))
+    for a, marks in zip(ax, limits):
+        for x in marks:
+            a.axvline(x, color="0.5", lw=0.8, ls="--")
+    ax[0].set(xlabel="Temperature [°C]", ylabel="factor", title=r"$\tau(T)$")
+    ax[1].set(xlabel="Dissolved oxygen [mg/L]", title=r"$\sigma(DO)$")
+    ax[2].set(xlabel="UIA [mg/L]", title=r"$v(UIA)$")
+    return fig
+
+
+def case_water(cases: dict, params):
+    """The Cases' water: temperature and oxygen (the same in every Case), and each Case's UIA.
+
+    Parameters
+    ----------
+    cases : dict
+        Case number -> :class:`~fishlib.scenarios.Scenario`; T and DO are read from the first.
+    params : Params
+        Its T_opt, DO_crit and UIA_crit are drawn dashed.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> import fishlib as fl
+    >>> fig = case_water({k: fl.case(k) for k in (1, 2, 3)}, fl.Params.for_cases())
+    >>> [line.get_label() for line in fig.axes[2].get_legend().get_lines()]
+    ['Case 1', 'Case 2', 'Case 3']
+    >>> plt.close(fig)
+    """
+    if not cases:
+        raise ValueError("cases must map at least one case number to a Scenario")
+    first = next(iter(cases.values()))
+    fig, axes = plt.subplots(1, 3, figsize=(7.5, 3.0))
+    axes[0].plot(first.days, first.T, color="k", ls="-")
+    axes[0].axhline(params.T_opt, color="0.5", lw=1, ls="--")
+    axes[0].set(xlabel=DAY, ylabel="T [°C]", title="Temperature")
+    axes[1].plot(first.days, first.DO, color="k", ls="-")
+    axes[1].axhline(params.DO_crit, color="0.5", lw=1, ls="--")
+    axes[1].set(xlabel=DAY, ylabel="DO [mg/L]", title="Oxygen")
+    for k, sc in cases.items():
+        axes[2].plot(sc.days, sc.UIA, label=sc.name, zorder=4 - k)
+    axes[2].axhline(params.UIA_crit, color="0.5", lw=1, ls="--")
+    axes[2].set(xlabel=DAY, ylabel="UIA [mg/L]", title="Ammonia", yscale="log", ylim=(0.01, 2))
+    ticks = [0.02, 0.05, 0.1, 0.2, 0.5, 1]
+    axes[2].set_yticks(ticks, labels=[f"{t:g}" for t in ticks])
+    axes[2].yaxis.set_minor_formatter(plt.NullFormatter())
+    axes[2].legend(loc="upper right")
+    return fig
+
+
+def reference_growth(reference, measured):
+    """The reference trajectory (interpolated, with its ± one SD band) over the measured means.
+
+    Parameters
+    ----------
+    reference : DataFrame
+        Columns day, weight_g, std_g (:func:`fishlib.data.load_reference`).
+    measured : DataFrame
+        Columns day, mean_weight_g, std_weight_g: the weighings.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> ref = pd.DataFrame({"day": [0, 1, 2], "weight_g": [6.0, 7.0, 8.0], "std_g": [1.0, 1.0, 1.0]})
+    >>> fig = reference_growth(ref, pd.DataFrame({"day": [0, 2], "mean_weight_g": [6.0, 8.0],
+    ...                                           "std_weight_g": [1.0, 1.0]}))
+    >>> fig.axes[0].lines[0].get_ydata().tolist()
+    [6.0, 7.0, 8.0]
+    >>> plt.close(fig)
+    """
+    fig, ax = plt.subplots(figsize=(7.5, 3.4))
+    ax.fill_between(reference.day, reference.weight_g - reference.std_g, reference.weight_g + reference.std_g,
+                    color="0.85", label="± one standard deviation (interpolated)")
+    ax.plot(reference.day, reference.weight_g, label="Reference (linear interpolation)")
+    ax.errorbar(measured.day, measured.mean_weight_g, yerr=measured.std_weight_g, fmt="o", ls="none", capsize=3,
+                color="k", label="Measured mean ± std (Dampin et al. 2012)")
+    ax.set(xlabel=DAY, ylabel=LABELS["weight_g"])
+    ax.legend(loc="upper left")
+    return fig
+
+
+def one_at_a_time(runs: dict, maximum: str = "Maximum case", inputs=("f", "T", "DO", "UIA")):
+    """The sensitivity study's seasons: each varying input (left) and the total weight it grows (right).
+
+    Parameters
+    ----------
+    runs : dict
+        Name -> (inputs, mean weight, alive), from :func:`fishlib.studies.sensitivity_runs`;
+        the inputs map each of ``inputs`` to its daily values.
+    maximum : str
+        The run drawn dashed in every growth panel, for comparison.
+    inputs : sequence of str
+        One row per input ``k``, from the run named ``"Time-varying k"``.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> flat = {k: np.ones(336) for k in ("f", "T", "DO", "UIA")}
+    >>> runs = {name: (flat, np.linspace(6, 500, 337), np.full(337, 10))
+    ...         for name in ("Maximum case", "Time-varying f", "Time-varying T", "Time-varying DO", "Time-varying UIA")}
+    >>> fig = one_at_a_time(runs)
+    >>> len(fig.axes), fig.axes[7].get_title()
+    (8, 'Time-varying UIA: growth')
+    >>> plt.close(fig)
+    """
+    units = {"f": "f [-]", "T": "T [°C]", "DO": "DO [mg/L]", "UIA": "UIA [mg/L]"}
+    _, wmax, amax = runs[maximum]
+    fig, ax = plt.subplots(len(inputs), 2, figsize=(7.5, 2.0 * len(inputs)), sharex=True, squeeze=False)
+    for i, key in enumerate(inputs):
+        name = f"Time-varying {key}"
+        u, w, alive = runs[name]
+        ax[i, 0].plot(np.arange(1, len(u[key]) + 1), u[key], color="C0", ls="-")
+        ax[i, 0].set(ylabel=units.get(key, key), title=name)
+        ax[i, 1].plot(w * alive, color="C1", ls="-", label="this season")
+        ax[i, 1].plot(wmax * amax, color="k", ls="--", label="maximum case")
+        ax[i, 1].set(yscale="log", ylabel="total weight [g]", title=f"{name}: growth")
+    ax[-1, 0].set_xlabel(DAY)
+    ax[-1, 1].set_xlabel(DAY)
+    fig.legend(*ax[0, 1].get_legend_handles_labels(), loc="outside upper right", ncol=2)
+    return fig
+
+
+def population_check(runs):
+    """The population model beside the individual one: total weight, mean weight and fish alive.
+
+    Parameters
+    ----------
+    runs : DataFrame
+        :func:`fishlib.studies.validation_runs`: columns day, model ("population" or
+        "individual"), population, mean_g, total_g, alive.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> runs = pd.DataFrame({"day": [0, 1] * 2, "model": ["individual"] * 2 + ["population"] * 2,
+    ...                      "population": [1, 1, 10, 10], "mean_g": [6.0, 7.0, 6.0, 7.0],
+    ...                      "total_g": [6.0, 7.0, 60.0, 70.0], "alive": [1, 1, 10, 10]})
+    >>> fig = population_check(runs)
+    >>> fig.axes[0].lines[1].get_ydata().tolist(), fig.axes[2].get_ylabel()
+    ([60.0, 70.0], 'Fish alive')
+    >>> plt.close(fig)
+    """
+    fig, axes = plt.subplots(1, 3, figsize=(7.5, 3.2))
+    ind = runs[runs.model == "individual"]
+    for ax, col in zip(axes[:2], ("total_g", "mean_g")):
+        ax.plot(ind.day, ind[col], color="0.55", lw=4, zorder=1, label="Individual model (Yang 1998)")
+    for n, g in runs[runs.model == "population"].groupby("population"):
+        line, = axes[0].plot(g.day, g.total_g, label=f"{n} fish")
+        axes[1].plot(g.day, g.mean_g, color=line.get_color(), ls=line.get_linestyle())
+        axes[2].plot(g.day, g.alive, color=line.get_color(), ls=line.get_linestyle())
+    axes[0].set(xlabel=DAY, ylabel="Total weight [g]", yscale="log", title="Pond")
+    axes[1].set(xlabel=DAY, ylabel=LABELS["weight_g"], yscale="log", title="Mean fish")
+    axes[2].set(xlabel=DAY, ylabel=LABELS["alive"], yscale="log", title="Population")
+    fig.legend(*axes[0].get_legend_handles_labels(), loc="outside lower center", ncol=3)
+    return fig
+
+
+def calibration_fit(days, mean, sd, calibrated, printed, residuals):
+    """The calibrated season and the printed parameters' over the weighings (left); the residuals (right).
+
+    Parameters
+    ----------
+    days, mean, sd : array_like
+        The weighings: day, mean weight and its standard deviation.
+    calibrated, printed : array_like
+        Daily mean weights from day 0 of the calibrated model and of the printed parameters.
+    residuals : array_like
+        (model − measured) / SD at ``days[1:]`` (the stocking weight is not fitted).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> fig = calibration_fit([0, 10], [6.0, 20.0], [0.5, 2.0], [6.0 + 1.4 * d for d in range(11)],
+    ...                       [6.0 + d for d in range(11)], [0.3])
+    >>> float(fig.axes[1].patches[0].get_height()), fig.axes[0].get_legend().get_texts()[0].get_text()
+    (0.3, 'calibrated model')
+    >>> plt.close(fig)
+    """
+    days = np.asarray(days)
+    fig, axes = plt.subplots(1, 2, figsize=(7.5, 3.2))
+    axes[0].errorbar(days, mean, yerr=sd, fmt="ko", ls="none", capsize=3, label="measured mean ± SD")
+    axes[0].plot(np.arange(len(calibrated)), calibrated, color="C0", ls="-", label="calibrated model")
+    axes[0].plot(np.arange(len(printed)), printed, color="C1", ls="--", label="printed parameters")
+    axes[0].set(xlabel=DAY, ylabel="Fish weight [g]", ylim=(0, 600))
+    axes[0].legend(loc="upper left")
+    axes[1].axhline(0, color="k", lw=0.8)
+    axes[1].bar(days[1:], residuals, width=10, color="C0")
+    axes[1].set(xlabel=DAY, ylabel="(model − measured) / SD")
+    return fig
+
+
+def profile_likelihoods(profiles: dict, theta, cov, threshold: float, bootstrap):
+    """Profile likelihoods of two parameters against the Gauss–Newton parabola, and the bootstrap cloud.
+
+    Parameters
+    ----------
+    profiles : dict
+        Parameter name -> DataFrame with columns value and delta (ΔRSS / s²), in the order
+        of ``theta``; the first two are drawn.
+    theta : array_like
+        The estimates.
+    cov : array_like
+        Their Gauss–Newton covariance: the parabola is ((value − θ) / se)².
+    threshold : float
+        The 95 % level of ΔRSS / s² (χ²₁), drawn as a line.
+    bootstrap : array_like
+        Bootstrap estimates, one row per refit (rows with a NaN are dropped); columns 0 and 1
+        are plotted against each other.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> import numpy as np, pandas as pd
+    >>> prof = {n: pd.DataFrame({"value": [0.5, 1.0, 1.5], "delta": [4.0, 0.0, 4.0]}) for n in ("h", "k_min")}
+    >>> fig = profile_likelihoods(prof, [1.0, 1.0], np.eye(2) * 0.0625, 3.84, np.ones((5, 2)))
+    >>> fig.axes[0].lines[1].get_ydata().tolist(), fig.axes[2].get_xlabel()
+    ([4.0, 0.0, 4.0], 'h (bootstrap)')
+    >>> plt.close(fig)
+    """
+    names = list(profiles)[:2]
+    theta, cov = np.asarray(theta, float), np.asarray(cov, float)
+    fig, axes = plt.subplots(1, 3, figsize=(7.5, 2.8))
+    for i, (ax, name) in enumerate(zip(axes, names)):
+        p = profiles[name]
+        se = np.sqrt(cov[i, i])
+        ax.plot(p["value"], p["delta"], color="C0", ls="-", marker=".", label="profile")
+        ax.plot(p["value"], ((p["value"] - theta[i]) / se) ** 2, color="C1", ls="--", label="Gauss–Newton")
+        ax.axhline(threshold, color="k", lw=0.8)
+        ax.set(xlabel=name, ylabel="Δ RSS / s²" if i == 0 else None)
+    axes[0].legend(loc="upper center")
+    boot = np.asarray(bootstrap, float)
+    ok = boot[np.isfinite(boot).all(axis=1)]
+    axes[2].plot(ok[:, 0], ok[:, 1], "k.", ms=4)
+    axes[2].set(xlabel=f"{names[0]} (bootstrap)", ylabel=f"{names[1]} (bootstrap)")
+    axes[2].ticklabel_format(axis="y", style="plain")
+    return fig
+
+
+def holdout_prediction(days, mean, sd, holdout: dict):
+    """The hold-out check: the refit on the first weighings and its prediction of the last ones.
+
+    Parameters
+    ----------
+    days, mean, sd : array_like
+        All the weighings.
+    holdout : dict
+        ``days``, ``prediction`` (the refit's weight on those days) and ``last_fit_day``
+        (the last weighing fitted), as :func:`fishlib.estimation.calibrate` stores it.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> ho = {"days": np.array([0, 10, 20]), "prediction": np.array([6.0, 9.0, 12.0]), "last_fit_day": 10}
+    >>> fig = holdout_prediction([0, 10, 20], [6.0, 9.5, 13.0], [0.5, 1.0, 1.0], ho)
+    >>> [line.get_ydata().tolist() for line in fig.axes[0].lines if line.get_label().startswith("prediction")]
+    [[12.0]]
+    >>> plt.close(fig)
+    """
+    pred_days, pred = np.asarray(holdout["days"]), np.asarray(holdout["prediction"])
+    last = holdout["last_fit_day"]
+    inside = pred_days <= last
+    fig, ax = plt.subplots(figsize=(7.5, 3.2))
+    ax.errorbar(days, mean, yerr=sd, fmt="ko", ls="none", capsize=3, label="measured")
+    hollow = dict(ls="none", ms=9, mfc="none", mew=1.5, zorder=3)
+    ax.plot(pred_days[inside], pred[inside], color="C0", marker="s", label="fit (weeks 0–32)", **hollow)
+    ax.plot(pred_days[~inside], pred[~inside], color="C1", marker="^", label="prediction (weeks 36–48)", **hollow)
+    ax.axvline(last, color="k", lw=0.8, ls=":")
+    ax.set(xlabel=DAY, ylabel="Fish weight [g]")
+    ax.legend(loc="upper left")
+    return fig
+
+
+def lambda_sweep(sweep, bangbang: dict, paper_mpc1: dict, paper_bangbang: dict, lam_saving: float,
+                 paper_lam: float = 0.002):
+    """MPC¹'s food and RMSE along a sweep of its food weight λ, beside bang-bang and the paper.
+
+    Parameters
+    ----------
+    sweep : DataFrame
+        Columns lam, food_g, rmse_pct: one MPC¹ season per λ.
+    bangbang : dict
+        Bang-bang's season (its ``summary``): food_g and rmse_pct, drawn as a line.
+    paper_mpc1, paper_bangbang : dict
+        The paper's food_g and rmse_pct for MPC¹ (drawn at ``paper_lam``) and for bang-bang.
+    lam_saving : float
+        The λ at which our MPC¹ saves as much food as the paper's, drawn as a vertical line.
+    paper_lam : float
+        The paper's λ.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> sweep = pd.DataFrame({"lam": [1e-4, 1e-3, 1e-2], "food_g": [3400.0, 3000.0, 2000.0],
+    ...                       "rmse_pct": [15.0, 16.0, 30.0]})
+    >>> cell = {"food_g": 3480.0, "rmse_pct": 16.0}
+    >>> fig = lambda_sweep(sweep, cell, cell, cell, 2e-3)
+    >>> fig.axes[1].lines[0].get_ydata().tolist(), fig.axes[0].get_xscale()
+    ([15.0, 16.0, 30.0], 'log')
+    >>> plt.close(fig)
+    """
+    fig, ax = plt.subplots(1, 2, figsize=(7.5, 3.4), sharex=True)
+    for a, col, label in ((ax[0], "food_g", "Food per fish [g]"), (ax[1], "rmse_pct", "RMSE [%]")):
+        a.plot(sweep.lam, sweep[col], "o-", label="MPC¹ (ours), λ sweep")
+        a.axhline(bangbang[col], color="k", ls="--", lw=1.2, label="Bang-bang (ours)")
+        a.plot(paper_lam, paper_mpc1[col], "^", color="#D55E00", ms=8, ls="none",
+               label=f"MPC¹ (paper), λ = {paper_lam:g}")
+        a.axhline(paper_bangbang[col], color="#D55E00", ls=":", lw=1.2, label="Bang-bang (paper)")
+        a.axvline(lam_saving, color="0.5", lw=1, ls="-.", label="λ of the paper's saving")
+        a.set(xscale="log", xlabel="λ (log scale)", ylabel=label)
+    h, lab = ax[0].get_legend_handles_labels()
+    fig.legend(h, lab, loc="outside lower center", ncol=3, frameon=False)
+    return fig
+
+
+def error_grids(bounds: dict):
+    """The cell boundaries of Q-learning's tracking-error grids, one row per grid.
+
+    Parameters
+    ----------
+    bounds : dict
+        Grid label -> its error boundaries (``Grid(kind=...).error_bounds``).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> fig = error_grids({"uniform": [-0.5, 0.0, 0.5], "variable": [-0.5, -0.1, 0.0, 0.1, 0.5]})
+    >>> [t.get_text() for t in fig.axes[0].get_yticklabels()]
+    ['uniform', 'variable']
+    >>> len(fig.axes[0].collections[1].get_segments())
+    5
+    >>> plt.close(fig)
+    """
+    fig, ax = plt.subplots(figsize=(7.5, 0.6 + 0.6 * len(bounds)))
+    for y, b in enumerate(bounds.values()):
+        ax.vlines(b, y - 0.35, y + 0.35, lw=1, color="k")
+    ax.set(yticks=range(len(bounds)), yticklabels=list(bounds), xlabel="relative tracking error e",
+           ylim=(-0.6, len(bounds) - 0.4))
+    ax.grid(False)
+    return fig
+
+
+def training_curves(histories: dict, title: str = "10 fish"):
+    """Q-learning's training: the greedy season's return, RMSE and policy changes per round.
+
+    Parameters
+    ----------
+    histories : dict
+        Label -> a trained agent's ``history`` (columns episodes, greedy_return,
+        greedy_rmse_pct, policy_error). Curves go from thick to thin, so a curve under
+        another still shows.
+    title : str
+        The legend's title (the legend fills the fourth panel).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> h = pd.DataFrame({"episodes": [256, 512], "greedy_return": [-3.0, -1.0], "greedy_rmse_pct": [20.0, 15.0],
+    ...                   "policy_error": [30, 0]})
+    >>> fig = training_curves({"Case 1": h})
+    >>> fig.axes[1].lines[0].get_ydata().tolist(), fig.axes[2].get_ylabel()
+    ([20.0, 15.0], 'Policy error [states]')
+    >>> plt.close(fig)
+    """
+    fig, axes = plt.subplots(2, 2, figsize=(7.5, 5.0))
+    ax = axes.flat
+    widths = np.linspace(3.2, 1.2, len(histories)) if len(histories) > 1 else [1.8]
+    for (label, h), lw in zip(histories.items(), widths):
+        ax[0].plot(h.episodes, h.greedy_return, lw=lw, label=label)
+        ax[1].plot(h.episodes, h.greedy_rmse_pct, lw=lw, label=label)
+        ax[2].plot(h.episodes, h.policy_error, lw=lw, label=label)
+    ax[0].set(xlabel="Episodes", ylabel="Return (greedy season)")
+    ax[1].set(xlabel="Episodes", ylabel="RMSE [%]")
+    ax[2].set(xlabel="Episodes", ylabel="Policy error [states]")
+    ax[3].axis("off")
+    ax[3].legend(*ax[0].get_legend_handles_labels(), loc="center", title=title)
+    return fig
+
+
+def greedy_policies(policies: dict, xlim=(-0.5, 0.3)):
+    """Greedy feeding level against the tracking error, one panel per agent (a step per grid cell).
+
+    Parameters
+    ----------
+    policies : dict
+        Panel title -> (error boundaries, one feeding level per cell).
+    xlim : tuple
+        The error range shown.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> fig = greedy_policies({"all alive": ([-0.5, 0.0, 0.3], [1.0, 0.1])})
+    >>> float(fig.axes[0].patches[0].get_path().vertices[:, 1].max()), fig.axes[0].get_title()
+    (1.0, 'all alive')
+    >>> plt.close(fig)
+    """
+    fig, ax = plt.subplots(1, len(policies), figsize=(7.5, 3.0), squeeze=False)
+    for a, (title, (bounds, levels)) in zip(ax.flat, policies.items()):
+        a.stairs(levels, bounds, baseline=None, lw=2)
+        a.set(xlabel="tracking error e", ylabel="greedy feeding level f", title=title, xlim=xlim, ylim=(0, 1.1))
+        a.axvline(0, color="grey", lw=0.8)
+    return fig
+
+
+def estimate_history(day, estimate, truth: float, ylabel: str = r"$\hat\theta$",
+                     label: str = "estimated growth factor"):
+    """An online estimate over the season against the plant's true value (dashed).
+
+    Parameters
+    ----------
+    day, estimate : array_like
+        The estimate each day (e.g. :attr:`fishlib.controllers.AdaptiveMPC1.theta_history`).
+    truth : float
+        The plant's value.
+    ylabel, label : str
+        The y label and the estimate's legend entry.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> fig = estimate_history([1, 2, 3], [1.0, 0.9, 0.8], 0.8)
+    >>> [list(map(float, line.get_ydata())) for line in fig.axes[0].lines]
+    [[1.0, 0.9, 0.8], [0.8, 0.8]]
+    >>> plt.close(fig)
+    """
+    fig, ax = plt.subplots(figsize=(7.5, 2.6))
+    ax.plot(day, estimate, label=label)
+    ax.axhline(truth, color="k", ls="--", lw=1, label="the plant's")
+    ax.set(xlabel=DAY, ylabel=ylabel)
+    ax.legend()
     return fig

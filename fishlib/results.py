@@ -174,7 +174,7 @@ def beside_paper(ours: pd.DataFrame, table: int, metrics=None) -> pd.DataFrame:
     and ``n_fish``) and the metric columns. Returns the keys, then per metric ``m`` the
     columns ``m`` (ours), ``"m (paper)"`` (NaN where the paper has no value) and, except for
     deaths, ``"m dev"``, the relative deviation (ours - paper) / |paper|. Numbers stay
-    numbers: :func:`styled` formats them and marks deviations over :data:`FLAG_ABOVE`,
+    numbers: :func:`narrow` displays them (formatted, deviations over :data:`FLAG_ABOVE` shaded),
     :func:`as_text` prints the same formatting as plain text.
 
     Examples
@@ -242,7 +242,7 @@ def flagged(beside: pd.DataFrame) -> pd.DataFrame:
 
 
 def as_text(beside: pd.DataFrame) -> str:
-    """A :func:`beside_paper` table as plain text, formatted as :func:`styled` shows it.
+    """A :func:`beside_paper` table as plain text, for printed cells (:func:`narrow` displays it).
 
     Deaths as "d/n", metrics with 3 decimals, deviations in percent with ``" *"`` beyond
     :data:`FLAG_ABOVE`; other columns as they are.
@@ -273,24 +273,6 @@ def deviations(ours: pd.DataFrame, table: int, metrics=None) -> pd.DataFrame:
             rows.append({**{k: r[k] for k in keys}, "metric": m, "ours": r[m], "paper": r[m + "_paper"],
                          "rel_dev": _dev(float(r[m]), float(r[m + "_paper"]))})
     return pd.DataFrame(rows)
-
-
-def styled(beside: pd.DataFrame):
-    """A pandas Styler of a :func:`beside_paper` table: formatted, and the cells over 10 % highlighted."""
-    import hashlib
-
-    # a content-derived id keeps the HTML identical from build to build (pandas draws a random one)
-    uid = hashlib.sha1(beside.to_csv().encode()).hexdigest()[:10]
-    if isinstance(beside.columns, pd.MultiIndex):  # a narrow(...) table: already text, flags end in "*"
-        def mark(col):
-            return ["background-color: #ffd6d6" if isinstance(v, str) and v.endswith("*") else "" for v in col]
-        return beside.style.set_uuid(uid).apply(mark).hide(axis="index")
-    st = beside.style.set_uuid(uid).hide(axis="index")
-    for c, fmt in _formatters(beside).items():
-        for i, label in enumerate(beside.index):
-            st = st.format(lambda v, fmt=fmt, i=i: fmt(v, i), subset=pd.IndexSlice[[label], [c]])
-    marks = flagged(beside)
-    return st.apply(lambda _: np.where(marks, "background-color: #ffd6d6", ""), axis=None)
 
 
 # --- the tables on the calibrated model (fishlib.estimation, Params.calibrated) -------------
@@ -355,7 +337,15 @@ def three_way(reproduction: pd.DataFrame, calibrated: pd.DataFrame, table: int,
 
     ``reproduction`` and ``calibrated`` are tables like :func:`performance_table`'s (keys
     case, controller, n_fish); the paper's values come from data/paper_tables.csv.
-    Returns formatted strings, one row per run.
+    Returns one row per run: the keys, then per metric ``m`` the numeric columns
+    ``"m repro"``, ``"m calib"`` and ``"m paper"`` (NaN where a table has no value);
+    :func:`narrow` displays it.
+
+    Examples
+    --------
+    >>> t2 = paper_table(2)
+    >>> three_way(t2, t2.assign(rmse_pct=1.0), table=2).loc[0, ["rmse_pct calib", "rmse_pct paper"]].tolist()
+    [1.0, 14.109]
     """
     keys = ["case", "controller", "n_fish"]
     paper = paper_table(table)
@@ -366,11 +356,7 @@ def three_way(reproduction: pd.DataFrame, calibrated: pd.DataFrame, table: int,
     out = merged[keys].copy()
     for m in metrics:
         for src in ("repro", "calib", "paper"):
-            v = merged[f"{m} {src}"].astype(float)
-            if m == "deaths":
-                out[f"{m} {src}"] = [f"{int(a)}/{int(k)}" if np.isfinite(a) else "" for a, k in zip(v, merged["n_fish"])]
-            else:
-                out[f"{m} {src}"] = [f"{a:.2f}" if np.isfinite(a) else "" for a in v]
+            out[f"{m} {src}"] = merged[f"{m} {src}"].astype(float)
     return out
 
 
@@ -455,51 +441,97 @@ def book_tables(seed: int = 0, progress: bool = False) -> dict:
 
 # --- narrow tables for the book's text column (issue 10, section 5) -------------------------
 
-#: Short headers for the metrics of the narrow tables.
-SHORT = {"deaths": "deaths", "rmse_pct": "RMSE (%)", "food_g": "food (g)", "weight_g": "weight (g)"}
+#: Short headers of the metrics in the narrow tables (the units as in the figures' labels).
+SHORT = {"deaths": "deaths", "rmse_pct": "RMSE [%]", "food_g": "food [g]", "weight_g": "weight [g]"}
+#: Headers of the key columns.
+KEY_HEADERS = {"case": "case", "controller": "controller", "n_fish": "fish"}
 
 
-def _short_number(v: str, digits: int) -> str:
-    try:
-        return f"{float(v):.{digits}f}"
-    except ValueError:
-        return v
+def _source(column: str) -> tuple[str, str]:
+    """A :func:`beside_paper` or :func:`three_way` column -> (metric, source)."""
+    metric, _, src = column.partition(" ")
+    return metric, src.strip("()") or "ours"
 
 
-def narrow(table: pd.DataFrame, digits: int = 2, sources=("ours", "paper", "dev")) -> pd.DataFrame:
-    """A :func:`beside_paper` or :func:`three_way` table with two-level short headers.
+def narrow(table: pd.DataFrame, digits: int | dict = 2, sources=None, extra: dict | None = None):
+    """A :func:`beside_paper` or :func:`three_way` table for the text column: a Styler, two-level headers.
 
-    The key columns go under an empty top level (``case``, ``controller``, ``fish``); each
-    metric's columns under its short name (:data:`SHORT`), one column per source
-    (``ours``/``paper``/``dev`` for :func:`beside_paper`, ``repro``/``calib``/``paper`` for
-    :func:`three_way`). Numbers are printed with ``digits`` decimals (deviations as they
-    are), so the table fits the text column.
+    The one display of a table beside the paper. The key columns go under an empty top level
+    (case, without its word "Case"; controller; fish), each metric's columns under its short
+    name (:data:`SHORT`), one column per source (``ours``/``paper``/``dev`` for
+    :func:`beside_paper`, ``repro``/``calib``/``paper`` for :func:`three_way`). The table
+    stays numeric: the Styler prints deaths as integers, metrics with ``digits`` decimals and
+    deviations in percent, and shades the deviations beyond :data:`FLAG_ABOVE` (the
+    deviation's cell, or ours where the deviations are not shown), through
+    :func:`fishlib.style.table`.
+
+    Parameters
+    ----------
+    table : DataFrame
+        Numeric, from :func:`beside_paper` or :func:`three_way`.
+    digits : int or dict
+        Decimals of the metrics, or metric -> decimals (default 2 for a metric not named).
+    sources : sequence of str, optional
+        The sources to show (default: all), e.g. ``("ours", "paper")`` leaves out the deviations.
+    extra : dict, optional
+        Column label -> values, appended as ``(label, "ours")`` (e.g. food at another ration).
+
+    Returns
+    -------
+    pandas.io.formats.style.Styler
+
+    Raises
+    ------
+    ValueError
+        A column that is neither a key nor a known metric's.
+
+    Examples
+    --------
+    >>> ours = paper_table(3).assign(rmse_pct=[7.0, 21.335])
+    >>> st = narrow(beside_paper(ours, table=3), digits=1, sources=("ours", "paper"))
+    >>> st.data[("RMSE [%]", "ours")].tolist(), st.data[("", "case")].tolist()
+    ([7.0, 21.335], ['3', '3'])
+    >>> "7.0" in st.to_html()
+    True
     """
-    if any(c.endswith(" dev") for c in table.columns) and not any(
-            isinstance(v, str) for c in table.columns if c.endswith(" dev") for v in table[c]):
-        # a numeric beside_paper table: its one formatting first (deaths "d/n", flagged deviations)
-        text = table.copy()
-        for c, fmt in _formatters(table).items():
-            text[c] = [fmt(v, i) for i, v in enumerate(table[c])]
-        table = text
-    keys = [c for c in ("case", "controller", "n_fish") if c in table]
-    cols, data = [], {}
+    from . import style
+
+    keys = [k for k in KEY_HEADERS if k in table]
+    data, fmt, flag_of = {}, {}, {}
     for k in keys:
-        cols.append(("", "fish" if k == "n_fish" else k))
-        data[cols[-1]] = table[k].tolist()
+        data[("", KEY_HEADERS[k])] = (table[k].str.replace("Case ", "", regex=False) if k == "case"
+                                     else table[k]).tolist()
+    if "n_fish" not in table and "n_fish" in table.attrs:  # Table 1: the deaths are out of this stock
+        data[("", "fish")] = list(table.attrs["n_fish"])
+    devs = {_source(c)[0]: table[c].to_numpy(float) for c in table.columns if c.endswith(" dev")}
+    shown = {_source(c) for c in table.columns if c not in keys}
     for c in table.columns:
         if c in keys:
             continue
-        metric, _, src = c.partition(" ")
-        src = src.strip("()") or "ours"
+        metric, src = _source(c)
         if metric not in SHORT:
             raise ValueError(f"table has a column {c!r} that is not a known metric")
+        if sources is not None and src not in sources:
+            continue
         col = (SHORT[metric], src)
-        data[col] = [v if metric == "deaths" or src == "dev" else _short_number(v, digits) for v in table[c]]
-        cols.append(col)
-    out = pd.DataFrame({c: data[c] for c in cols})
-    out.columns = pd.MultiIndex.from_tuples(cols)
-    return out
+        data[col] = table[c].to_numpy(float)
+        d = digits.get(metric, 2) if isinstance(digits, dict) else digits
+        fmt[col] = (_fmt_dev if src == "dev" else
+                    "{:.0f}" if metric == "deaths" else "{:." + str(d) + "f}")
+        if metric in devs:
+            show_dev = (metric, "dev") in shown and (sources is None or "dev" in sources)
+            if src == ("dev" if show_dev else "ours"):
+                flag_of[col] = np.abs(devs[metric]) > FLAG_ABOVE  # inf counts, NaN (no paper value) does not
+    for label, values in (extra or {}).items():
+        col = (label, "ours")
+        data[col] = np.asarray(list(values), float)
+        fmt[col] = "{:." + str(digits if isinstance(digits, int) else 2) + "f}"
+    out = pd.DataFrame(data)
+    out.columns = pd.MultiIndex.from_tuples(out.columns)
+    flags = pd.DataFrame(False, index=out.index, columns=out.columns)
+    for col, f in flag_of.items():
+        flags[col] = f
+    return style.table(out, flags=flags, formatter=fmt, na_rep="")
 
 
 def conclusions_beside(verdicts: dict[str, pd.DataFrame], digits: int = 2) -> pd.DataFrame:
@@ -513,98 +545,3 @@ def conclusions_beside(verdicts: dict[str, pd.DataFrame], digits: int = 2) -> pd
     for src, v in verdicts.items():
         out[src] = [f"{x:.{digits}f} {'✓' if h else '✗'}" for x, h in zip(v["value"], v["holds"])]
     return out
-
-def compact_beside(ours: pd.DataFrame, table: int = 2):
-    """A narrow Styler of ours beside the paper: deaths, RMSE and food, ours then the paper's.
-
-    For a chapter's text column: two-level headers (metric / ours, paper), RMSE to one
-    decimal, food in whole grams, no deviation columns (:func:`beside_paper` has them). The
-    cells more than :data:`FLAG_ABOVE` away from the paper are shaded. ``ours`` is a table
-    like :func:`run_table`'s (keys case, controller, n_fish; deaths, rmse_pct, food_g).
-    """
-    if table not in (2, 3):
-        raise ValueError(f"table must be 2 or 3, got {table!r}")
-    keys = ["case", "controller", "n_fish"]
-    paper = paper_table(table)
-    m = ours[keys + ["deaths", "rmse_pct", "food_g"]].merge(
-        paper[keys + ["deaths", "rmse_pct", "food_g"]], on=keys, how="left", suffixes=("", "_paper"))
-    cols = pd.MultiIndex.from_tuples([("", "Case"), ("", "controller"), ("", "fish"),
-                                      ("deaths", "ours"), ("deaths", "paper"),
-                                      ("RMSE [%]", "ours"), ("RMSE [%]", "paper"),
-                                      ("food [g]", "ours"), ("food [g]", "paper")])
-    df = pd.DataFrame({cols[0]: m["case"].str.replace("Case ", "", regex=False), cols[1]: m["controller"],
-                       cols[2]: m["n_fish"], cols[3]: m["deaths"].astype(float), cols[4]: m["deaths_paper"],
-                       cols[5]: m["rmse_pct"], cols[6]: m["rmse_pct_paper"], cols[7]: m["food_g"],
-                       cols[8]: m["food_g_paper"]}, columns=cols)
-
-    def shade(row):
-        out = [""] * len(row)
-        for metric in ("RMSE [%]", "food [g]"):
-            o, p = row[(metric, "ours")], row[(metric, "paper")]
-            if np.isfinite(p) and abs(_dev(o, p)) > FLAG_ABOVE:
-                out[list(cols).index((metric, "ours"))] = "background-color: #ffd6d6"
-        return out
-
-    import hashlib
-
-    uid = hashlib.sha1(df.to_csv().encode()).hexdigest()[:10]
-    fmt = {cols[3]: "{:.0f}", cols[4]: "{:.0f}", cols[5]: "{:.1f}", cols[6]: "{:.1f}", cols[7]: "{:.0f}",
-           cols[8]: "{:.0f}"}
-    return (df.style.set_uuid(uid).format(fmt, na_rep="").apply(shade, axis=1).hide(axis="index")
-            .set_table_styles(TABLE_PADDING))
-
-
-#: Cell padding for the chapters' narrow HTML tables (pandas' default leaves none).
-TABLE_PADDING = [{"selector": "td, th", "props": [("padding", "2px 8px")]}]
-
-
-def narrow_beside(ours: pd.DataFrame, table: int, extra: dict | None = None, decimals: int = 1):
-    """A narrow Styler of ours beside the paper: (metric, ours | paper) columns, no deviation text.
-
-    For the text column of the book, where :func:`beside_paper`'s eleven columns do not fit.
-    ``ours`` as for :func:`beside_paper` (Tables 2-3); ``extra`` maps a column label to a
-    sequence of values appended after the paper's metrics (e.g. food at another ration).
-    Cells that deviate from the paper by more than :data:`FLAG_ABOVE` are highlighted.
-    """
-    import hashlib
-
-    if table not in (2, 3):
-        raise ValueError(f"table must be 2 or 3, got {table!r}")
-    keys = ["case", "controller", "n_fish"]
-    merged = ours.merge(paper_table(table)[keys + ["deaths", "rmse_pct", "food_g"]], on=keys, how="left",
-                        suffixes=("", "_paper")).reset_index(drop=True)
-    cols = {("", "case"): merged.case, ("", "fish"): merged.n_fish}
-    cols[("deaths", "ours")] = merged.deaths.astype(int)
-    cols[("deaths", "paper")] = merged.deaths_paper
-    names = {"rmse_pct": "RMSE [%]", "food_g": "food [g]"}
-    flags = {}
-    for m, label in names.items():
-        o, p = merged[m].astype(float), merged[m + "_paper"].astype(float)
-        cols[(label, "ours")], cols[(label, "paper")] = o, p
-        flags[(label, "ours")] = [abs(_dev(a, b)) > FLAG_ABOVE if np.isfinite(b) else False for a, b in zip(o, p)]
-    for label, values in (extra or {}).items():
-        cols[(label, "ours")] = list(values)
-    df = pd.DataFrame(cols)
-    df.columns = pd.MultiIndex.from_tuples(df.columns)
-
-    def mark(frame):
-        out = pd.DataFrame("", index=frame.index, columns=frame.columns)
-        for c, f in flags.items():
-            out[c] = ["background-color: #ffd6d6" if x else "" for x in f]
-        return out
-
-    uid = hashlib.sha1(df.to_csv().encode()).hexdigest()[:10]
-    num = [c for c in df.columns if c[0] not in ("", "deaths")]
-    return (padded(df.style.set_uuid(uid)).apply(mark, axis=None).hide(axis="index")
-            .format("{:." + str(decimals) + "f}", subset=num, na_rep="")
-            .format("{:.0f}", subset=[("deaths", "paper")], na_rep=""))
-
-
-#: Cell padding of the book's narrow tables: without it adjacent columns run together.
-TABLE_STYLES = [{"selector": "th, td", "props": "padding: 0.15em 0.7em; text-align: right"},
-                {"selector": "th.col_heading", "props": "text-align: center"}]
-
-
-def padded(styler):
-    """``styler`` with :data:`TABLE_STYLES` (cell padding), for tables shown in the book."""
-    return styler.set_table_styles(TABLE_STYLES, overwrite=False)

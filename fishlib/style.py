@@ -204,37 +204,71 @@ def _tag_inline_pngs() -> None:
     png.for_type(Figure, tagged)
 
 
-#: Cell padding and alignment of the book's HTML tables: a pandas Styler's table carries no
-#: class the theme styles, so without these its columns touch.
+#: Cell padding and alignment of every HTML table of the book (the one such constant): a pandas
+#: Styler's table carries no class the theme styles, so without these its columns touch.
 TABLE_STYLES = [
     {"selector": "th, td", "props": "padding: 0.2em 0.7em; text-align: right;"},
     {"selector": "th.col_heading", "props": "border-bottom: 1px solid #888;"},
+    {"selector": "th.col_heading.level0", "props": "text-align: center;"},
     {"selector": "td:first-child, th:first-child", "props": "text-align: left;"},
 ]
+#: The shading of a flagged cell (e.g. a deviation from the paper beyond ``results.FLAG_ABOVE``).
+FLAG_CSS = "background-color: #ffd6d6"
 
 
-def table(data, uuid: str, **format_kw):
-    """A table for a chapter: a pandas Styler with padded cells, no index and a fixed id.
+def table(data, uuid: str | None = None, flags=None, index: bool = False, **format_kw):
+    """A table for a chapter: a pandas Styler with padded cells, flagged cells shaded, a fixed id.
 
-    ``data`` is a DataFrame or a Styler (e.g. :func:`fishlib.results.styled`); ``format_kw``
-    goes to :meth:`pandas.io.formats.style.Styler.format`. The fixed ``uuid`` keeps the HTML
-    identical from build to build (pandas draws a random one).
+    The one way the book displays a table: numbers stay numbers in ``data``, the Styler
+    formats them (``format_kw``) and shades the ``flags``.
+
+    Parameters
+    ----------
+    data : DataFrame or Styler
+        The table (a Styler keeps the formatting already set on it).
+    uuid : str, optional
+        The HTML id; by default one derived from the content. A fixed id keeps the HTML
+        identical from build to build (pandas draws a random one).
+    flags : DataFrame of bool, optional
+        Shaped like the table: the cells to shade with :data:`FLAG_CSS`.
+    index : bool
+        Show the index (default: hidden).
+    **format_kw
+        Passed to :meth:`pandas.io.formats.style.Styler.format`.
+
+    Returns
+    -------
+    pandas.io.formats.style.Styler
+        With :data:`TABLE_STYLES`.
 
     Examples
     --------
     >>> import pandas as pd
-    >>> html = table(pd.DataFrame({"a": [1.234]}), "demo", precision=1).to_html()
-    >>> "1.2" in html and "padding" in html
+    >>> df = pd.DataFrame({"a": [1.234, 5.0]})
+    >>> html = table(df, "demo", flags=df > 2, precision=1).to_html()
+    >>> "1.2" in html and "padding" in html and html.count(FLAG_CSS) == 1
     True
     """
+    import hashlib
+
+    import numpy as np
     import pandas as pd
 
     if isinstance(data, pd.DataFrame):
         data = data.style
     elif not hasattr(data, "set_table_styles"):
         raise ValueError(f"data must be a DataFrame or a pandas Styler, got {type(data).__name__}")
+    if uuid is None:
+        uuid = "t" + hashlib.sha1(data.data.to_csv().encode()).hexdigest()[:10]
     if not isinstance(uuid, str) or not uuid:
         raise ValueError(f"uuid must be a non-empty string, got {uuid!r}")
     if format_kw:
         data = data.format(**format_kw)
-    return data.hide(axis="index").set_uuid(uuid).set_table_styles(TABLE_STYLES, overwrite=False)
+    if flags is not None:
+        flags = np.asarray(flags, bool)
+        if flags.shape != data.data.shape:
+            raise ValueError(f"flags must have the table's shape {data.data.shape}, got {flags.shape}")
+        data = data.apply(lambda _: np.where(flags, FLAG_CSS, ""), axis=None)
+    if not index:
+        data = data.hide(axis="index")
+    return data.set_uuid(uuid).set_table_styles(TABLE_STYLES, overwrite=False)

@@ -196,10 +196,10 @@ def test_three_way_puts_the_three_values_side_by_side():
     paper = results.paper_table(3)
     ours = paper.assign(rmse_pct=paper["rmse_pct"] * 2, food_g=paper["food_g"] + 1)
     t = results.three_way(ours, ours.assign(rmse_pct=1.0), table=3)
-    assert t["rmse_pct repro"].tolist() == [f"{2 * x:.2f}" for x in paper["rmse_pct"]]
-    assert t["rmse_pct calib"].tolist() == ["1.00", "1.00"]
-    assert t["rmse_pct paper"].tolist() == [f"{x:.2f}" for x in paper["rmse_pct"]]
-    assert t["deaths paper"].tolist() == ["0/10", "0/25"]
+    assert t["rmse_pct repro"].tolist() == [2 * x for x in paper["rmse_pct"]]  # numbers until displayed
+    assert t["rmse_pct calib"].tolist() == [1.0, 1.0]
+    assert t["rmse_pct paper"].tolist() == paper["rmse_pct"].tolist()
+    assert t["deaths paper"].tolist() == [0.0, 0.0]
 
 
 def test_case_water_for_the_calibrated_fish_reaches_the_reference():

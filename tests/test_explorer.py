@@ -1,5 +1,6 @@
 """The explorer: every front end runs explore(), a well-formed grid, self-contained HTML."""
 import functools
+import io
 import json
 import re
 
@@ -7,7 +8,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from fishlib import case, simulate
+from fishlib import case, plots, simulate, style
 from fishlib import explorer as ex
 from fishlib.controllers import MPC2, PID, BangBang
 from fishlib.explorer import grid as grid_module
@@ -193,13 +194,18 @@ def test_figure_updates_in_place():
     b = ex.explore("PID", n_fish=3, spike_height=0.0)
     fig.update({"A": a, "B": b}, spike_day=75)
     lines = [ln for slot in fig.slots for ln in slot]
-    assert [t.get_text() for t in fig.ax_w.get_legend().get_texts()] == ["Experimental (reference)", "A", "B"]
+    assert [t.get_text() for t in fig.ax_w.get_legend().get_texts()] == [plots.REFERENCE_LABEL, "A", "B"]
+    assert [a.get_ylabel() for a in fig.axes] == [plots.LABELS[c] for c in ("weight_g", "f", "alive")]
+    np.testing.assert_array_equal(fig.slots[1][2].get_ydata(), b.trajectory.alive)
     fig.update(a)  # one result: the second slot is hidden, no new lines, not in the legend
     assert [ln for slot in fig.slots for ln in slot] == lines
     assert fig.slots[0][0].get_visible() and not fig.slots[1][0].get_visible()
-    assert [t.get_text() for t in fig.ax_w.get_legend().get_texts()] == ["Experimental (reference)", "Bang-bang"]
+    assert [t.get_text() for t in fig.ax_w.get_legend().get_texts()] == [plots.REFERENCE_LABEL, "Bang-bang"]
     np.testing.assert_array_equal(fig.slots[0][0].get_ydata(), a.trajectory.weight_g)
-    assert fig.png()[:8] == b"\x89PNG\r\n\x1a\n"
+    png = fig.png()
+    assert png[:8] == b"\x89PNG\r\n\x1a\n"
+    from PIL import Image  # the site's text-size check reads these chunks
+    assert Image.open(io.BytesIO(png)).text[style.PNG_KEYS["dpi"]] == f"{fig.figure.dpi:g}"
 
 
 def test_live_explorer_runs_explore(monkeypatch):

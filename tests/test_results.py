@@ -45,17 +45,22 @@ def test_beside_paper_values_and_flags(classic):
     assert f"{100 * dev:+.1f} %" + (" *" if abs(dev) > 0.10 else "") in text[1 + i]
     assert "0/10" in text[1 + i] and "3479.700" in text[1 + i]
     assert sum(line.count(" *") for line in text[1:]) == marks.to_numpy().sum()
-    html = results.styled(out).to_html()
+    # the narrow Styler shades exactly the flagged deviations and prints them as the text does
+    st = results.narrow(out)
+    html = st.to_html()
     import re
 
     css = re.search(r"\{\s*background-color: #ffd6d6;\s*\}", html)
     rule = html[:css.start()].rsplit("}", 1)[-1]
     styled_ids = set(re.findall(r"#T_\w+_(row\d+_col\d+)", rule))
-    starred = {f"row{r}_col{c}" for r, c in zip(*np.nonzero(marks.to_numpy()))}
+    cols = list(st.data.columns)
+    starred = {f"row{r}_col{cols.index((results.SHORT[c.split()[0]], 'dev'))}"
+               for r, c in zip(*np.nonzero(marks.to_numpy())) for c in [out.columns[c]]}
     assert styled_ids == starred
     cells = dict(re.findall(r'id="T_\w+_(row\d+_col\d+)"[^>]*>([^<]*)<', html))
     assert all(cells[k].endswith(" *") for k in starred)
     assert sum(v.endswith(" *") for v in cells.values()) == len(starred)
+    assert st.data[("food [g]", "ours")].dtype == float  # numbers until displayed
 
 
 def test_paper_table_is_data_not_results():
@@ -111,3 +116,60 @@ def test_rows_have_one_builder_and_a_typed_key(classic):
     assert list(table.columns) == ["case", "controller", "deaths", "n_fish", "rmse_pct", "food_g"]
     got = table.set_index(["case", "controller", "n_fish"]).loc[key]
     assert got.rmse_pct == s["rmse_pct"] and got.food_g == s["food_g"] and got.deaths == s["deaths"]
+
+
+def _bangbang_rows():
+    paper = results.paper_table(2)
+    rows = paper[paper.controller == "Bang-bang"].copy()
+    rows["rmse_pct"] = rows["rmse_pct"] * np.array([1.0, 1.2, 1.05, 0.5])  # 0 %, +20 %, +5 %, -50 %
+    return rows[["case", "controller", "n_fish", "deaths", "rmse_pct", "food_g"]].reset_index(drop=True)
+
+
+def test_narrow_without_deviations_shades_ours():
+    ours = _bangbang_rows()
+    st = results.narrow(results.beside_paper(ours, table=2), digits={"rmse_pct": 1, "food_g": 0},
+                        sources=("ours", "paper"))
+    df = st.data
+    assert list(df.columns) == [("", "case"), ("", "controller"), ("", "fish"), ("deaths", "ours"),
+                                ("deaths", "paper"), ("RMSE [%]", "ours"), ("RMSE [%]", "paper"),
+                                ("food [g]", "ours"), ("food [g]", "paper")]
+    np.testing.assert_allclose(df[("RMSE [%]", "ours")], ours.rmse_pct)
+    np.testing.assert_allclose(df[("food [g]", "paper")], results.paper_table(2).query("controller == 'Bang-bang'").food_g)
+    assert list(df[("", "case")]) == ["1", "2", "3", "3"]
+    st._compute()  # apply the styling functions (what to_html does first)
+    # only the two RMSE cells beyond 10 % (rows 1 and 3) are shaded
+    shaded = sorted(k for k, props in st.ctx.items() if ("background-color", "#ffd6d6") in props)
+    assert shaded == [(1, 5), (3, 5)]
+    html = st.to_html()
+    assert ">%.1f<" % ours.rmse_pct[1] in html and ">%.0f<" % ours.food_g[0] in html
+
+
+def test_narrow_extra_columns_and_table_3():
+    ours = pd.DataFrame({"case": ["Case 3", "Case 3"], "controller": ["MPC2", "MPC2"], "n_fish": [10, 25],
+                         "deaths": [0, 1], "rmse_pct": [7.0, 21.335], "food_g": [2400.0, 3311.4]})
+    st = results.narrow(results.beside_paper(ours, table=3), digits=1, sources=("ours", "paper"),
+                        extra={"x": [1.0, 2.0]})
+    df = st.data
+    assert list(df[("RMSE [%]", "paper")]) == list(results.paper_table(3).rmse_pct)
+    assert list(df[("x", "ours")]) == [1.0, 2.0]
+    st._compute()
+    shaded = sorted(k for k, props in st.ctx.items() if ("background-color", "#ffd6d6") in props)
+    # only our 7.0 % RMSE against the paper's 2.723 % deviates by more than 10 %
+    assert shaded == [(0, list(df.columns).index(("RMSE [%]", "ours")))]
+
+
+def test_narrow_three_way_and_table_1():
+    paper = results.paper_table(3)
+    ours = paper.assign(rmse_pct=paper["rmse_pct"] * 2)
+    st = results.narrow(results.three_way(ours, ours.assign(rmse_pct=1.0), table=3), digits=2)
+    assert ("RMSE [%]", "calib") in st.data.columns and st.data[("RMSE [%]", "calib")].tolist() == [1.0, 1.0]
+    assert "1.00" in st.to_html()
+    t1 = results.beside_paper(results.paper_table(1), table=1)
+    st1 = results.narrow(t1, digits=1)
+    assert st1.data[("", "fish")].tolist() == [10] * len(t1)  # Table 1's deaths are out of 10 fish
+    assert st1.data[("weight [g]", "dev")].tolist() == [0.0] * len(t1)
+
+
+def test_narrow_rejects_unknown_metric():
+    with pytest.raises(ValueError, match="metric"):
+        results.narrow(pd.DataFrame({"case": ["Case 1"], "speed": [1.0]}))

@@ -42,25 +42,6 @@ def test_first_cut_day_matches_bangbang_switch():
     assert results.first_cut_day(r) == expect
 
 
-def test_narrow_keeps_values_and_shortens_headers():
-    ours = pd.DataFrame({"case": ["Case 3"], "controller": ["MPC2"], "n_fish": [10], "deaths": [0],
-                         "rmse_pct": [5.4321], "food_g": [2400.0]})
-    wide = results.beside_paper(ours, table=3)
-    nar = results.narrow(wide, digits=1)
-    assert list(nar.columns) == [("", "case"), ("", "controller"), ("", "fish"), ("deaths", "ours"),
-                                 ("deaths", "paper"), ("RMSE (%)", "ours"), ("RMSE (%)", "paper"), ("RMSE (%)", "dev"),
-                                 ("food (g)", "ours"), ("food (g)", "paper"), ("food (g)", "dev")]
-    row = nar.iloc[0]
-    assert row[("RMSE (%)", "ours")] == "5.4" and row[("RMSE (%)", "paper")] == "2.7"
-    assert row[("RMSE (%)", "dev")] == results._fmt_dev(wide["rmse_pct dev"].iloc[0])  # deviations as formatted
-    assert row[("deaths", "ours")] == "0/10"
-
-
-def test_narrow_rejects_unknown_metric():
-    with pytest.raises(ValueError, match="metric"):
-        results.narrow(pd.DataFrame({"case": ["Case 1"], "speed": ["1"]}))
-
-
 def test_conclusions_beside_marks():
     v = pd.DataFrame({"conclusion": ["a", "b"], "value": [1.234, -2.0], "holds": [True, False]})
     out = results.conclusions_beside({"paper": v, "calib": v}, digits=1)

@@ -73,3 +73,11 @@ def test_table_pads_cells_and_rejects_bad_input():
         table([1, 2], "t3")
     with pytest.raises(ValueError, match="uuid"):
         table(df, "")
+    with pytest.raises(ValueError, match="flags"):
+        table(df, flags=[[True]])
+    # flags shade exactly their cells; the default id is derived from the content (same table, same HTML)
+    st = table(df, flags=[[False, True]])
+    st._compute()
+    assert [k for k, props in st.ctx.items() if ("background-color", "#ffd6d6") in props] == [(0, 1)]
+    assert table(df).to_html() == table(df.copy()).to_html()
+    assert table(df).to_html() != table(df.assign(x=2.0)).to_html()

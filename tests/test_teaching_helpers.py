@@ -4,10 +4,8 @@ closed-loop grid figure."""
 import matplotlib
 
 matplotlib.use("Agg")
-import re
 
 import numpy as np
-import pandas as pd
 import pytest
 
 import fishlib as fl
@@ -15,7 +13,6 @@ from fishlib import rl
 from fishlib.controllers import BangBang, QLearning
 from fishlib.controllers.qlearning import bangbang_action_values, q_table_frame, td_example, td_update
 from fishlib.plots import closed_loop_grid
-from fishlib.results import narrow_beside, paper_table
 
 
 @pytest.fixture(scope="module")
@@ -77,22 +74,6 @@ def test_bangbang_action_values_match_the_bangbang_season():
     # below the reference (day 50) feeding fully is worth more than the floor
     v = bangbang_action_values(sc, [50], levels=(0.1, 1.0))
     assert v.loc[50, "Q(f=1)"] > v.loc[50, "Q(f=0.1)"]
-
-
-def test_narrow_beside_holds_ours_and_the_paper():
-    ours = pd.DataFrame({"case": ["Case 3", "Case 3"], "controller": ["MPC2", "MPC2"], "n_fish": [10, 25],
-                         "deaths": [0, 1], "rmse_pct": [7.0, 21.335], "food_g": [2400.0, 3311.4]})
-    st = narrow_beside(ours, 3, extra={"x": [1.0, 2.0]})
-    df = st.data
-    paper = paper_table(3)
-    assert list(df[("RMSE [%]", "ours")]) == [7.0, 21.335]
-    assert list(df[("RMSE [%]", "paper")]) == list(paper.rmse_pct)
-    assert list(df[("x", "ours")]) == [1.0, 2.0]
-    css = st.to_html().split("</style>")[0]
-    flagged = re.findall(r"_(row\d+_col\d+)", css)
-    assert flagged == ["row0_col4"]  # only our 7.0 % RMSE against the paper's 2.723 % deviates by more than 10 %
-    with pytest.raises(ValueError, match="table"):
-        narrow_beside(ours, 1)
 
 
 def test_closed_loop_grid_at_most_three_panels_a_row():

@@ -3,43 +3,63 @@ from __future__ import annotations
 
 import io
 
+import matplotlib as mpl
 from matplotlib.figure import Figure
 
+from .. import plots, style
 from ..data import SEASON_DAYS
 from ..scenarios import SPIKE_DAY
 from ..simulate import Result
+
+#: The explorer's panels, left to right: trajectory columns drawn by :mod:`fishlib.plots`.
+PANELS = ("weight_g", "f", "alive")
 
 
 class ExplorerFigure:
     """Weight against reference, feeding and fish alive, built once and updated in place.
 
+    The panels are :mod:`fishlib.plots`' (:func:`~fishlib.plots.trajectory_line`,
+    :func:`~fishlib.plots.reference_line`, :func:`~fishlib.plots.label_panel`): the same
+    labels and line styles as the chapters' figures, sized by :mod:`fishlib.style` (the
+    column's width, text of at least :data:`fishlib.style.SMALLEST_PT`).
     ``update(results)`` (a Result or dict label -> Result) moves the lines' data; lines are
     only created for labels beyond those already drawn, and the legend lists only the
-    labels drawn. ``png()`` renders the current state. A plain ``matplotlib.figure.Figure``:
-    pyplot never shows or keeps it, so the live explorer needs no ipympl.
+    labels drawn. ``png()`` renders the current state, with :func:`fishlib.style.png_metadata`
+    for the site's text-size check. A plain ``matplotlib.figure.Figure``: pyplot never shows
+    or keeps it, so the live explorer needs no ipympl.
+
+    Examples
+    --------
+    >>> import fishlib as fl
+    >>> fig = ExplorerFigure().update(fl.simulate(fl.case(1), fl.controllers.BangBang()))
+    >>> [ax.get_ylabel() for ax in fig.axes]
+    ['Mean weight [g]', 'Relative feeding f', 'Fish alive']
     """
 
-    def __init__(self, dpi: int = 80):
-        self.figure = Figure(figsize=(11, 3.3), dpi=dpi)
-        ax = self.figure.subplots(1, 3, gridspec_kw={"width_ratios": [1.4, 1, 1]})
-        self.ax_w, self.ax_f, self.ax_n = ax
-        self.ref_line, = self.ax_w.plot([], [], "k--", lw=1.5, label="Experimental (reference)")
-        self.spike_lines = [a.axvline(SPIKE_DAY, color="0.6", ls=":", lw=1) for a in ax]
+    def __init__(self, dpi: float = style.DPI):
+        # laid out once (tight_layout below): the layout does not change with the data
+        self.figure = Figure(figsize=(style.WIDTH_IN, 3.3), dpi=dpi, layout="none")
+        self.axes = self.figure.subplots(1, len(PANELS), gridspec_kw={"width_ratios": [1.4, 1, 1]})
+        self.ax_w, self.ax_f, self.ax_n = self.axes
+        self.ref_line = plots.reference_line(self.ax_w)
+        self.spike_lines = [a.axvline(SPIKE_DAY, color="0.6", ls=":", lw=1) for a in self.axes]
         self.slots: list[tuple] = []
-        self.ax_w.set(xlabel="Culture period [day]", ylabel="Individual weight [g/fish]")
-        self.ax_f.set(xlabel="Culture period [day]", ylabel="Relative feeding", ylim=(0, 1.05))
-        self.ax_n.set(xlabel="Culture period [day]", ylabel="Fish alive")
-        for a in ax:
+        for a, col in zip(self.axes, PANELS):
+            plots.label_panel(a, col)
             a.set_xlim(0, SEASON_DAYS + 1)
         self.figure.suptitle(" ", fontsize=10)
-        self.figure.tight_layout()  # once: the layout does not change with the data
+        self.figure.tight_layout()
 
     def _slot(self, k: int):
+        cycle = mpl.rcParams["axes.prop_cycle"].by_key()
         while len(self.slots) <= k:
-            color = f"C{len(self.slots)}"
-            self.slots.append((self.ax_w.plot([], [], color=color)[0],
-                               self.ax_f.plot([], [], color=color, lw=1, drawstyle="steps-post")[0],
-                               self.ax_n.plot([], [], color=color, lw=1.5, drawstyle="steps-post")[0]))
+            n = len(self.slots)
+            kw = {"color": f"C{n % len(cycle['color'])}"}
+            if "linestyle" in cycle:
+                kw["ls"] = cycle["linestyle"][n % len(cycle["linestyle"])]
+            self.slots.append((plots.trajectory_line(self.ax_w, "weight_g", **kw),
+                               plots.trajectory_line(self.ax_f, "f", lw=1, **kw),
+                               plots.trajectory_line(self.ax_n, "alive", lw=1.5, **kw)))
         return self.slots[k]
 
     def update(self, results, title: str | None = None, spike_day: int | None = None) -> "ExplorerFigure":
@@ -53,13 +73,11 @@ class ExplorerFigure:
         ymax, nmax = float(t0.reference_g.max()), 1
         for k, (label, r) in enumerate(results.items()):
             t = r.trajectory
-            lw, lf, ln = self._slot(k)
-            for line in (lw, lf, ln):
+            slot = self._slot(k)
+            for line, col in zip(slot, PANELS):
                 line.set_visible(True)
-            lw.set_data(t.day, t.weight_g)
-            lw.set_label(label)
-            lf.set_data(t.day, t.f)
-            ln.set_data(t.day, t.alive)
+                line.set_data(t.day, t[col])
+            slot[0].set_label(label)
             ymax = max(ymax, float(t.weight_g.max()))
             nmax = max(nmax, int(r.summary["n_fish"]))
         for slot in self.slots[len(results):]:
@@ -72,13 +90,14 @@ class ExplorerFigure:
                 line.set_xdata([spike_day, spike_day])
         self.ax_w.set_ylim(0, 1.05 * ymax)
         self.ax_n.set_ylim(0, 1.05 * nmax)
-        self.ax_w.legend(fontsize=8, loc="upper left")
+        self.ax_w.legend(fontsize=style.SMALLEST_PT, loc="upper left")
         self.figure.suptitle(title or " ", fontsize=10)
         return self
 
     def png(self) -> bytes:
+        """The current state as PNG bytes, carrying :func:`fishlib.style.png_metadata`."""
         buf = io.BytesIO()
-        self.figure.savefig(buf, format="png")
+        self.figure.savefig(buf, format="png", metadata=style.png_metadata(self.figure))
         return buf.getvalue()
 
     def _repr_png_(self) -> bytes:  # a notebook cell can show the figure itself
