@@ -181,7 +181,11 @@ def test_html_is_markup_and_data_only(small):
     assert html.count("type='range'") == 4 and html.count("type='checkbox'") == 2
     assert "name='height' min='0' max='2' step='1' value='1'" in html  # none, paper's (default), severe
     assert "name='day' min='0' max='1' step='1' value='1'" in html     # day 75
-    assert _payload(html) == grid
+    payload = _payload(html)
+    assert {k: v for k, v in payload.items() if k != "labels"} == grid
+    # the page's panels carry the figures' labels (fishlib.plots), not a copy of them
+    assert payload["labels"] == {"day": plots.DAY, "weight_g": plots.LABELS["weight_g"], "f": plots.LABELS["f"],
+                                 "alive": plots.LABELS["alive"], "reference": plots.REFERENCE_LABEL}
     assert html == ex.static_explorer_html(grid)  # deterministic: the same notebook output every build
     with pytest.raises(ValueError, match="runs"):
         ex.static_explorer_html({k: v for k, v in grid.items() if k != "runs"})

@@ -13,6 +13,7 @@ from pathlib import Path
 import pytest
 
 from fishlib import explorer as ex
+from fishlib import plots
 
 CHROMIUM = Path("/usr/bin/chromium")
 pytestmark = pytest.mark.skipif(not CHROMIUM.exists(), reason="needs Debian's chromium at /usr/bin/chromium "
@@ -91,7 +92,10 @@ def test_default_setting_is_drawn_to_scale(browser, site):
     assert page.locator(".fx-v-day").inner_text() == "day 75" and page.locator(".fx-v-fish").inner_text() == "10"
     for k, c in enumerate(grid["controllers"]):
         assert row(page, k) == expected_row(grid, c, d["level"], d["spike"], d["fish"])
-    assert legend(page) == ["Experimental (reference)", "Bang-bang", "PID"]
+    assert legend(page) == [plots.REFERENCE_LABEL, "Bang-bang", "PID"]
+    for k, col in (("w", "weight_g"), ("f", "f"), ("a", "alive")):  # the figures' labels, from the page's data
+        text = page.locator(f"svg.fx-svg-{k}").text_content()
+        assert plots.LABELS[col] in text and plots.DAY in text
     # the weight line: one point per stored day, and heights in proportion to the weights
     w, ref = points(page, "polyline.fx-w0"), points(page, "polyline.fx-ref")
     assert len(w) == len(ref) == len(grid["days"])
@@ -151,13 +155,13 @@ def test_legend_and_table_follow_the_checkboxes(browser, site):
     page, grid, errors = open_page(browser, site)
     box = page.locator(".fx-boxes input[type=checkbox]").nth(1)
     box.uncheck()
-    assert legend(page) == ["Experimental (reference)", "Bang-bang"]
+    assert legend(page) == [plots.REFERENCE_LABEL, "Bang-bang"]
     assert page.locator("polyline.fx-w1").count() == 0 and page.locator("polyline.fx-w0").count() == 1
     assert page.locator("tr.fx-row").nth(1).is_hidden() and page.locator("tr.fx-row").nth(0).is_visible()
     page.locator(".fx-boxes input[type=checkbox]").nth(0).uncheck()
-    assert legend(page) == ["Experimental (reference)"] and page.locator("polyline.fx-w").count() == 0
+    assert legend(page) == [plots.REFERENCE_LABEL] and page.locator("polyline.fx-w").count() == 0
     box.check()
-    assert legend(page) == ["Experimental (reference)", "PID"]
+    assert legend(page) == [plots.REFERENCE_LABEL, "PID"]
     assert errors == []
     page.close()
 

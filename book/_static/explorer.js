@@ -63,7 +63,7 @@
       }
       s += "<rect x='" + x0 + "' y='" + y0 + "' width='" + (x1 - x0) + "' height='" + (y1 - y0) +
            "' fill='none' stroke='currentColor'/>";
-      s += "<text x='" + ((x0 + x1) / 2) + "' y='" + (H - 6) + "' text-anchor='middle'>Culture period [day]</text>";
+      s += "<text x='" + ((x0 + x1) / 2) + "' y='" + (H - 6) + "' text-anchor='middle'>" + esc(D.labels.day) + "</text>";
       s += "<text transform='translate(" + (FONT + 2) + "," + ((y0 + y1) / 2) + ") rotate(-90)' " +
            "text-anchor='middle'>" + ylabel + "</text>";
       if (spikeDay !== null) {
@@ -114,7 +114,7 @@
       var wstep = niceStep(wmax * 1.05, 5), wtop = wstep * Math.ceil(wmax * 1.05 / wstep);
       var astep = n <= 5 ? 1 : Math.max(1, Math.floor(niceStep(n, 4))), atop = astep * Math.ceil(n / astep);
       var W = [{cls: "fx-ref", x: D.days, y: D.reference, color: "currentColor", width: 1.5, dash: "6,4"}];
-      var F = [], A = [], legend = [{label: "Experimental (reference)", color: "currentColor", dash: "6,4"}];
+      var F = [], A = [], legend = [{label: D.labels.reference, color: "currentColor", dash: "6,4"}];
       var jumps = {};
       for (k = 0; k < D.controllers.length; k++) {
         c = D.controllers[k];
@@ -143,9 +143,9 @@
       }
       var notes = [];
       for (var kk in jumps) { notes.push(kk + jumps[kk].join(", ") + "."); }
-      panel("w", wtop, wstep, "Individual weight [g/fish]", W, s.spikeDay, legend);
-      panel("f", 1, 0.25, "Relative feeding", F, s.spikeDay, null);
-      panel("a", atop, astep, "Fish alive", A, s.spikeDay, null);
+      panel("w", wtop, wstep, D.labels.weight_g, W, s.spikeDay, legend);   // fishlib.plots' labels
+      panel("f", 1, 0.25, D.labels.f, F, s.spikeDay, null);
+      panel("a", atop, astep, D.labels.alive, A, s.spikeDay, null);
       var note = q(".fx-note");
       note.hidden = notes.length === 0;
       note.innerHTML = notes.length ? "<b>Few survivors.</b> " + notes.join(" ") + " " + esc(D.note) : "";

@@ -12,7 +12,12 @@ import html
 import json
 from pathlib import Path
 
+from .. import plots
 from .grid import default_indices
+
+#: The panels' labels, written into the page's data for the script: the same as every figure's.
+LABELS = {"day": plots.DAY, "weight_g": plots.LABELS["weight_g"], "f": plots.LABELS["f"],
+          "alive": plots.LABELS["alive"], "reference": plots.REFERENCE_LABEL}
 
 #: The asset files, relative to the repository root (the page test loads them from here).
 ASSET_DIR = Path(__file__).resolve().parents[2] / "book" / "_static"
@@ -46,7 +51,8 @@ def static_explorer_html(grid: dict) -> str:
             raise ValueError(f"grid is missing {key!r}; build it with precompute_grid()")
     if not grid["controllers"]:
         raise ValueError("grid must hold at least one controller")
-    payload = json.dumps({k: grid[k] for k in _KEYS}, separators=(",", ":")).replace("</", "<\\/")
+    payload = json.dumps({**{k: grid[k] for k in _KEYS}, "labels": LABELS},
+                         separators=(",", ":")).replace("</", "<\\/")
     d = default_indices(grid)
     esc = html.escape
     boxes = "".join(f"<label class='fx-box' style='color:{col}'><input type='checkbox' value='{k}' checked> "
