@@ -483,7 +483,7 @@ def narrow(table: pd.DataFrame, digits: int | dict = 2, sources=None, extra: dic
     Raises
     ------
     ValueError
-        A column that is neither a key nor a known metric's.
+        A column that is neither a key nor a known metric's, or a source the table lacks.
 
     Examples
     --------
@@ -505,6 +505,8 @@ def narrow(table: pd.DataFrame, digits: int | dict = 2, sources=None, extra: dic
         data[("", "fish")] = list(table.attrs["n_fish"])
     devs = {_source(c)[0]: table[c].to_numpy(float) for c in table.columns if c.endswith(" dev")}
     shown = {_source(c) for c in table.columns if c not in keys}
+    if sources is not None and not set(sources) <= {src for _, src in shown}:
+        raise ValueError(f"sources must be among {sorted({src for _, src in shown})}, got {list(sources)!r}")
     for c in table.columns:
         if c in keys:
             continue

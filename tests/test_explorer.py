@@ -198,13 +198,13 @@ def test_figure_updates_in_place():
     b = ex.explore("PID", n_fish=3, spike_height=0.0)
     fig.update({"A": a, "B": b}, spike_day=75)
     lines = [ln for slot in fig.slots for ln in slot]
-    assert [t.get_text() for t in fig.ax_w.get_legend().get_texts()] == [plots.REFERENCE_LABEL, "A", "B"]
+    assert [t.get_text() for t in fig.legend.get_texts()] == [plots.REFERENCE_LABEL, "A", "B"]
     assert [a.get_ylabel() for a in fig.axes] == [plots.LABELS[c] for c in ("weight_g", "f", "alive")]
     np.testing.assert_array_equal(fig.slots[1][2].get_ydata(), b.trajectory.alive)
     fig.update(a)  # one result: the second slot is hidden, no new lines, not in the legend
     assert [ln for slot in fig.slots for ln in slot] == lines
     assert fig.slots[0][0].get_visible() and not fig.slots[1][0].get_visible()
-    assert [t.get_text() for t in fig.ax_w.get_legend().get_texts()] == [plots.REFERENCE_LABEL, "Bang-bang"]
+    assert [t.get_text() for t in fig.legend.get_texts()] == [plots.REFERENCE_LABEL, "Bang-bang"]
     np.testing.assert_array_equal(fig.slots[0][0].get_ydata(), a.trajectory.weight_g)
     png = fig.png()
     assert png[:8] == b"\x89PNG\r\n\x1a\n"

@@ -173,3 +173,5 @@ def test_narrow_three_way_and_table_1():
 def test_narrow_rejects_unknown_metric():
     with pytest.raises(ValueError, match="metric"):
         results.narrow(pd.DataFrame({"case": ["Case 1"], "speed": [1.0]}))
+    with pytest.raises(ValueError, match="sources"):
+        results.narrow(results.beside_paper(results.paper_table(3), table=3), sources=("ours", "calib"))

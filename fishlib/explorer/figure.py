@@ -13,6 +13,8 @@ from ..simulate import Result
 
 #: The explorer's panels, left to right: trajectory columns drawn by :mod:`fishlib.plots`.
 PANELS = ("weight_g", "f", "alive")
+#: The share of the figure's height kept under the panels for the legend.
+LEGEND_HEIGHT = 0.13
 
 
 class ExplorerFigure:
@@ -24,7 +26,7 @@ class ExplorerFigure:
     column's width, text of at least :data:`fishlib.style.SMALLEST_PT`).
     ``update(results)`` (a Result or dict label -> Result) moves the lines' data; lines are
     only created for labels beyond those already drawn, and the legend lists only the
-    labels drawn. ``png()`` renders the current state, with :func:`fishlib.style.png_metadata`
+    labels drawn; it sits under the panels. ``png()`` renders the current state, with :func:`fishlib.style.png_metadata`
     for the site's text-size check. A plain ``matplotlib.figure.Figure``: pyplot never shows
     or keeps it, so the live explorer needs no ipympl.
 
@@ -38,17 +40,18 @@ class ExplorerFigure:
 
     def __init__(self, dpi: float = style.DPI):
         # laid out once (tight_layout below): the layout does not change with the data
-        self.figure = Figure(figsize=(style.WIDTH_IN, 3.3), dpi=dpi, layout="none")
+        self.figure = Figure(figsize=(style.WIDTH_IN, 3.6), dpi=dpi, layout="none")
         self.axes = self.figure.subplots(1, len(PANELS), gridspec_kw={"width_ratios": [1.4, 1, 1]})
         self.ax_w, self.ax_f, self.ax_n = self.axes
         self.ref_line = plots.reference_line(self.ax_w)
         self.spike_lines = [a.axvline(SPIKE_DAY, color="0.6", ls=":", lw=1) for a in self.axes]
         self.slots: list[tuple] = []
+        self.legend = None  # under the panels, off the data (five controllers would cover the weights)
         for a, col in zip(self.axes, PANELS):
             plots.label_panel(a, col)
             a.set_xlim(0, SEASON_DAYS + 1)
         self.figure.suptitle(" ", fontsize=10)
-        self.figure.tight_layout()
+        self.figure.tight_layout(rect=(0, LEGEND_HEIGHT, 1, 1))  # room for two rows of legend below
 
     def _slot(self, k: int):
         cycle = mpl.rcParams["axes.prop_cycle"].by_key()
@@ -90,7 +93,11 @@ class ExplorerFigure:
                 line.set_xdata([spike_day, spike_day])
         self.ax_w.set_ylim(0, 1.05 * ymax)
         self.ax_n.set_ylim(0, 1.05 * nmax)
-        self.ax_w.legend(fontsize=style.SMALLEST_PT, loc="upper left")
+        if self.legend is not None:
+            self.legend.remove()
+        handles, labels = self.ax_w.get_legend_handles_labels()  # hidden slots are labelled "_hidden"
+        self.legend = self.figure.legend(handles, labels, loc="lower center", ncol=min(3, len(labels)),
+                                         frameon=False, fontsize=style.SMALLEST_PT)
         self.figure.suptitle(title or " ", fontsize=10)
         return self
 
