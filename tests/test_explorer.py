@@ -1,5 +1,6 @@
 """The explorer: every front end runs explore(), a well-formed grid, self-contained HTML."""
 import functools
+import io
 import json
 import re
 
@@ -7,7 +8,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from fishlib import case, simulate
+from fishlib import case, plots, simulate, style
 from fishlib import explorer as ex
 from fishlib.controllers import MPC2, PID, BangBang
 from fishlib.explorer import grid as grid_module
@@ -180,7 +181,11 @@ def test_html_is_markup_and_data_only(small):
     assert html.count("type='range'") == 4 and html.count("type='checkbox'") == 2
     assert "name='height' min='0' max='2' step='1' value='1'" in html  # none, paper's (default), severe
     assert "name='day' min='0' max='1' step='1' value='1'" in html     # day 75
-    assert _payload(html) == grid
+    payload = _payload(html)
+    assert {k: v for k, v in payload.items() if k != "labels"} == grid
+    # the page's panels carry the figures' labels (fishlib.plots), not a copy of them
+    assert payload["labels"] == {"day": plots.DAY, "weight_g": plots.LABELS["weight_g"], "f": plots.LABELS["f"],
+                                 "alive": plots.LABELS["alive"], "reference": plots.REFERENCE_LABEL}
     assert html == ex.static_explorer_html(grid)  # deterministic: the same notebook output every build
     with pytest.raises(ValueError, match="runs"):
         ex.static_explorer_html({k: v for k, v in grid.items() if k != "runs"})
@@ -193,13 +198,18 @@ def test_figure_updates_in_place():
     b = ex.explore("PID", n_fish=3, spike_height=0.0)
     fig.update({"A": a, "B": b}, spike_day=75)
     lines = [ln for slot in fig.slots for ln in slot]
-    assert [t.get_text() for t in fig.ax_w.get_legend().get_texts()] == ["Experimental (reference)", "A", "B"]
+    assert [t.get_text() for t in fig.legend.get_texts()] == [plots.REFERENCE_LABEL, "A", "B"]
+    assert [a.get_ylabel() for a in fig.axes] == [plots.LABELS[c] for c in ("weight_g", "f", "alive")]
+    np.testing.assert_array_equal(fig.slots[1][2].get_ydata(), b.trajectory.alive)
     fig.update(a)  # one result: the second slot is hidden, no new lines, not in the legend
     assert [ln for slot in fig.slots for ln in slot] == lines
     assert fig.slots[0][0].get_visible() and not fig.slots[1][0].get_visible()
-    assert [t.get_text() for t in fig.ax_w.get_legend().get_texts()] == ["Experimental (reference)", "Bang-bang"]
+    assert [t.get_text() for t in fig.legend.get_texts()] == [plots.REFERENCE_LABEL, "Bang-bang"]
     np.testing.assert_array_equal(fig.slots[0][0].get_ydata(), a.trajectory.weight_g)
-    assert fig.png()[:8] == b"\x89PNG\r\n\x1a\n"
+    png = fig.png()
+    assert png[:8] == b"\x89PNG\r\n\x1a\n"
+    from PIL import Image  # the site's text-size check reads these chunks
+    assert Image.open(io.BytesIO(png)).text[style.PNG_KEYS["dpi"]] == f"{fig.figure.dpi:g}"
 
 
 def test_live_explorer_runs_explore(monkeypatch):
