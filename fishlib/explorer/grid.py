@@ -47,7 +47,8 @@ GRID_FISH = (10, 25)
 GRID_CONTROLLERS = ("Bang-bang", "PID", "MPC1", "Q-learning", "MPC2")
 #: Weight and reference are stored every ``GRID_EVERY`` days (plus the last day); feeding daily.
 GRID_EVERY = 2
-#: Line colours of the page, the same as matplotlib's C0..C4 in :class:`ExplorerFigure`.
+#: Line colours of the kernel-free page: matplotlib's tab10 C0..C4, not the book style's
+#: Okabe-Ito (its orange is hard to read as the legend's text colour on white).
 COLORS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd")
 
 
