@@ -171,12 +171,12 @@ def qlearning_with_code_settings(number: int = 1, n_fish: int = 10, episodes: in
     Daily decisions (our environment; the authors' weekly step is not emulated). Columns:
     lam, rmse_pct, food_g (R = 0.10), food_at_code_R_g (R = 0.03), mean_f.
     """
-    from .controllers.qlearning import QLearning
+    from .results import trained_agent
 
     sc = case(number, n_fish=n_fish)
     rows = []
-    for lam in lams:
-        r = simulate(sc, QLearning(lam=lam).train(sc, episodes=episodes, seed=seed, progress=progress))
+    for lam in lams:  # the book's lam is the Q-learning chapter's agent: trained once per build
+        r = simulate(sc, trained_agent(sc, episodes, seed, progress, lam=lam))
         t = r.trajectory
         rows.append({"lam": lam, "rmse_pct": r.summary["rmse_pct"], "food_g": r.summary["food_g"],
                      "food_at_code_R_g": metrics.food_g(t["f"], t["weight_g"], CODE_RL["R"]),

@@ -117,8 +117,11 @@ def trained_agent(scenario, episodes: int = 4096, seed: int = 0, progress: bool 
     >>> trained_agent(week, episodes=4, progress=False, n_envs=2).Q.shape[1]  # two feeding levels
     2
     """
-    return cached("qlearning", dict(scenario=scenario, episodes=episodes, seed=seed, options=options),
-                  lambda: QLearning(**options).train(scenario, episodes=episodes, seed=seed, progress=progress))
+    agent = QLearning(**options)
+    # keyed by the untrained agent's settings, not by how they were spelled: QLearning() and
+    # QLearning(lam=0.002) are one agent
+    return cached("qlearning", dict(scenario=scenario, episodes=episodes, seed=seed, agent=vars(agent)),
+                  lambda: agent.train(scenario, episodes=episodes, seed=seed, progress=progress))
 
 
 def train_table(runs=TABLE2_RUNS, episodes: int = 4096, seed: int = 0,

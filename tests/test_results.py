@@ -175,3 +175,23 @@ def test_narrow_rejects_unknown_metric():
         results.narrow(pd.DataFrame({"case": ["Case 1"], "speed": [1.0]}))
     with pytest.raises(ValueError, match="sources"):
         results.narrow(results.beside_paper(results.paper_table(3), table=3), sources=("ours", "calib"))
+
+
+def test_trained_agent_is_cached_by_its_settings_not_their_spelling(tmp_path, monkeypatch):
+    from fishlib import rl
+    from fishlib.controllers import QLearning
+    from fishlib.results import trained_agent
+
+    monkeypatch.setenv("FISHLIB_CACHE_DIR", str(tmp_path))
+    c1 = fl.case(1)
+    week = c1.with_(T=c1.T[:7], DO=c1.DO[:7], UIA=c1.UIA[:7], reference=c1.reference[:7])
+    first = trained_agent(week, episodes=8, progress=False, n_envs=2)
+
+    def no_training(*args, **kwargs):
+        raise AssertionError("trained again: the cache missed")
+
+    monkeypatch.setattr(QLearning, "train", no_training)
+    again = trained_agent(week, episodes=8, progress=False, n_envs=2, lam=rl.DEFAULT_LAM)  # the same agent
+    assert np.array_equal(again.Q, first.Q)
+    with pytest.raises(AssertionError, match="cache missed"):
+        trained_agent(week, episodes=8, progress=False, n_envs=2, gamma=0.5)  # another agent
