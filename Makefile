@@ -65,9 +65,9 @@ doctest: $(STAMP)
 # cached results (SAME_WORKER) on one worker, in order. TEST_WORKERS=0 runs everything in one.
 TEST_WORKERS ?= 2
 # The Q-learning chapter trains the agents that results.book_tables, the explorer and the
-# assumptions chapter's floor-rule tables reuse (results.trained_agent), and the conclusions
+# assumptions chapter's floor-rule tables and the authors'-code chapter reuse (results.trained_agent), and the conclusions
 # read the results chapter's cached tables: on one worker, in this order, each is computed once.
-SAME_WORKER := book/qlearning.ipynb,book/results.ipynb,book/conclusions.ipynb,book/explorer.ipynb,book/assumptions.ipynb
+SAME_WORKER := book/qlearning.ipynb,book/results.ipynb,book/conclusions.ipynb,book/explorer.ipynb,book/assumptions.ipynb,book/authors_code.ipynb
 SESSION = PYTHONPATH=tools $(BIN)/python -m pytest -q -p no:randomly -p test_session -p nbval_record \
   --nbval-record $(JCACHE) --kernel-env FISHLIB_PROGRESS=off --kernel-env FISHLIB_CACHE_DIR=$(abspath $(QL_CACHE)) \
   --same-worker $(SAME_WORKER) -n $(TEST_WORKERS) --dist loadgroup --no-loadscope-reorder
