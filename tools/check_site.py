@@ -82,6 +82,8 @@ MIN_PAGE_CHARS = 200  #: article text (whitespace collapsed) below this is an em
 MIN_INDEX_ENTRIES = 5  #: an index page lists at least this many entries
 
 EXPLORER_PAGE = "book/explorer.html"
+DEFAULT_JOBS = 2  #: --jobs: pages checked at once
+EXPLORER_TIMEOUT_S = 10.0  #: default wait for the explorer to get ready (--explorer-timeout)
 EXPLORER_ASSETS = ("_static/explorer.js", "_static/explorer.css")
 
 # An alt text that only names the file: a path or name with an image suffix, or a hash.
@@ -454,12 +456,25 @@ class PageEvents:
     def __init__(self, page):
         self.found: list[tuple[str, str]] = []  # (source url, message)
         self.status: dict[str, int] = {}  # url -> HTTP status of every response
+        self.inflight: set = set()  # requests sent and neither finished nor failed
+        self.last_traffic = time.monotonic()  # when a request last started or ended
+        page.on("request", self._sent)
+        page.on("requestfinished", self._done)
         page.on("requestfailed", self._failed)
         page.on("response", self._response)
         page.on("pageerror", self._exception)
         page.on("console", self._console)
 
+    def _sent(self, request):
+        self.inflight.add(request)
+        self.last_traffic = time.monotonic()
+
+    def _done(self, request):
+        self.inflight.discard(request)
+        self.last_traffic = time.monotonic()
+
     def _failed(self, request):
+        self._done(request)
         error = request.failure or ""
         if "ERR_ABORTED" in error:
             return  # cancelled by the page itself (navigation, a superseded request)
@@ -497,13 +512,22 @@ def classify(found: list[tuple[str, str]], site: str, report: PageReport):
         (report.warnings if offsite else report.errors).append(message)
 
 
-def open_page(browser, timeout: float):
+@dataclass
+class Tab:
+    """The one tab a job opens every page in, what it reports, and its DevTools session."""
+    page: object
+    events: PageEvents
+    cdp: object
+
+
+def open_page(browser, timeout: float) -> Tab:
     """One tab for every page, with the browser cache off (each page loads all it needs)."""
     context = browser.new_context(viewport={"width": WIDE, "height": HEIGHT})
     page = context.new_page()
     page.set_default_timeout(timeout * 1000)
-    context.new_cdp_session(page).send("Network.setCacheDisabled", {"cacheDisabled": True})
-    return page, PageEvents(page)
+    cdp = context.new_cdp_session(page)
+    cdp.send("Network.setCacheDisabled", {"cacheDisabled": True})
+    return Tab(page, PageEvents(page), cdp)
 
 
 def shot_path(folder: Path, page_path: str) -> Path:
@@ -511,11 +535,21 @@ def shot_path(folder: Path, page_path: str) -> Path:
     return folder / (page_path.removesuffix(".html").replace("/", "-") + ".png")
 
 
-def screenshot(page, path: Path, width: int, timeout: float) -> None:
-    height = page.evaluate("document.documentElement.scrollHeight")
+def screenshot(tab: Tab, path: Path, width: int) -> None:
+    """The whole page (up to :data:`MAX_SHOT_PX` high) as a PNG at ``path``.
+
+    Chromium's own capture with ``optimizeForSpeed`` (faster zlib, files about a quarter
+    larger, still lossless): two thirds of the CPU time of Playwright's ``page.screenshot``,
+    which is most of this check's time. The page is ready (:func:`settle`) before it is taken.
+    """
+    import base64
+
+    height = tab.page.evaluate("document.documentElement.scrollHeight")
+    clip = {"x": 0, "y": 0, "width": width, "height": max(HEIGHT, min(height, MAX_SHOT_PX)), "scale": 1}
+    shot = tab.cdp.send("Page.captureScreenshot", {"format": "png", "clip": clip, "captureBeyondViewport": True,
+                                                   "optimizeForSpeed": True})
     path.parent.mkdir(parents=True, exist_ok=True)
-    page.screenshot(path=path, full_page=True, timeout=timeout * 1000,
-                    clip={"x": 0, "y": 0, "width": width, "height": max(HEIGHT, min(height, MAX_SHOT_PX))})
+    path.write_bytes(base64.b64decode(shot["data"]))
 
 
 class ImageFetcher:
@@ -592,18 +626,24 @@ def overflow(page) -> tuple[list[str], list[str]]:
             [m for m, o in zip(say, found) if o["source"]])
 
 
-def check_explorer(page, events: PageEvents, site: str, report: PageReport) -> None:
-    """The explorer as a reader meets it: assets load, it draws, a severe spike shows the note."""
+def check_explorer(page, events: PageEvents, site: str, report: PageReport,
+                   ready_timeout: float = EXPLORER_TIMEOUT_S) -> None:
+    """The explorer as a reader meets it: assets load, it draws, a severe spike shows the note.
+
+    ``ready_timeout`` (s) bounds each wait: for ``data-ready`` and for the note after the spike.
+    """
     from playwright.sync_api import Error as PlaywrightError
+    from playwright.sync_api import TimeoutError as PlaywrightTimeout
 
     for asset in EXPLORER_ASSETS:
         status = [st for url, st in events.status.items() if urlsplit(url).path == "/" + asset]
         if status != [200] * len(status) or not status:
             report.errors.append(f"explorer: {asset} " + (f"HTTP {status}" if status else "not requested"))
     try:
-        page.wait_for_selector('.fishlib-explorer[data-ready="1"]', state="attached", timeout=10_000)
+        page.wait_for_selector('.fishlib-explorer[data-ready="1"]', state="attached",
+                               timeout=ready_timeout * 1000)
     except PlaywrightError:
-        report.errors.append('explorer: .fishlib-explorer[data-ready="1"] not set within 10 s')
+        report.errors.append(f'explorer: .fishlib-explorer[data-ready="1"] not set within {ready_timeout:g} s')
         return
     if page.locator(".fx-nojs").evaluate_all("els => els.some(e => e.checkVisibility())"):
         report.errors.append("explorer: the no-JavaScript fallback .fx-nojs is still visible")
@@ -616,7 +656,10 @@ def check_explorer(page, events: PageEvents, site: str, report: PageReport) -> N
         report.errors.append("explorer: no weight curve (polyline.fx-w*) drawn")
     try:
         page.locator("input[name=height]").first.press("End")
-        page.wait_for_timeout(300)
+        try:  # the note shows as soon as the page has redrawn
+            page.locator(".fx-note").first.wait_for(state="visible", timeout=ready_timeout * 1000)
+        except PlaywrightTimeout:
+            pass
         visible = page.locator(".fx-note").first.is_visible()
     except PlaywrightError as e:
         report.errors.append(f"explorer: could not move the spike-height slider: {e.message.splitlines()[0]}")
@@ -629,16 +672,18 @@ def check_explorer(page, events: PageEvents, site: str, report: PageReport) -> N
                            f"({sum(drawn)} weight curves), the few-survivors note shows after a severe spike")
 
 
-def check_page(page, events: PageEvents, site: str, page_path: str, timeout: float,
-               screenshots: Path | None, fetch=None) -> PageReport:
-    """Open one page of the site in ``page`` and probe it; ``events`` collects what it reports.
+def check_page(tab: Tab, site: str, page_path: str, timeout: float,
+               screenshots: Path | None, fetch=None,
+               explorer_timeout: float = EXPLORER_TIMEOUT_S) -> PageReport:
+    """Open one page of the site in ``tab`` and probe it.
 
-    The page is probed at :data:`WIDE` px, then loaded again at :data:`NARROW` px for its
-    screenshot and the overflow information.
+    The page is loaded and probed at :data:`WIDE` px, then made :data:`NARROW` px wide for its
+    screenshot and the overflow information, then wide again for the explorer's check.
     """
     from playwright.sync_api import Error as PlaywrightError
     from playwright.sync_api import TimeoutError as PlaywrightTimeout
 
+    page, events = tab.page, tab.events
     report = PageReport(page_path)
     fetch = fetch or ImageFetcher(site)
     start = time.monotonic()
@@ -652,7 +697,10 @@ def check_page(page, events: PageEvents, site: str, page_path: str, timeout: flo
     except PlaywrightError as e:
         report.errors.append(f"navigation failed: {e.message.splitlines()[0]}")
         return report
-    settle(page, cap=4.0)
+    pending = settle(page, events, cap=READY_CAP_S)
+    if pending:
+        report.warnings.append(f"not ready within {READY_CAP_S:g} s at {WIDE} px (waiting on {pending}); "
+                               "probed as it was")
     try:
         result = page.evaluate(PAGE_PROBE)
         details = page.evaluate(READABILITY_PROBE)
@@ -675,12 +723,37 @@ def check_page(page, events: PageEvents, site: str, page_path: str, timeout: flo
         if wide_source:  # long source lines scroll; not a rule, but worth a look
             report.info.append(f"source code wider than its column at {WIDE} px: {len(wide_source)} "
                                f"block(s), e.g. {wide_source[0]}")
-    page.wait_for_timeout(200)  # late errors (e.g. from timers) still count
-    settle(page, cap=1.0)
+    probed = time.monotonic()
     if screenshots is not None:
-        screenshot(page, shot_path(screenshots / str(WIDE), page_path), WIDE, timeout)
+        screenshot(tab, shot_path(screenshots / str(WIDE), page_path), WIDE)
+    # The narrow window: the same page made narrower, not loaded again. For this book that is
+    # what a phone's fresh load shows: the layout is CSS media queries, which apply on resize;
+    # MathJax's output does not depend on the width (v3 breaks no lines); the images have no
+    # srcset; the theme's scripts read the width only on a click, and the explorer redraws on
+    # resize (that it does is checked here: it is checked after this round trip). Errors while
+    # narrow count like any other.
+    try:
+        page.set_viewport_size({"width": NARROW, "height": HEIGHT})
+        pending = settle(page, events, cap=READY_CAP_S / 2)
+        if pending:
+            report.info.append(f"not ready within {READY_CAP_S / 2:g} s at {NARROW} px "
+                               f"(waiting on {pending}); measured as it was")
+        narrow = sum(overflow(page), [])
+        if narrow:
+            report.info.append(f"overflow at {NARROW} px: {len(narrow)} box(es), e.g. "
+                               + max(narrow, key=lambda m: int(re.findall(r" is (\d+) px wider", m)[-1])))
+        if screenshots is not None:
+            screenshot(tab, shot_path(screenshots / str(NARROW), page_path), NARROW)
+    except PlaywrightError as e:
+        report.info.append(f"not checked at {NARROW} px: {e.message.splitlines()[0]}")
+    finally:
+        page.set_viewport_size({"width": WIDE, "height": HEIGHT})
     if page.locator(".fishlib-explorer").count() or page_path == EXPLORER_PAGE:
-        check_explorer(page, events, site, report)
+        settle(page, events, cap=READY_CAP_S / 2)  # back at the wide window
+        check_explorer(page, events, site, report, explorer_timeout)
+    late = LATE_ERRORS_S - (time.monotonic() - probed)
+    if late > 0:  # late errors (e.g. from timers) still count; the screenshots' time counts too
+        page.wait_for_timeout(late * 1000)
     classify(events.found, site, report)
     for message in list(report.errors):
         for pattern, reason in KNOWN_ISSUES:
@@ -689,33 +762,68 @@ def check_page(page, events: PageEvents, site: str, page_path: str, timeout: flo
                 report.errors.remove(message)
                 report.warnings.append(f"known issue, {match.group(0)!r}: {reason}")
                 break
-    # The narrow window: a fresh load, as a phone would make it; its events are not judged again.
-    try:
-        page.set_viewport_size({"width": NARROW, "height": HEIGHT})
-        page.goto(site + page_path, wait_until="load", timeout=timeout * 1000)
-        settle(page, cap=2.0)
-        narrow = sum(overflow(page), [])
-        if narrow:
-            report.info.append(f"overflow at {NARROW} px: {len(narrow)} box(es), e.g. "
-                               + max(narrow, key=lambda m: int(re.findall(r" is (\d+) px wider", m)[-1])))
-        if screenshots is not None:
-            screenshot(page, shot_path(screenshots / str(NARROW), page_path), NARROW, timeout)
-    except PlaywrightError as e:
-        report.info.append(f"not checked at {NARROW} px: {e.message.splitlines()[0]}")
-    finally:
-        page.set_viewport_size({"width": WIDE, "height": HEIGHT})
     report.seconds = time.monotonic() - start
     return report
 
 
-def settle(page, cap: float):
-    """Wait until no request has been in flight for 0.5 s, or ``cap`` seconds have passed."""
-    from playwright.sync_api import TimeoutError as PlaywrightTimeout
+# Runs in the page: resolves when the page is drawn as a reader sees it (load fired, MathJax's
+# first typeset done, every image loaded and decoded, every web font loaded, every finite CSS
+# transition or animation finished, a frame painted), with "" -- or, after ``capMs``, with the
+# name of the step still waited on.
+READY_PROBE = r"""
+async (capMs) => {
+  let step = "the load event";
+  const frame = () => new Promise(r => requestAnimationFrame(() => r()));
+  const ready = (async () => {
+    if (document.readyState !== "complete")
+      await new Promise(r => window.addEventListener("load", r, {once: true}));
+    step = "MathJax's first typeset";
+    const mj = window.MathJax;  // only the config object when MathJax did not load
+    if (mj && mj.startup && mj.startup.promise) await mj.startup.promise.catch(() => null);
+    step = "images";
+    const imgs = [...document.images];
+    imgs.forEach(i => { i.loading = "eager"; });
+    await Promise.all(imgs.map(i => i.decode().catch(() => null)));  // rejects: broken, judged later
+    step = "web fonts";
+    await frame();  // the typeset maths is laid out (its fonts requested), a resize applied
+    await document.fonts.ready;
+    step = "CSS transitions";  // e.g. the sidebar sliding out when the window gets narrow
+    const finite = a => a.effect && a.effect.getComputedTiming().endTime < Infinity;
+    await Promise.all(document.getAnimations().filter(finite).map(a => a.finished.catch(() => null)));
+    await frame();
+    return "";
+  })();
+  return Promise.race([ready, new Promise(r => setTimeout(() => r(step), capMs))]);
+}
+"""
+READY_CAP_S = 4.0  #: longest wait for a page to get ready (s); the check goes on after it
+QUIET_S = 0.1  #: after the page is ready, no request may start or end for this long
+LATE_ERRORS_S = 0.2  #: errors this long after the probes (e.g. from timers) still count
 
+
+def settle(page, events: PageEvents, cap: float) -> str:
+    """Wait until the page is ready (:data:`READY_PROBE`) and the network has been quiet for
+    :data:`QUIET_S`, at most ``cap`` seconds; "" or what was still awaited at the cap.
+
+    Explicit readiness, not Playwright's "networkidle" (500 ms without traffic, every time):
+    what the probes and screenshots need is known, and waiting for exactly that is faster.
+    """
+    from playwright.sync_api import Error as PlaywrightError
+
+    start = time.monotonic()
     try:
-        page.wait_for_load_state("networkidle", timeout=cap * 1000)
-    except PlaywrightTimeout:
-        pass
+        pending = page.evaluate(READY_PROBE, cap * 1000)
+    except PlaywrightError as e:
+        return f"readiness probe failed: {e.message.splitlines()[0]}"
+    while not pending:
+        now = time.monotonic()
+        if not events.inflight and now - events.last_traffic >= QUIET_S:
+            break
+        if now - start >= cap:
+            pending = f"{len(events.inflight)} request(s) in flight"
+            break
+        page.wait_for_timeout(20)  # Playwright delivers the page's events while it waits
+    return pending
 
 
 def find_chromium(explicit: str | None) -> str | None:
@@ -738,8 +846,16 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--total-timeout", type=float, default=900.0,
                     help="give up (and fail) on the pages not yet opened after this many seconds")
     ap.add_argument("--no-browser", action="store_true", help="static checks only")
+    ap.add_argument("--jobs", type=int, default=DEFAULT_JOBS,
+                    help=f"pages opened at once, each job its own chromium (default {DEFAULT_JOBS})")
+    ap.add_argument("--explorer-timeout", type=float, default=EXPLORER_TIMEOUT_S,
+                    help=f"seconds the explorer may take to get ready (default {EXPLORER_TIMEOUT_S:g})")
     ap.add_argument("--json", type=Path, help="also write the findings as JSON here")
     args = ap.parse_args(argv)
+    if args.jobs < 1:
+        ap.error(f"--jobs must be at least 1, got {args.jobs}")
+    if args.explorer_timeout <= 0:
+        ap.error(f"--explorer-timeout must be positive, got {args.explorer_timeout}")
 
     t0 = time.monotonic()
     if not (args.build / "index.html").is_file():
@@ -753,35 +869,86 @@ def main(argv: list[str] | None = None) -> int:
         if chromium is None:
             print("check_site: chromium not found (apt-get install chromium)", file=sys.stderr)
             return 2
+        server, site = serve(args.build)
+        try:
+            opened, failed = check_pages(to_open, site, chromium, args, t0)
+        finally:
+            server.shutdown()
+            server.server_close()
+        if failed:
+            print(f"check_site: chromium did not start: {failed[0]}", file=sys.stderr)
+            return 2
+        for page in to_open:
+            r = opened[page]
+            old = reports.setdefault(page, PageReport(page))
+            for name in ("errors", "warnings", "readability", "info", "figures"):
+                getattr(old, name).extend(getattr(r, name))
+            old.seconds = r.seconds
+
+    return summarise(reports, to_open, args, time.monotonic() - t0)
+
+
+def check_pages(to_open: list[str], site: str, chromium: str, args,
+                t0: float) -> tuple[dict[str, PageReport], list[str]]:
+    """Open ``to_open`` in ``args.jobs`` browsers at once; (report of every page, launch failures).
+
+    Each job is a thread with its own Playwright and its own chromium (Playwright's sync API
+    is one instance per thread), one tab, taking the next page off a shared queue, largest
+    first so that no long page is left for the end. Pages are independent (a fresh navigation,
+    the cache off), so the order they are opened in changes nothing; the summary prints them
+    sorted.
+    """
+    import queue
+    import traceback
+
+    todo = queue.SimpleQueue()
+    for page in sorted(to_open, key=lambda p: -(args.build / p).stat().st_size):
+        todo.put(page)
+    done: dict[str, PageReport] = {}
+    failed: list[str] = []
+    fetch = ImageFetcher(site)  # shared: a figure on two pages is fetched (about) once
+
+    def job():
         from playwright.sync_api import Error as PlaywrightError
         from playwright.sync_api import sync_playwright
 
-        server, site = serve(args.build)
+        page = None
         try:
             with sync_playwright() as playwright:
                 try:
                     browser = launch(playwright, chromium, timeout=args.page_timeout)
                 except PlaywrightError as e:
-                    print(f"check_site: chromium did not start: {e.message}", file=sys.stderr)
-                    return 2
-                tab, events = open_page(browser, args.page_timeout)
-                fetch = ImageFetcher(site)
-                for page in to_open:
+                    failed.append(e.message)
+                    return
+                tab = open_page(browser, args.page_timeout)
+                while True:
+                    try:
+                        page = todo.get_nowait()
+                    except queue.Empty:
+                        break
                     if time.monotonic() - t0 > args.total_timeout:
-                        reports.setdefault(page, PageReport(page)).errors.append(
-                            f"not opened: the check ran past --total-timeout {args.total_timeout} s")
-                        continue
-                    r = check_page(tab, events, site, page, args.page_timeout, args.screenshots, fetch)
-                    old = reports.setdefault(page, PageReport(page))
-                    for name in ("errors", "warnings", "readability", "info", "figures"):
-                        getattr(old, name).extend(getattr(r, name))
-                    old.seconds = r.seconds
+                        done[page] = PageReport(page, errors=[
+                            f"not opened: the check ran past --total-timeout {args.total_timeout} s"])
+                    else:
+                        done[page] = check_page(tab, site, page, args.page_timeout,
+                                                args.screenshots, fetch, args.explorer_timeout)
+                    page = None
                 browser.close()
-        finally:
-            server.shutdown()
-            server.server_close()
+        except Exception as e:  # noqa: BLE001 -- a crash is this page's error, not the run's end
+            if page is not None:
+                done[page] = PageReport(page, errors=[
+                    f"check crashed: {type(e).__name__}: {e}".splitlines()[0]])
+            traceback.print_exc()
 
-    return summarise(reports, to_open, args, time.monotonic() - t0)
+    jobs = [threading.Thread(target=job, name=f"check_site-{k}")
+            for k in range(max(1, min(args.jobs, len(to_open))))]
+    for t in jobs:
+        t.start()
+    for t in jobs:
+        t.join()
+    for page in to_open:  # left in the queue by jobs that crashed
+        done.setdefault(page, PageReport(page, errors=["not opened: every browser job crashed"]))
+    return done, failed
 
 
 def summarise(reports: dict[str, PageReport], opened: list[str], args, seconds: float) -> int:
