@@ -98,29 +98,6 @@ def test_ordinary_braces_and_code_are_not_myst():
     assert check_site.raw_myst("a set {1, 2}, f(x) = {y}, `code`, ratio 1:2, time 10:30") == []
 
 
-@pytest.mark.skipif(check_site.find_chromium(None) is None, reason="chromium not installed")
-def test_browser_finds_runtime_defects_and_passes_clean_site(tmp_path, capsys):
-    html, toc = make_site(tmp_path / "clean")
-    args = ["--toc", str(toc), "--screenshots", str(tmp_path / "shots"), "--page-timeout", "20"]
-    assert check_site.main([str(html), *args]) == 0
-    for width in (1400, 400):  # every page at both widths
-        assert {p.name for p in (tmp_path / "shots" / str(width)).iterdir()} == {"book-intro.png", "book-ch.png"}
-
-    (html / "_images" / "bad.png").write_bytes(b"not a png")
-    (html / "book" / "ch.html").write_text(page(
-        '<p>Cited {cite:p}`x`.</p><img src="../_images/bad.png"><figure id="f"></figure>'
-        '<script src="https://cdn.example/lib.js"></script><script>null.x</script>'
-        '<script>console.error("seeded")</script>'))
-    capsys.readouterr()
-    assert check_site.main([str(html), *args]) == 1
-    out = capsys.readouterr().out
-    for expected in ["raw MyST", "naturalWidth 0", "<figure> without an image",
-                     "uncaught exception", "console.error", "figure"]:
-        assert expected in out
-    # The blocked CDN script is a warning, not an error.
-    assert "warning (book/ch.html): failed to load https://cdn.example/lib.js" in out
-
-
 @pytest.mark.parametrize("stack, expected", [
     ("TypeError: x\n    at http://127.0.0.1:8000/book/ch.html:1:20", ("http://127.0.0.1:8000/book/ch.html", "1")),
     ("Error: y\n    at f (https://cdn.example/lib.js:12:3)\n    at http://127.0.0.1:1/a.js:1:1",
@@ -236,12 +213,29 @@ def _explorer_page(html: Path, with_js: bool = True) -> str:
 
 
 def _run(html, toc, tmp_path, *extra):
-    report = tmp_path / "report.json"
-    code = check_site.main([str(html), "--toc", str(toc), "--screenshots", str(tmp_path / "shots"),
-                            "--page-timeout", "20", "--json", str(report), *extra])
+    """check_site over ``html``: (exit status, JSON report, printed output)."""
+    import contextlib
+    import io
     import json
-    return code, json.loads(report.read_text())
 
+    report, out = tmp_path / "report.json", io.StringIO()
+    with contextlib.redirect_stdout(out):
+        code = check_site.main([str(html), "--toc", str(toc), "--screenshots", str(tmp_path / "shots"),
+                                "--page-timeout", "20", "--json", str(report), *extra])
+    return code, json.loads(report.read_text()), out.getvalue()
+
+
+needs_chromium = pytest.mark.skipif(check_site.find_chromium(None) is None, reason="chromium not installed")
+EXPLORER_HEAD = '<link rel="stylesheet" href="../_static/explorer.css"><script src="../_static/explorer.js"></script>'
+
+# The runtime checks' pages. Clean: a link to an anchor, an image with a "**Figure: ...**"
+# caption right below it (as the book writes them). Seeded: one of each runtime defect.
+RUNTIME_CLEAN = ('<h1 id="top">Runtime</h1><p>See <a href="figures.html#fig-w">the figure</a>.</p>'
+                 '<div class="cell"><img src="../_images/a.png"></div>'
+                 '<p id="fig"><strong>Figure: red.</strong> Two pixels.</p>')
+RUNTIME_DEFECTS = ('<p>Cited {cite:p}`x`.</p><img src="../_images/bad.png"><figure id="f"></figure>'
+                   '<script src="https://cdn.example/lib.js"></script><script>null.x</script>'
+                   '<script>console.error("seeded")</script>')
 
 CLEAN_PAGES = {
     "intro": "<h1>Intro</h1>",
@@ -254,28 +248,48 @@ CLEAN_PAGES = {
             # MathJax's own parts clip by design (stretchy delimiters): judged by their container
             '<p><span class="math"><mjx-container style="display:inline-block"><mjx-ext style="display:inline-block;'
             'width:10px;overflow:hidden;white-space:nowrap">' + "-" * 500 + "</mjx-ext></mjx-container></span></p>",
+    "runtime": RUNTIME_CLEAN,
     "explorer": "",
 }
 
 
-@pytest.mark.skipif(check_site.find_chromium(None) is None, reason="chromium not installed")
-def test_clean_site_passes_every_readability_rule(tmp_path):
+@pytest.fixture(scope="module")
+def clean_run(tmp_path_factory):
+    """One check of a site that breaks no rule; the clean-site tests all read this one run."""
+    tmp_path = tmp_path_factory.mktemp("clean")
     pages = dict(CLEAN_PAGES)
     html, toc = _readability_site(tmp_path, {k: "" for k in pages}, genindex_entries=5)
+    (html / "_images" / "a.png").write_bytes(PNG)
     pages["explorer"] = _explorer_page(html)
     for name, body in pages.items():
-        (html / "book" / f"{name}.html").write_text(page(body, "" if name != "explorer" else
-                                                         '<link rel="stylesheet" href="../_static/explorer.css">'
-                                                         '<script src="../_static/explorer.js"></script>'))
-    code, report = _run(html, toc, tmp_path)
+        (html / "book" / f"{name}.html").write_text(page(body, EXPLORER_HEAD if name == "explorer" else ""))
+    return (*_run(html, toc, tmp_path), tmp_path / "shots")
+
+
+@needs_chromium
+def test_clean_site_passes_every_readability_rule(clean_run):
+    code, report, out, _ = clean_run
     assert {p: r["errors"] + r["readability"] for p, r in report.items() if r["errors"] + r["readability"]} == {}
-    assert code == 0
+    assert code == 0 and "error:" not in out
+    assert report["book/runtime.html"]["warnings"] == []
     assert any(m.startswith("source code wider than its column at 1400 px: 1 block(s)")
                for m in report["book/wide.html"]["info"])
     measured = report["book/figures.html"]["figures"]
     assert [f["px"] for f in measured] == [12.5, 12.5]
     assert report["book/explorer.html"]["figures"] == []
     assert any(m.startswith("explorer: assets HTTP 200, ready, 3 panels") for m in report["book/explorer.html"]["info"])
+
+
+@needs_chromium
+def test_every_page_is_screenshot_at_both_widths(clean_run):
+    *_, shots = clean_run
+    for width in (1400, 400):
+        found = sorted((shots / str(width)).iterdir())
+        assert {p.name for p in found} == {f"book-{name}.png" for name in CLEAN_PAGES} | {"genindex.png"}
+        for shot in found:  # a PNG as wide as the window, at least one window high
+            data = shot.read_bytes()
+            assert data.startswith(b"\x89PNG\r\n\x1a\n")
+            assert int.from_bytes(data[16:20], "big") == width and int.from_bytes(data[20:24], "big") >= check_site.HEIGHT
 
 
 # Each page breaks exactly one rule; the finding the check must report for it.
@@ -297,18 +311,39 @@ DEFECTS = {
                                                                           'alt="Feeding rate"'),
                         "is not taken from the caption"),
 }
+#: --explorer-timeout for the seeded site: its explorer never gets ready, and waits this long
+EXPLORER_TIMEOUT_S = 1.0
 
 
-@pytest.mark.skipif(check_site.find_chromium(None) is None, reason="chromium not installed")
-def test_each_seeded_readability_defect_is_found(tmp_path, capsys):
+@pytest.fixture(scope="module")
+def defects_run(tmp_path_factory):
+    """One check of a site where each page carries one seeded defect; each test reads its pages."""
+    tmp_path = tmp_path_factory.mktemp("defects")
     html, toc = _readability_site(tmp_path, {k: body for k, (body, _) in DEFECTS.items()}
-                                  | {"empty": "", "unmeasured": "", "explorer": ""}, genindex_entries=1)
+                                  | {"empty": "", "unmeasured": "", "explorer": "", "runtime": RUNTIME_DEFECTS},
+                                  genindex_entries=1)
+    (html / "_images" / "bad.png").write_bytes(b"not a png")
     (html / "book" / "empty.html").write_text("<!DOCTYPE html><html><body><main><h1>Empty</h1></main></body></html>")
     (html / "book" / "unmeasured.html").write_text(page(CAPTIONED.format(png="plain.png", style="")))
-    (html / "book" / "explorer.html").write_text(page(_explorer_page(html, with_js=False),
-                                                      '<link rel="stylesheet" href="../_static/explorer.css">'
-                                                      '<script src="../_static/explorer.js"></script>'))
-    code, report = _run(html, toc, tmp_path)
+    (html / "book" / "explorer.html").write_text(page(_explorer_page(html, with_js=False), EXPLORER_HEAD))
+    return _run(html, toc, tmp_path, "--explorer-timeout", str(EXPLORER_TIMEOUT_S))
+
+
+@needs_chromium
+def test_browser_finds_runtime_defects(defects_run):
+    code, report, out = defects_run
+    assert code == 1
+    runtime = report["book/runtime.html"]
+    for expected in ["raw MyST", "naturalWidth 0", "<figure> without an image", "uncaught exception", "console.error"]:
+        assert sum(expected in e for e in runtime["errors"]) == 1, (expected, runtime["errors"])
+    assert len(runtime["errors"]) == 5 and runtime["readability"] == []
+    # The blocked CDN script is a warning, not an error.
+    assert "warning (book/runtime.html): failed to load https://cdn.example/lib.js" in out
+
+
+@needs_chromium
+def test_each_seeded_readability_defect_is_found(defects_run):
+    code, report, out = defects_run
     assert code == 1
     for name, (_, expected) in DEFECTS.items():
         found = report[f"book/{name}.html"]["readability"]
@@ -319,19 +354,36 @@ def test_each_seeded_readability_defect_is_found(tmp_path, capsys):
     # a figure without the font-size chunks is a warning, not a failure
     unmeasured = report["book/unmeasured.html"]
     assert unmeasured["readability"] == [] and any(w.startswith("unmeasured figure") for w in unmeasured["warnings"])
-    # the explorer without its drawing code: the asset 404s and it never gets ready
-    explorer = report["book/explorer.html"]["errors"]
-    assert any("explorer: _static/explorer.js HTTP [404]" in e for e in explorer)
-    assert any('data-ready="1"] not set' in e for e in explorer)
     # 400 px overflow is information only
     assert any("overflow at 400 px" in m for m in report["book/table-overflow.html"]["info"])
-    # --readability warn: the same findings, printed as warnings; without the broken explorer
-    # nothing else is wrong, so the check passes
-    (html / "book" / "explorer.html").unlink()
-    toc.write_text(toc.read_text().replace("  - file: book/explorer\n", ""))
-    capsys.readouterr()
-    code, report = _run(html, toc, tmp_path, "--readability", "warn")
-    out = capsys.readouterr().out
-    assert code == 0 and "error:" not in out
-    assert "warning (book/empty.html): readability: empty page" in out
-    assert DEFECTS["small-text"][1] in report["book/small-text.html"]["readability"][0]
+
+
+@needs_chromium
+def test_explorer_without_its_code_fails(defects_run):
+    # the explorer without its drawing code: the asset 404s and it never gets ready
+    explorer = defects_run[1]["book/explorer.html"]["errors"]
+    assert any("explorer: _static/explorer.js HTTP [404]" in e for e in explorer)
+    assert any(f'data-ready="1"] not set within {EXPLORER_TIMEOUT_S:g} s' in e for e in explorer)
+
+
+@needs_chromium
+def test_readability_warn_prints_the_same_findings_and_passes(defects_run, capsys):
+    # --readability is read by summarise() alone (the browser pass is the same either way), so
+    # the seeded run's reports are summarised again with "warn", without the two pages whose
+    # defects are not readability rules: nothing else is wrong, so the check passes.
+    _, report, _ = defects_run
+    reports = {p: check_site.PageReport(**r) for p, r in report.items()
+               if p not in ("book/explorer.html", "book/runtime.html")}
+    for mode, expected_code in (("warn", 0), ("error", 1)):
+        capsys.readouterr()
+        args = check_site.argparse.Namespace(readability=mode, json=None)
+        code = check_site.summarise(reports, sorted(reports), args, 0.0)
+        out = capsys.readouterr().out
+        assert code == expected_code, mode
+        if mode == "warn":
+            assert "error:" not in out
+            assert "warning (book/empty.html): readability: empty page" in out
+            assert any(line.startswith("warning (book/small-text.html): readability: ")
+                       and DEFECTS["small-text"][1] in line for line in out.splitlines())
+        else:
+            assert "error: readability: empty page" in out

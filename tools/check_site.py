@@ -47,6 +47,7 @@ Exit status: 0 clean, 1 defects found, 2 could not run (no build, no chromium).
 from __future__ import annotations
 
 import argparse
+import asyncio
 import functools
 import http.server
 import json
@@ -317,9 +318,9 @@ def serve(directory: Path) -> tuple[http.server.ThreadingHTTPServer, str]:
 
 # --------------------------------------------------------------------------- browser
 
-def launch(playwright, executable: str, timeout: float):
+async def launch(playwright, executable: str, timeout: float):
     """Debian's chromium under Playwright (``executable_path``: no browser download)."""
-    return playwright.chromium.launch(executable_path=executable, args=CHROMIUM_FLAGS,
+    return await playwright.chromium.launch(executable_path=executable, args=CHROMIUM_FLAGS,
                                       timeout=timeout * 1000)
 
 
@@ -520,13 +521,14 @@ class Tab:
     cdp: object
 
 
-def open_page(browser, timeout: float) -> Tab:
-    """One tab for every page, with the browser cache off (each page loads all it needs)."""
-    context = browser.new_context(viewport={"width": WIDE, "height": HEIGHT})
-    page = context.new_page()
+async def open_page(browser, timeout: float) -> Tab:
+    """One tab (in a context of its own) for every page a job opens, with the browser cache off
+    (each page loads all it needs)."""
+    context = await browser.new_context(viewport={"width": WIDE, "height": HEIGHT})
+    page = await context.new_page()
     page.set_default_timeout(timeout * 1000)
-    cdp = context.new_cdp_session(page)
-    cdp.send("Network.setCacheDisabled", {"cacheDisabled": True})
+    cdp = await context.new_cdp_session(page)
+    await cdp.send("Network.setCacheDisabled", {"cacheDisabled": True})
     return Tab(page, PageEvents(page), cdp)
 
 
@@ -535,7 +537,7 @@ def shot_path(folder: Path, page_path: str) -> Path:
     return folder / (page_path.removesuffix(".html").replace("/", "-") + ".png")
 
 
-def screenshot(tab: Tab, path: Path, width: int) -> None:
+async def screenshot(tab: Tab, path: Path, width: int) -> None:
     """The whole page (up to :data:`MAX_SHOT_PX` high) as a PNG at ``path``.
 
     Chromium's own capture with ``optimizeForSpeed`` (faster zlib, files about a quarter
@@ -544,9 +546,9 @@ def screenshot(tab: Tab, path: Path, width: int) -> None:
     """
     import base64
 
-    height = tab.page.evaluate("document.documentElement.scrollHeight")
+    height = await tab.page.evaluate("document.documentElement.scrollHeight")
     clip = {"x": 0, "y": 0, "width": width, "height": max(HEIGHT, min(height, MAX_SHOT_PX)), "scale": 1}
-    shot = tab.cdp.send("Page.captureScreenshot", {"format": "png", "clip": clip, "captureBeyondViewport": True,
+    shot = await tab.cdp.send("Page.captureScreenshot", {"format": "png", "clip": clip, "captureBeyondViewport": True,
                                                    "optimizeForSpeed": True})
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_bytes(base64.b64decode(shot["data"]))
@@ -618,36 +620,36 @@ def readability(result: dict, page_path: str, fetch, report: PageReport) -> None
                                   "add {index} entries for the main terms, or drop the index)")
 
 
-def overflow(page) -> tuple[list[str], list[str]]:
+async def overflow(page) -> tuple[list[str], list[str]]:
     """(boxes wider than their column, source-code blocks wider than theirs), as messages."""
-    found = page.evaluate(OVERFLOW_PROBE, OVERFLOW_TOLERANCE_PX)
+    found = await page.evaluate(OVERFLOW_PROBE, OVERFLOW_TOLERANCE_PX)
     say = [f"{o['what']} is {o['by']} px wider than its {o['width']} px box" for o in found]
     return ([m for m, o in zip(say, found) if not o["source"]],
             [m for m, o in zip(say, found) if o["source"]])
 
 
-def check_explorer(page, events: PageEvents, site: str, report: PageReport,
+async def check_explorer(page, events: PageEvents, site: str, report: PageReport,
                    ready_timeout: float = EXPLORER_TIMEOUT_S) -> None:
     """The explorer as a reader meets it: assets load, it draws, a severe spike shows the note.
 
     ``ready_timeout`` (s) bounds each wait: for ``data-ready`` and for the note after the spike.
     """
-    from playwright.sync_api import Error as PlaywrightError
-    from playwright.sync_api import TimeoutError as PlaywrightTimeout
+    from playwright.async_api import Error as PlaywrightError
+    from playwright.async_api import TimeoutError as PlaywrightTimeout
 
     for asset in EXPLORER_ASSETS:
         status = [st for url, st in events.status.items() if urlsplit(url).path == "/" + asset]
         if status != [200] * len(status) or not status:
             report.errors.append(f"explorer: {asset} " + (f"HTTP {status}" if status else "not requested"))
     try:
-        page.wait_for_selector('.fishlib-explorer[data-ready="1"]', state="attached",
+        await page.wait_for_selector('.fishlib-explorer[data-ready="1"]', state="attached",
                                timeout=ready_timeout * 1000)
     except PlaywrightError:
         report.errors.append(f'explorer: .fishlib-explorer[data-ready="1"] not set within {ready_timeout:g} s')
         return
-    if page.locator(".fx-nojs").evaluate_all("els => els.some(e => e.checkVisibility())"):
+    if await page.locator(".fx-nojs").evaluate_all("els => els.some(e => e.checkVisibility())"):
         report.errors.append("explorer: the no-JavaScript fallback .fx-nojs is still visible")
-    drawn = page.evaluate("""() => [...document.querySelectorAll("svg.fx-svg")].map(svg =>
+    drawn = await page.evaluate("""() => [...document.querySelectorAll("svg.fx-svg")].map(svg =>
         [...svg.querySelectorAll("polyline")].filter(p => /(^|\\s)fx-w\\d/.test(p.className.baseVal)
          && (p.getAttribute("points") || "").trim().split(/\\s+/).length >= 2).length)""")
     if len(drawn) != 3:
@@ -655,12 +657,12 @@ def check_explorer(page, events: PageEvents, site: str, report: PageReport,
     if not sum(drawn):
         report.errors.append("explorer: no weight curve (polyline.fx-w*) drawn")
     try:
-        page.locator("input[name=height]").first.press("End")
+        await page.locator("input[name=height]").first.press("End")
         try:  # the note shows as soon as the page has redrawn
-            page.locator(".fx-note").first.wait_for(state="visible", timeout=ready_timeout * 1000)
+            await page.locator(".fx-note").first.wait_for(state="visible", timeout=ready_timeout * 1000)
         except PlaywrightTimeout:
             pass
-        visible = page.locator(".fx-note").first.is_visible()
+        visible = await page.locator(".fx-note").first.is_visible()
     except PlaywrightError as e:
         report.errors.append(f"explorer: could not move the spike-height slider: {e.message.splitlines()[0]}")
         return
@@ -672,7 +674,7 @@ def check_explorer(page, events: PageEvents, site: str, report: PageReport,
                            f"({sum(drawn)} weight curves), the few-survivors note shows after a severe spike")
 
 
-def check_page(tab: Tab, site: str, page_path: str, timeout: float,
+async def check_page(tab: Tab, site: str, page_path: str, timeout: float,
                screenshots: Path | None, fetch=None,
                explorer_timeout: float = EXPLORER_TIMEOUT_S) -> PageReport:
     """Open one page of the site in ``tab`` and probe it.
@@ -680,8 +682,8 @@ def check_page(tab: Tab, site: str, page_path: str, timeout: float,
     The page is loaded and probed at :data:`WIDE` px, then made :data:`NARROW` px wide for its
     screenshot and the overflow information, then wide again for the explorer's check.
     """
-    from playwright.sync_api import Error as PlaywrightError
-    from playwright.sync_api import TimeoutError as PlaywrightTimeout
+    from playwright.async_api import Error as PlaywrightError
+    from playwright.async_api import TimeoutError as PlaywrightTimeout
 
     page, events = tab.page, tab.events
     report = PageReport(page_path)
@@ -689,22 +691,22 @@ def check_page(tab: Tab, site: str, page_path: str, timeout: float,
     start = time.monotonic()
     events.found.clear()
     events.status.clear()
-    page.set_viewport_size({"width": WIDE, "height": HEIGHT})
+    await page.set_viewport_size({"width": WIDE, "height": HEIGHT})
     try:
-        page.goto(site + page_path, wait_until="load", timeout=timeout * 1000)
+        await page.goto(site + page_path, wait_until="load", timeout=timeout * 1000)
     except PlaywrightTimeout:
         report.errors.append(f"load event not fired within {timeout} s")
     except PlaywrightError as e:
         report.errors.append(f"navigation failed: {e.message.splitlines()[0]}")
         return report
-    pending = settle(page, events, cap=READY_CAP_S)
+    pending = await settle(page, events, cap=READY_CAP_S)
     if pending:
         report.warnings.append(f"not ready within {READY_CAP_S:g} s at {WIDE} px (waiting on {pending}); "
                                "probed as it was")
     try:
-        result = page.evaluate(PAGE_PROBE)
-        details = page.evaluate(READABILITY_PROBE)
-        wide, wide_source = overflow(page)
+        result = await page.evaluate(PAGE_PROBE)
+        details = await page.evaluate(READABILITY_PROBE)
+        wide, wide_source = await overflow(page)
     except PlaywrightError as e:
         report.errors.append(f"page probe failed: {e.message.splitlines()[0]}")
     else:
@@ -725,7 +727,7 @@ def check_page(tab: Tab, site: str, page_path: str, timeout: float,
                                f"block(s), e.g. {wide_source[0]}")
     probed = time.monotonic()
     if screenshots is not None:
-        screenshot(tab, shot_path(screenshots / str(WIDE), page_path), WIDE)
+        await screenshot(tab, shot_path(screenshots / str(WIDE), page_path), WIDE)
     # The narrow window: the same page made narrower, not loaded again. For this book that is
     # what a phone's fresh load shows: the layout is CSS media queries, which apply on resize;
     # MathJax's output does not depend on the width (v3 breaks no lines); the images have no
@@ -733,27 +735,27 @@ def check_page(tab: Tab, site: str, page_path: str, timeout: float,
     # resize (that it does is checked here: it is checked after this round trip). Errors while
     # narrow count like any other.
     try:
-        page.set_viewport_size({"width": NARROW, "height": HEIGHT})
-        pending = settle(page, events, cap=READY_CAP_S / 2)
+        await page.set_viewport_size({"width": NARROW, "height": HEIGHT})
+        pending = await settle(page, events, cap=READY_CAP_S / 2)
         if pending:
             report.info.append(f"not ready within {READY_CAP_S / 2:g} s at {NARROW} px "
                                f"(waiting on {pending}); measured as it was")
-        narrow = sum(overflow(page), [])
+        narrow = sum(await overflow(page), [])
         if narrow:
             report.info.append(f"overflow at {NARROW} px: {len(narrow)} box(es), e.g. "
                                + max(narrow, key=lambda m: int(re.findall(r" is (\d+) px wider", m)[-1])))
         if screenshots is not None:
-            screenshot(tab, shot_path(screenshots / str(NARROW), page_path), NARROW)
+            await screenshot(tab, shot_path(screenshots / str(NARROW), page_path), NARROW)
     except PlaywrightError as e:
         report.info.append(f"not checked at {NARROW} px: {e.message.splitlines()[0]}")
     finally:
-        page.set_viewport_size({"width": WIDE, "height": HEIGHT})
-    if page.locator(".fishlib-explorer").count() or page_path == EXPLORER_PAGE:
-        settle(page, events, cap=READY_CAP_S / 2)  # back at the wide window
-        check_explorer(page, events, site, report, explorer_timeout)
+        await page.set_viewport_size({"width": WIDE, "height": HEIGHT})
+    if await page.locator(".fishlib-explorer").count() or page_path == EXPLORER_PAGE:
+        await settle(page, events, cap=READY_CAP_S / 2)  # back at the wide window
+        await check_explorer(page, events, site, report, explorer_timeout)
     late = LATE_ERRORS_S - (time.monotonic() - probed)
     if late > 0:  # late errors (e.g. from timers) still count; the screenshots' time counts too
-        page.wait_for_timeout(late * 1000)
+        await asyncio.sleep(late)
     classify(events.found, site, report)
     for message in list(report.errors):
         for pattern, reason in KNOWN_ISSUES:
@@ -801,18 +803,18 @@ QUIET_S = 0.1  #: after the page is ready, no request may start or end for this 
 LATE_ERRORS_S = 0.2  #: errors this long after the probes (e.g. from timers) still count
 
 
-def settle(page, events: PageEvents, cap: float) -> str:
+async def settle(page, events: PageEvents, cap: float) -> str:
     """Wait until the page is ready (:data:`READY_PROBE`) and the network has been quiet for
     :data:`QUIET_S`, at most ``cap`` seconds; "" or what was still awaited at the cap.
 
     Explicit readiness, not Playwright's "networkidle" (500 ms without traffic, every time):
     what the probes and screenshots need is known, and waiting for exactly that is faster.
     """
-    from playwright.sync_api import Error as PlaywrightError
+    from playwright.async_api import Error as PlaywrightError
 
     start = time.monotonic()
     try:
-        pending = page.evaluate(READY_PROBE, cap * 1000)
+        pending = await page.evaluate(READY_PROBE, cap * 1000)
     except PlaywrightError as e:
         return f"readiness probe failed: {e.message.splitlines()[0]}"
     while not pending:
@@ -822,7 +824,7 @@ def settle(page, events: PageEvents, cap: float) -> str:
         if now - start >= cap:
             pending = f"{len(events.inflight)} request(s) in flight"
             break
-        page.wait_for_timeout(20)  # Playwright delivers the page's events while it waits
+        await asyncio.sleep(0.02)
     return pending
 
 
@@ -847,7 +849,7 @@ def main(argv: list[str] | None = None) -> int:
                     help="give up (and fail) on the pages not yet opened after this many seconds")
     ap.add_argument("--no-browser", action="store_true", help="static checks only")
     ap.add_argument("--jobs", type=int, default=DEFAULT_JOBS,
-                    help=f"pages opened at once, each job its own chromium (default {DEFAULT_JOBS})")
+                    help=f"pages opened at once, each in a tab of its own (default {DEFAULT_JOBS})")
     ap.add_argument("--explorer-timeout", type=float, default=EXPLORER_TIMEOUT_S,
                     help=f"seconds the explorer may take to get ready (default {EXPLORER_TIMEOUT_S:g})")
     ap.add_argument("--json", type=Path, help="also write the findings as JSON here")
@@ -890,64 +892,53 @@ def main(argv: list[str] | None = None) -> int:
 
 def check_pages(to_open: list[str], site: str, chromium: str, args,
                 t0: float) -> tuple[dict[str, PageReport], list[str]]:
-    """Open ``to_open`` in ``args.jobs`` browsers at once; (report of every page, launch failures).
+    """Open ``to_open``, ``args.jobs`` pages at once; (report of every page, launch failures).
 
-    Each job is a thread with its own Playwright and its own chromium (Playwright's sync API
-    is one instance per thread), one tab, taking the next page off a shared queue, largest
-    first so that no long page is left for the end. Pages are independent (a fresh navigation,
+    One Playwright; each job is a chromium of its own with one tab, taking the next page off
+    a shared list, largest first so that no long page is left for the end. (Tabs of one
+    chromium share its compositor, which draws the screenshots: two chromiums check the book
+    in about three quarters of the time two tabs of one take.) Pages are independent (a fresh navigation,
     the cache off), so the order they are opened in changes nothing; the summary prints them
     sorted.
     """
-    import queue
-    import traceback
+    return asyncio.run(_check_pages(to_open, site, chromium, args, t0))
 
-    todo = queue.SimpleQueue()
-    for page in sorted(to_open, key=lambda p: -(args.build / p).stat().st_size):
-        todo.put(page)
+
+async def _check_pages(to_open, site, chromium, args, t0):
+    from playwright.async_api import Error as PlaywrightError
+    from playwright.async_api import async_playwright
+
+    todo = sorted(to_open, key=lambda p: -(args.build / p).stat().st_size)
+    todo.reverse()  # pop() takes the largest first
     done: dict[str, PageReport] = {}
+    fetch = ImageFetcher(site)
+
     failed: list[str] = []
-    fetch = ImageFetcher(site)  # shared: a figure on two pages is fetched (about) once
 
-    def job():
-        from playwright.sync_api import Error as PlaywrightError
-        from playwright.sync_api import sync_playwright
-
-        page = None
+    async def job(playwright):
         try:
-            with sync_playwright() as playwright:
-                try:
-                    browser = launch(playwright, chromium, timeout=args.page_timeout)
-                except PlaywrightError as e:
-                    failed.append(e.message)
-                    return
-                tab = open_page(browser, args.page_timeout)
-                while True:
-                    try:
-                        page = todo.get_nowait()
-                    except queue.Empty:
-                        break
-                    if time.monotonic() - t0 > args.total_timeout:
-                        done[page] = PageReport(page, errors=[
-                            f"not opened: the check ran past --total-timeout {args.total_timeout} s"])
-                    else:
-                        done[page] = check_page(tab, site, page, args.page_timeout,
-                                                args.screenshots, fetch, args.explorer_timeout)
-                    page = None
-                browser.close()
-        except Exception as e:  # noqa: BLE001 -- a crash is this page's error, not the run's end
-            if page is not None:
+            browser = await launch(playwright, chromium, timeout=args.page_timeout)
+        except PlaywrightError as e:
+            failed.append(e.message)
+            return
+        tab = await open_page(browser, args.page_timeout)
+        while todo:
+            page = todo.pop()
+            if time.monotonic() - t0 > args.total_timeout:
                 done[page] = PageReport(page, errors=[
-                    f"check crashed: {type(e).__name__}: {e}".splitlines()[0]])
-            traceback.print_exc()
+                    f"not opened: the check ran past --total-timeout {args.total_timeout} s"])
+                continue
+            try:
+                done[page] = await check_page(tab, site, page, args.page_timeout, args.screenshots,
+                                              fetch, args.explorer_timeout)
+            except PlaywrightError as e:  # a crash is this page's error, not the run's end
+                done[page] = PageReport(page, errors=[f"check failed: {e.message.splitlines()[0]}"])
+                await tab.page.context.close()
+                tab = await open_page(browser, args.page_timeout)
+        await browser.close()
 
-    jobs = [threading.Thread(target=job, name=f"check_site-{k}")
-            for k in range(max(1, min(args.jobs, len(to_open))))]
-    for t in jobs:
-        t.start()
-    for t in jobs:
-        t.join()
-    for page in to_open:  # left in the queue by jobs that crashed
-        done.setdefault(page, PageReport(page, errors=["not opened: every browser job crashed"]))
+    async with async_playwright() as playwright:
+        await asyncio.gather(*(job(playwright) for _ in range(max(1, min(args.jobs, len(to_open))))))
     return done, failed
 
 
