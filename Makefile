@@ -80,10 +80,12 @@ chromium:
 # at 1400 and 400 px go to _build/screenshots/, findings to _build/site-check.json.
 # READABILITY=warn reports the readability rules (figure text, overflow, alt text, hidden
 # regression cells, empty pages) without failing on them.
+# SITE_JOBS pages are checked at once, each in a chromium of its own (2: one per core).
 READABILITY ?= error
+SITE_JOBS ?= 2
 site: $(STAMP) chromium
 	$(BIN)/python tools/check_site.py _build/html --toc _toc.yml --readability $(READABILITY) \
-	  --screenshots _build/screenshots --json _build/site-check.json
+	  --jobs $(SITE_JOBS) --screenshots _build/screenshots --json _build/site-check.json
 
 # chromium first, so the browser test in `unit` runs rather than skips on a fresh machine;
 # nbval before book, so the book renders the notebooks nbval executed.

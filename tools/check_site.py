@@ -2,7 +2,7 @@
 """Check the built HTML book the way a reader sees it: in headless Chromium.
 
 Usage: python tools/check_site.py [_build/html] [--toc _toc.yml] [--screenshots _build/screenshots]
-                                  [--readability error|warn]
+                                  [--readability error|warn] [--jobs 2] [--explorer-timeout 10]
 
 Two passes over ``_build/html``:
 
@@ -10,7 +10,11 @@ Two passes over ``_build/html``:
    and every internal ``href``/``src`` (and ``#anchor``) resolves to a file (an id) in the build.
 2. Browser: the site is served on 127.0.0.1 (a random free port) and every page is opened in
    Debian's ``chromium`` driven by Playwright (``executable_path``, so Playwright downloads no
-   browser of its own; never run ``playwright install``), one tab with the cache off.
+   browser of its own; never run ``playwright install``), ``--jobs`` chromiums at once with
+   one tab each, the cache off. A page is probed once it is ready: the load event, MathJax's
+   first typeset, every image decoded, the web fonts loaded, CSS transitions finished and
+   :data:`QUIET_S` without network traffic (:data:`READY_PROBE`, :func:`settle`), not after
+   fixed waits; errors up to :data:`LATE_ERRORS_S` after the probes still count.
    Fails on uncaught exceptions / console errors from site scripts, site
    resources that fail to load, images that did not decode (naturalWidth 0), ``<figure>``
    elements without an image, "**Figure: ...**" captions with no image right above them, and
@@ -35,6 +39,10 @@ Two passes over ``_build/html``:
    severe spike shows the few-survivors note (errors whatever ``--readability`` says).
 
 Screenshots of every page at 1400 px and 400 px go to ``<screenshots>/1400/`` and ``/400/``.
+The 400 px pass resizes the loaded page rather than loading it again (see :func:`check_page`
+for why that is what a phone's fresh load shows for this book; when it was changed, the 400 px
+findings of all 22 pages were the same both ways, and 21 of the 22 screenshots the same pixel
+for pixel, the 22nd differing in 5 pixels by one grey level).
 
 Off-site resources (MathJax, require.js, the ipywidget embed manager from CDNs) are made to fail
 fast and deterministically with ``--host-resolver-rules`` (every host but 127.0.0.1 resolves to
