@@ -556,8 +556,8 @@ async def screenshot(tab: Tab, path: Path, width: int) -> None:
 
     height = await tab.page.evaluate("document.documentElement.scrollHeight")
     clip = {"x": 0, "y": 0, "width": width, "height": max(HEIGHT, min(height, MAX_SHOT_PX)), "scale": 1}
-    shot = await tab.cdp.send("Page.captureScreenshot", {"format": "png", "clip": clip, "captureBeyondViewport": True,
-                                                   "optimizeForSpeed": True})
+    shot = await tab.cdp.send("Page.captureScreenshot", {"format": "png", "clip": clip,
+                                                         "captureBeyondViewport": True, "optimizeForSpeed": True})
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_bytes(base64.b64decode(shot["data"]))
 
@@ -637,7 +637,7 @@ async def overflow(page) -> tuple[list[str], list[str]]:
 
 
 async def check_explorer(page, events: PageEvents, site: str, report: PageReport,
-                   ready_timeout: float = EXPLORER_TIMEOUT_S) -> None:
+                         ready_timeout: float = EXPLORER_TIMEOUT_S) -> None:
     """The explorer as a reader meets it: assets load, it draws, a severe spike shows the note.
 
     ``ready_timeout`` (s) bounds each wait: for ``data-ready`` and for the note after the spike.
@@ -651,7 +651,7 @@ async def check_explorer(page, events: PageEvents, site: str, report: PageReport
             report.errors.append(f"explorer: {asset} " + (f"HTTP {status}" if status else "not requested"))
     try:
         await page.wait_for_selector('.fishlib-explorer[data-ready="1"]', state="attached",
-                               timeout=ready_timeout * 1000)
+                                     timeout=ready_timeout * 1000)
     except PlaywrightError:
         report.errors.append(f'explorer: .fishlib-explorer[data-ready="1"] not set within {ready_timeout:g} s')
         return
@@ -683,8 +683,8 @@ async def check_explorer(page, events: PageEvents, site: str, report: PageReport
 
 
 async def check_page(tab: Tab, site: str, page_path: str, timeout: float,
-               screenshots: Path | None, fetch=None,
-               explorer_timeout: float = EXPLORER_TIMEOUT_S) -> PageReport:
+                     screenshots: Path | None, fetch=None,
+                     explorer_timeout: float = EXPLORER_TIMEOUT_S) -> PageReport:
     """Open one page of the site in ``tab`` and probe it.
 
     The page is loaded and probed at :data:`WIDE` px, then made :data:`NARROW` px wide for its
