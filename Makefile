@@ -93,10 +93,12 @@ chromium:
 # at 1400 and 400 px go to _build/screenshots/, findings to _build/site-check.json.
 # READABILITY=warn reports the readability rules (figure text, overflow, alt text, hidden
 # regression cells, empty pages) without failing on them.
+# SITE_JOBS pages are checked at once, each in a chromium of its own (2: one per core).
 READABILITY ?= error
+SITE_JOBS ?= 2
 site: $(STAMP) chromium
 	$(BIN)/python tools/check_site.py _build/html --toc _toc.yml --readability $(READABILITY) \
-	  --screenshots _build/screenshots --json _build/site-check.json
+	  --jobs $(SITE_JOBS) --screenshots _build/screenshots --json _build/site-check.json
 
 # chromium first, so the browser tests in `check` run rather than skip on a fresh machine;
 # check before book, so the book renders the notebooks check executed.
