@@ -40,7 +40,16 @@ SPREADS = ("data", "plant")
 
 
 class Sampling:
-    """Net ``k`` fish every ``every`` days, starting on day 1; see the module docstring."""
+    """Net ``k`` fish every ``every`` days, starting on day 1; see the module docstring.
+
+    Examples
+    --------
+    >>> s = Sampling(k=5, every=7)
+    >>> [i for i in range(15) if s.is_sampling_day(i)]  # day indices 0, 7, 14: days 1, 8, 15
+    [0, 7, 14]
+    >>> round(float(s.cv(0)), 3)  # Dampin et al.'s spread at stocking
+    0.135
+    """
 
     def __init__(self, k: int = 5, every: int = 7, spread: str = "data"):
         self.k = check_int("k", k, 1)

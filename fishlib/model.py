@@ -226,7 +226,16 @@ def daily_deaths(n_alive, UIA, params: Params | None = None, carry=0.0):
 
 
 def check_finite(name: str, value) -> None:
-    """ValueError if ``value`` (a state of the plant) holds NaN or inf."""
+    """ValueError if ``value`` (a state of the plant) holds NaN or inf.
+
+    Examples
+    --------
+    >>> check_finite("biomass", [62.4, 66.1])  # finite: nothing happens
+    >>> check_finite("biomass", float("nan"))
+    Traceback (most recent call last):
+    ...
+    ValueError: the biomass became non-finite (array(nan)): the parameters or inputs drive the model out of its range (for example exponents with m > n make growth explode)
+    """
     arr = np.asarray(value)
     if not np.isfinite(arr).all():
         bad = arr if arr.ndim == 0 else arr[~np.isfinite(arr)][0]
@@ -253,7 +262,15 @@ def rk4(rate, x, dt=1.0, substeps=SUBSTEPS):
 
 
 def step_biomass(xi, n_alive, f, T, DO, UIA, params: Params | None = None, ops=NUMPY, substeps=SUBSTEPS):
-    """Biomass after one day of constant inputs (RK4), never negative. Vectorised in numpy."""
+    """Biomass after one day of constant inputs (RK4), never negative. Vectorised in numpy.
+
+    Examples
+    --------
+    >>> fed = step_biomass(62.4, 10, 1.0, 29.7, 8.0, 0.04, Params.for_cases())
+    >>> unfed = step_biomass(62.4, 10, 0.0, 29.7, 8.0, 0.04, Params.for_cases())
+    >>> round(float(fed), 3), round(float(unfed), 3)  # fed fish grow, unfed ones lose weight
+    (66.126, 62.336)
+    """
     p = _p(params)
     new = rk4(lambda x: biomass_rate(x, n_alive, f, T, DO, UIA, p, ops), xi, 1.0, substeps)
     return ops.fmax(new, 0.0)

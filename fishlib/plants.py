@@ -127,6 +127,12 @@ def gaussian_plants(n: int, names, mean, cov, base: Params | None = None, seed=0
     Returns
     -------
     list of Params
+
+    Examples
+    --------
+    >>> plants = gaussian_plants(2, ["h", "rho"], [0.8, 1.0], np.diag([1e-4, 1e-4]), seed=0)
+    >>> [round(p.h, 3) for p in plants], gaussian_plants.last_rejected
+    ([0.801, 0.806], 0)
     """
     n = check_int("n", n, 1)
     names = _check_names(names)
@@ -176,6 +182,12 @@ class Plant:
 
     Subclasses expose ``biomass`` (g), ``alive`` (fish) and ``weights`` (the individual
     weights of the fish alive, or None when the plant has no individual fish).
+
+    Examples
+    --------
+    >>> plant = as_plant(Params.for_cases(), Params())
+    >>> isinstance(plant, Plant), plant.weights is None  # the population model has no individual fish
+    (True, True)
     """
 
     params: Params
@@ -204,6 +216,12 @@ def step_day_scalar(xi: float, n_alive: int, f, T, DO, UIA, params: Params, carr
 
     The same deaths rule (``params.deaths_rule``, with its ``carry``), the same starvation
     rule (biomass 0 g: every fish dies) and the same ValueError on a non-finite biomass.
+
+    Examples
+    --------
+    >>> xi, alive, dead, carry = step_day_scalar(62.4, 10, 1.0, 29.7, 8.0, 0.04, Params.for_cases())
+    >>> round(xi, 3), alive, dead, carry  # as model.step_day's example
+    (66.126, 10, 0, 0.0)
     """
     try:
         xi_new = float(model.step_biomass(xi, n_alive, f, T, DO, UIA, params, ops=_SCALAR))
@@ -231,6 +249,16 @@ class PopulationPlant(Plant):
     """The population model (biomass and a fish count): :func:`fishlib.model.step_day`.
 
     Integrated with :func:`step_day_scalar`, bit-identical to ``step_day`` and faster.
+
+    Examples
+    --------
+    >>> from fishlib.scenarios import case
+    >>> plant = PopulationPlant(Params.for_cases())
+    >>> plant.reset(case(1))  # 10 fish of 6.24 g
+    >>> plant.step(1.0, 29.7, 8.0, 0.04)  # one day fed f = 1: nobody dies
+    0
+    >>> round(plant.biomass, 3), plant.alive
+    (66.126, 10)
     """
 
     def __init__(self, params: Params):
@@ -256,6 +284,14 @@ class IndividualFish(Plant):
 
     ``cv0`` is the spread of the stocked weights (default :func:`day0_cv`, 13.5 %); the
     draw is truncated at +/- 3 sd so no fish starts at or below zero.
+
+    Examples
+    --------
+    >>> from fishlib.scenarios import case
+    >>> plant = IndividualFish(Params.for_cases().replace(growth="per_capita"))
+    >>> plant.reset(case(1), np.random.default_rng(0))
+    >>> plant.alive, round(mean_weight(plant), 3)  # 10 fish around 6.24 g
+    (10, 6.311)
     """
 
     def __init__(self, params: Params, cv0: float | None = None):
@@ -317,7 +353,15 @@ class IndividualFish(Plant):
 
 
 def as_plant(plant, default: Params) -> Plant:
-    """A :class:`Plant` from ``None`` (``default`` params), a ``Params`` or a ``Plant``."""
+    """A :class:`Plant` from ``None`` (``default`` params), a ``Params`` or a ``Plant``.
+
+    Examples
+    --------
+    >>> as_plant(None, Params()).params == Params()
+    True
+    >>> type(as_plant(Params.for_cases(), Params())).__name__
+    'PopulationPlant'
+    """
     if plant is None:
         return PopulationPlant(default)
     if isinstance(plant, Params):
@@ -328,7 +372,16 @@ def as_plant(plant, default: Params) -> Plant:
 
 
 def mean_weight(plant: Plant) -> float:
-    """Mean weight of the fish alive (0 when none is)."""
+    """Mean weight of the fish alive (0 when none is).
+
+    Examples
+    --------
+    >>> from fishlib.scenarios import case
+    >>> plant = PopulationPlant(Params.for_cases())
+    >>> plant.reset(case(1))
+    >>> mean_weight(plant)
+    6.24
+    """
     return plant.biomass / plant.alive if plant.alive > 0 else 0.0
 
 

@@ -57,7 +57,14 @@ def unionized_fraction(T: float, pH: float) -> float:
 
 
 def ar1(n: int, phi: float, rng: np.random.Generator) -> np.ndarray:
-    """A stationary unit-variance AR(1) path of length ``n`` (z_1 ~ N(0, 1))."""
+    """A stationary unit-variance AR(1) path of length ``n`` (z_1 ~ N(0, 1)).
+
+    Examples
+    --------
+    >>> z = ar1(5, 0.9, np.random.default_rng(0))
+    >>> z.shape, round(float(z[0]), 3)
+    ((5,), 0.126)
+    """
     eps = rng.standard_normal(n)
     z = np.empty(n)
     z[0] = eps[0]
@@ -72,6 +79,16 @@ class WaterModel:
     """Daily water drawn as AR(1) around a base profile (see the module docstring).
 
     ``T_sd`` is in degC; ``DO_cv`` and ``UIA_cv`` are coefficients of variation (-).
+
+    Examples
+    --------
+    >>> w = WaterModel.pond()
+    >>> w.T_mean, w.T_sd, round(w.UIA_mean, 3)
+    (29.7, 2.06, 0.113)
+    >>> from fishlib.scenarios import case
+    >>> water = w.sample(case(1), np.random.default_rng(0))
+    >>> water["T"].shape == (case(1).n_days,)
+    True
     """
 
     T_mean: float
@@ -131,6 +148,15 @@ def forecast(kind: str, profile: dict, index: int, horizon: int, today: dict) ->
 
     Day 0 is always today's measurement. ``"profile"``: later days from ``profile`` (padded
     with its last value past the season); ``"persistence"``: today's value held.
+
+    Examples
+    --------
+    >>> profile = {"T": [25.0, 26.0, 27.0], "DO": [5.0, 5.0, 5.0], "UIA": [0.0, 0.0, 0.0]}
+    >>> today = {"T": 28.0, "DO": 6.0, "UIA": 0.02}
+    >>> forecast("profile", profile, 1, 3, today)["T"].tolist()  # today, then the profile, padded
+    [28.0, 27.0, 27.0]
+    >>> forecast("persistence", profile, 1, 3, today)["T"].tolist()
+    [28.0, 28.0, 28.0]
     """
     if kind not in FORECASTS:
         raise ValueError(f"forecast must be one of {FORECASTS}, got {kind!r}")
