@@ -36,7 +36,18 @@ CASADI_LOCK = threading.RLock()
 
 
 class LockstepSolver:
-    """Collects one NLP per participating season and solves them together (see module docstring)."""
+    """Collects one NLP per participating season and solves them together (see module docstring).
+
+    Examples
+    --------
+    >>> from fishlib import Params
+    >>> from fishlib.controllers import MPC1
+    >>> solver, kkt, tol_du, tol_pr = MPC1().lockstep_functions(Params.for_cases())
+    >>> batcher = LockstepSolver(solver, kkt, 2, tol_du, tol_pr)
+    >>> batcher.leave()  # one season ended: the batch no longer waits for it
+    >>> batcher.active, batcher.calls
+    (1, 0)
+    """
 
     def __init__(self, solver, kkt, n_participants: int, tol_du: float = 1e-6, tol_pr: float = 1e-6):
         self.solver, self.kkt = solver, kkt
@@ -114,6 +125,24 @@ def run_lockstep(jobs, prototype, params):
     -------
     list
         The jobs' results, in order.
+
+    Examples
+    --------
+    Two five-day seasons of MPC1 in lockstep end where each ends alone:
+
+    >>> from fishlib import case, simulate
+    >>> from fishlib.controllers import MPC1
+    >>> def short(number, days=5):
+    ...     sc = case(number)
+    ...     return sc.replace(T=sc.T[:days], DO=sc.DO[:days], UIA=sc.UIA[:days], reference=sc.reference[:days])
+    >>> seasons = [short(1), short(3)]
+    >>> jobs = [lambda c, sc=sc: simulate(sc, c) for sc in seasons]
+    >>> together = run_lockstep(jobs, MPC1(), seasons[0].params)
+    >>> alone = [simulate(sc, MPC1()) for sc in seasons]
+    >>> [round(r.summary["final_weight_g"], 3) for r in together]
+    [8.247, 8.248]
+    >>> [r.summary["final_weight_g"] for r in together] == [r.summary["final_weight_g"] for r in alone]
+    True
     """
     jobs = list(jobs)
     if len(jobs) == 1:
