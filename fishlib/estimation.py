@@ -320,7 +320,9 @@ def identifiability(S: pd.DataFrame, subsets: dict) -> pd.DataFrame:
     for label, cols in subsets.items():
         A = S[list(cols)].to_numpy()
         sv = np.linalg.svd(A, compute_uv=False)
-        cond = sv[0] / sv[-1] if sv[-1] > 1e-12 * sv[0] else np.inf
+        # fewer measurements than parameters: svd returns only len(A) values, the rest are 0
+        full_rank = len(sv) == len(cols) and sv[-1] > 1e-12 * sv[0]
+        cond = sv[0] / sv[-1] if full_rank else np.inf
         if np.isfinite(cond):
             C = np.linalg.inv(A.T @ A)
             d = np.sqrt(np.diag(C))

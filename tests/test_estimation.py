@@ -213,3 +213,11 @@ def test_case_water_for_the_calibrated_fish_reaches_the_reference():
     lo = calibration.full_ration_final_weight(replace(w, T_amp=w.T_amp - 0.02), p)
     hi = calibration.full_ration_final_weight(replace(w, T_amp=w.T_amp + 0.02), p)
     assert hi < target < lo  # more swing, less growth; the target is bracketed
+
+
+def test_identifiability_of_more_parameters_than_measurements_is_inf():
+    # 3 measurements, 8 parameters: S^T S is singular, which identifiability reports as an
+    # infinite condition number (it used to raise numpy's LinAlgError)
+    S = pd.DataFrame(np.arange(24.0).reshape(3, 8) ** 1.5, columns=list(E.CANDIDATES))
+    row = E.identifiability(S, {"all": E.CANDIDATES}).iloc[0]
+    assert row["condition number"] == np.inf and row["max |correlation|"] == 1.0
