@@ -76,7 +76,13 @@ def unionized_fraction(T, pH):
 
 
 def unionized_ammonia(total_ammonia, T, pH):
-    """Unionized ammonia (mg/L) from total ammonia (mg/L), temperature (degC) and pH."""
+    """Unionized ammonia (mg/L) from total ammonia (mg/L), temperature (degC) and pH.
+
+    Examples
+    --------
+    >>> round(float(unionized_ammonia(0.83, 29.7, 8.3)), 3)  # the pond's means
+    0.113
+    """
     tan = np.asarray(total_ammonia, float)
     if not np.all(np.isfinite(tan)) or np.any(tan < 0):
         raise ValueError(f"total_ammonia must be >= 0 mg/L, got {total_ammonia!r}")
@@ -85,7 +91,14 @@ def unionized_ammonia(total_ammonia, T, pH):
 
 @dataclass(frozen=True)
 class PondWater:
-    """The constant water of the fit: the pond's measured means."""
+    """The constant water of the fit: the pond's measured means.
+
+    Examples
+    --------
+    >>> w = PondWater(T=29.7, DO=9.6, total_ammonia=0.83, pH=8.3)
+    >>> round(w.uia_fraction, 4), round(w.UIA, 3)
+    (0.1356, 0.113)
+    """
 
     T: float
     DO: float
@@ -163,6 +176,17 @@ class GrowthFit:
 
     ``predict`` and ``jacobian`` are CasADi functions of the parameter values (natural
     units); ``fit`` solves with IPOPT (exact Hessian), silenced.
+
+    Examples
+    --------
+    The first two months (days 28 and 56) fitted by h and k_min: two parameters, two means.
+
+    >>> fit = GrowthFit(data=growth_data().upto(56))
+    >>> sol = fit.fit()
+    >>> sol["success"], sol["theta"].round(4).tolist(), bool(sol["rss"] < 1e-12)
+    (True, [0.4459, 0.0031], True)
+    >>> fit.predict(sol["theta"]).round(2).tolist(), fit.y.tolist()
+    ([24.46, 65.42], [24.46, 65.42])
     """
 
     def __init__(self, names=ESTIMATED, data: GrowthData | None = None, water: PondWater | None = None,
@@ -265,6 +289,13 @@ def fit_scipy(fit: GrowthFit, x0=None) -> np.ndarray:
 
     An independent check of :meth:`GrowthFit.fit`: numpy RK4 (:func:`fishlib.model.step_individual`)
     instead of the CasADi graph, a trust-region least-squares solver instead of IPOPT.
+
+    Examples
+    --------
+    >>> fit = GrowthFit(data=growth_data().upto(56))
+    >>> ipopt = fit.fit()["theta"]
+    >>> bool(np.allclose(fit_scipy(fit, x0=ipopt), ipopt, rtol=1e-6))
+    True
     """
     from scipy.optimize import least_squares
 
@@ -285,7 +316,15 @@ def fit_scipy(fit: GrowthFit, x0=None) -> np.ndarray:
 
 
 def gauss_newton(fit: GrowthFit, theta) -> dict:
-    """Gauss-Newton covariance at ``theta``: scaled by s**2 = RSS/(N-p), and with SDs absolute."""
+    """Gauss-Newton covariance at ``theta``: scaled by s**2 = RSS/(N-p), and with SDs absolute.
+
+    Examples
+    --------
+    >>> fit = GrowthFit(data=growth_data().upto(84))  # three means, two parameters
+    >>> gn = gauss_newton(fit, fit.fit()["theta"])
+    >>> gn["dof"], round(gn["s2"], 4), gn["cov"].shape
+    (1, 0.1129, (2, 2))
+    """
     J = fit.jacobian(theta)
     r = fit.residuals(theta)
     N, p = J.shape
@@ -301,6 +340,15 @@ def sensitivity(fit: GrowthFit, theta, names=CANDIDATES) -> pd.DataFrame:
 
     Evaluated at ``theta`` (the estimate of ``fit.names``), the other parameters at
     ``fit.base``. Columns are parameters, rows measurement days.
+
+    Examples
+    --------
+    >>> fit = GrowthFit(data=growth_data().upto(56))
+    >>> S = sensitivity(fit, fit.fit()["theta"])
+    >>> S.shape, S.index.tolist()
+    ((2, 8), [28, 56])
+    >>> bool(np.allclose(S["b"], S["h"]))  # h and b enter only as their product
+    True
     """
     names = _check_names(names)
     base = fit.base.replace(**dict(zip(fit.names, theta)))
@@ -315,6 +363,14 @@ def identifiability(S: pd.DataFrame, subsets: dict) -> pd.DataFrame:
 
     ``subsets`` maps a label to a tuple of column names of ``S``. The correlation is that of
     the Gauss-Newton covariance (S^T S)^-1 (inf when S is rank deficient).
+
+    Examples
+    --------
+    >>> fit = GrowthFit(data=growth_data().upto(56))
+    >>> S = sensitivity(fit, fit.fit()["theta"])
+    >>> table = identifiability(S, {"h": ("h",), "h and b": ("h", "b")})
+    >>> table["condition number"].tolist()  # h alone is identifiable, h with b is not
+    [1.0, inf]
     """
     rows = []
     for label, cols in subsets.items():
@@ -336,6 +392,15 @@ def identifiability(S: pd.DataFrame, subsets: dict) -> pd.DataFrame:
 
 
 def correlation(cov: np.ndarray, names) -> pd.DataFrame:
+    """The correlation matrix of the covariance ``cov``, rows and columns labelled by ``names``.
+
+    Examples
+    --------
+    >>> correlation(np.array([[4.0, 1.0], [1.0, 1.0]]), ["h", "k_min"])
+             h  k_min
+    h      1.0    0.5
+    k_min  0.5    1.0
+    """
     d = np.sqrt(np.diag(cov))
     return pd.DataFrame(cov / np.outer(d, d), index=list(names), columns=list(names))
 
@@ -346,6 +411,16 @@ def profile(fit: GrowthFit, theta, s2: float, name: str, span: float = 4.0, poin
 
     The grid spans ``span`` Gauss-Newton standard errors either side of the estimate.
     Returns value and delta = (RSS - RSS_min) / s2, to compare with chi2(1) = 3.84.
+
+    Examples
+    --------
+    >>> fit = GrowthFit(data=growth_data().upto(84))
+    >>> theta = fit.fit()["theta"]
+    >>> prof = profile(fit, theta, gauss_newton(fit, theta)["s2"], "h", points=5)
+    >>> prof["value"].round(3).tolist()  # the grid point at -4 se is negative: dropped
+    [0.368, 0.758, 1.149, 1.539]
+    >>> prof["delta"].round(2).tolist()  # zero at the estimate
+    [17.53, 0.0, 3.86, 14.13]
     """
     if isinstance(points, bool) or not isinstance(points, (int, np.integer)) or points < 3:
         raise ValueError(f"points must be an integer >= 3, got {points!r}")
@@ -363,7 +438,14 @@ def profile(fit: GrowthFit, theta, s2: float, name: str, span: float = 4.0, poin
 
 
 def profile_interval(prof: pd.DataFrame, threshold: float = CHI2_1_95) -> tuple[float, float]:
-    """Where the profile crosses ``threshold`` either side of its minimum (linear interpolation)."""
+    """Where the profile crosses ``threshold`` either side of its minimum (linear interpolation).
+
+    Examples
+    --------
+    >>> prof = pd.DataFrame({"value": [1.0, 2.0, 3.0, 4.0], "delta": [8.0, 0.0, 2.0, 6.0]})
+    >>> [float(x) for x in profile_interval(prof, threshold=4.0)]
+    [1.5, 3.5]
+    """
     v, d = prof["value"].to_numpy(), prof["delta"].to_numpy()
     k = int(np.argmin(d))
     out = []
@@ -383,6 +465,14 @@ def bootstrap(fit: GrowthFit, theta, s2: float, refits: int = BOOTSTRAP_REFITS, 
     """Parametric bootstrap: refit ``refits`` data sets model(theta) + N(0, s2 SD**2), seeded.
 
     Returns the (refits, p) estimates; a failed refit is recorded as a row of NaN.
+
+    Examples
+    --------
+    >>> fit = GrowthFit(data=growth_data().upto(84))
+    >>> theta = fit.fit()["theta"]
+    >>> boot = bootstrap(fit, theta, gauss_newton(fit, theta)["s2"], refits=3, progress=False)
+    >>> boot.shape, boot[:, 0].round(3).tolist()  # three refits of h and k_min
+    ((3, 2), [0.7, 0.706, 1.083])
     """
     from .progress import tqdm
 
@@ -401,7 +491,19 @@ def bootstrap(fit: GrowthFit, theta, s2: float, refits: int = BOOTSTRAP_REFITS, 
 
 @dataclass
 class Calibration:
-    """Everything the calibration computes: estimates, intervals, covariance, hold-out."""
+    """Everything the calibration computes: estimates, intervals, covariance, hold-out.
+
+    Examples
+    --------
+    >>> fit = GrowthFit(data=growth_data().upto(84))
+    >>> theta = fit.fit()["theta"]
+    >>> gn = gauss_newton(fit, theta)
+    >>> cal = Calibration(fit, theta, gn, bootstrap(fit, theta, gn["s2"], refits=3, progress=False))
+    >>> cal.intervals()[["parameter", "paper", "estimate", "boot_refits"]].round(3)
+      parameter  paper  estimate  boot_refits
+    0         h  0.800     0.758            3
+    1     k_min  0.001     0.057            3
+    """
 
     fit: GrowthFit
     theta: np.ndarray
@@ -435,6 +537,14 @@ def holdout(names=ESTIMATED, last_fit_day: int = 224, data: GrowthData | None = 
 
     Returns the estimate, and the RMSE % (relative, as fishlib.metrics) and weighted RMS
     (residual / SD) in sample and out of sample, with the full-fit's in-sample values.
+
+    Examples
+    --------
+    Fit days 28 and 56, predict days 84 and 112:
+
+    >>> h = holdout(last_fit_day=56, data=growth_data().upto(112))
+    >>> h["days"].tolist(), round(h["in_rmse_pct"], 6), round(h["out_rmse_pct"], 1)
+    ([28, 56, 84, 112], 0.0, 42.6)
     """
     data = growth_data() if data is None else data
     if not (data.days[2] <= last_fit_day < data.days[-1]):
@@ -459,6 +569,15 @@ def calibrate(names=ESTIMATED, refits: int = BOOTSTRAP_REFITS, seed: int = BOOTS
     ``fit`` reuses an already built :class:`GrowthFit` of ``names`` (building one costs more
     than solving it); ``profile_points`` is the grid size of each profile. The stored file
     (``make calibrate``) uses the defaults.
+
+    Examples
+    --------
+    A calibration on the first three months, two bootstrap refits, no profiles:
+
+    >>> small = GrowthFit(data=growth_data().upto(84))
+    >>> cal = calibrate(refits=2, profiles=False, fit=small, progress=False)
+    >>> cal.names, cal.theta.round(3).tolist(), cal.boot.shape
+    (('h', 'k_min'), [0.758, 0.057], (2, 2))
     """
     if fit is None:
         fit = GrowthFit(names)
@@ -482,6 +601,17 @@ def to_frame(cal: Calibration, seed: int = BOOTSTRAP_SEED) -> pd.DataFrame:
 
     Columns: the :meth:`Calibration.intervals` table, the covariance column ``cov_<name>``
     of each estimated parameter, and the fit's s2, RSS, bootstrap seed and hold-out errors.
+
+    Examples
+    --------
+    >>> fit = GrowthFit(data=growth_data().upto(84))
+    >>> theta = fit.fit()["theta"]
+    >>> gn = gauss_newton(fit, theta)
+    >>> boot = bootstrap(fit, theta, gn["s2"], refits=2, progress=False)
+    >>> cal = Calibration(fit, theta, gn, boot, holdout=holdout(last_fit_day=56, data=fit.data))
+    >>> frame = to_frame(cal)
+    >>> frame["parameter"].tolist(), [c for c in frame.columns if c.startswith("cov_")]
+    (['h', 'k_min'], ['cov_h', 'cov_k_min'])
     """
     iv = cal.intervals()
     for j, n in enumerate(cal.names):
