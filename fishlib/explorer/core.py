@@ -66,6 +66,11 @@ def sets_water(factory) -> bool:
 
     Such a controller reads the scenario's water only on day 1 (where its rate limits start),
     so seasons that differ only in later days' water are the same season.
+
+    Examples
+    --------
+    >>> sets_water(CONTROLLERS["MPC2"]), sets_water(CONTROLLERS["Bang-bang"])
+    (True, False)
     """
     return {"T", "DO", "UIA"} <= set(getattr(factory, "inputs", ()))
 
@@ -89,6 +94,14 @@ def scenario_for(uia_level: float = DEFAULTS["uia_level"], spike_day: int = DEFA
     ------
     ValueError
         Naming the argument out of its range.
+
+    Examples
+    --------
+    >>> scenario_for(spike_height=0.0).name  # no spike: Case 2
+    'Case 2'
+    >>> sc = scenario_for(spike_day=100, spike_height=0.5, n_fish=20)
+    >>> sc.name, int(sc.UIA.argmax()) + 1, float(sc.UIA.max()), sc.n_fish
+    ('Case 3', 100, 0.5, 20)
     """
     level = check_real("uia_level", uia_level, *UIA_LEVEL_RANGE)
     day = check_int("spike_day", spike_day, *SPIKE_DAY_RANGE)
@@ -100,7 +113,13 @@ def scenario_for(uia_level: float = DEFAULTS["uia_level"], spike_day: int = DEFA
 
 
 def make_controller(name: str, controllers: Mapping | None = None) -> Controller:
-    """A controller from its name in ``controllers`` (default :data:`CONTROLLERS`)."""
+    """A controller from its name in ``controllers`` (default :data:`CONTROLLERS`).
+
+    Examples
+    --------
+    >>> make_controller("PID")
+    PID(kp=0.1, ki=12.0, kd=0.01, anti_windup=None)
+    """
     ctrls = CONTROLLERS if controllers is None else controllers
     if name not in ctrls:
         raise ValueError(f"controller must be one of {sorted(ctrls)}, got {name!r}")
@@ -131,6 +150,14 @@ def survivor_jump(result: Result) -> dict | None:
     Returns a dict with ``day`` (the day the fish die, at its end), ``before`` and ``after``
     (fish alive), ``w_before`` (the mean weight that morning) and ``w_after`` (the next
     morning's), in g. A season whose last fish die has no survivors to jump: None.
+
+    Examples
+    --------
+    >>> survivor_jump(explore("Bang-bang")) is None  # the paper's spike kills 1 of 10
+    True
+    >>> jump = survivor_jump(explore("Bang-bang", spike_day=100, spike_height=1.4))
+    >>> jump["day"], jump["before"], jump["after"], round(jump["w_before"], 1), round(jump["w_after"], 1)
+    (100, 10, 1, 105.7, 391.9)
     """
     t = result.trajectory
     n0 = int(result.summary["n_fish"])
@@ -144,12 +171,27 @@ def survivor_jump(result: Result) -> dict | None:
 
 
 def survivor_text(jump: dict, controller: str) -> str:
-    """One sentence on a :func:`survivor_jump` (the static page's JavaScript writes the same)."""
+    """One sentence on a :func:`survivor_jump` (the static page's JavaScript writes the same).
+
+    Examples
+    --------
+    >>> jump = dict(day=100, before=10, after=1, w_before=105.66, w_after=391.93)
+    >>> survivor_text(jump, "PID")
+    'The day-100 spike leaves 1 of 10 fish, and their mean weight jumps overnight: PID 105.7 \u2192 391.9 g.'
+    """
     return (f"The day-{jump['day']} spike leaves {jump['after']} of {jump['before']} fish, and their mean weight "
             f"jumps overnight: {controller} {jump['w_before']:.1f} \u2192 {jump['w_after']:.1f} g.")
 
 
 def setting_title(uia_level, spike_day, spike_height, n_fish) -> str:
-    """A figure title that names the setting."""
+    """A figure title that names the setting.
+
+    Examples
+    --------
+    >>> setting_title(0.035, 75, 0.654, 10)
+    'UIA mean 0.035 mg/L, spike 0.654 mg/L on day 75, 10 fish'
+    >>> setting_title(0.035, 75, 0.0, 10)
+    'UIA mean 0.035 mg/L, no spike, 10 fish'
+    """
     spike = "no spike" if spike_height == 0 else f"spike {spike_height:.3f} mg/L on day {spike_day}"
     return f"UIA mean {uia_level:.3f} mg/L, {spike}, {n_fish} fish"

@@ -17,6 +17,15 @@ class ExplorerFigure:
     only created for labels beyond those already drawn, and the legend lists only the
     labels drawn. ``png()`` renders the current state. A plain ``matplotlib.figure.Figure``:
     pyplot never shows or keeps it, so the live explorer needs no ipympl.
+
+    Examples
+    --------
+    >>> from fishlib.explorer import explore
+    >>> fig = ExplorerFigure()
+    >>> fig.update({"Bang-bang": explore("Bang-bang")}, title="Case 3", spike_day=75)
+    ExplorerFigure(1 controller slots)
+    >>> fig.png()[:4]  # a PNG image
+    b'\x89PNG'
     """
 
     def __init__(self, dpi: int = 80):

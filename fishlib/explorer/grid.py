@@ -57,6 +57,15 @@ class GridRuns:
 
     ``spikes`` lists the flat spike axis as (day, height) pairs, (None, 0.0) first;
     ``n_simulated`` counts the seasons actually simulated (shared seasons count once).
+
+    Examples
+    --------
+    >>> runs = run_grid(levels=(0.035,), spike_heights=GRID_SPIKE_HEIGHTS[:1], spike_days=(75,),
+    ...                 n_fish=(10,), controllers=("Bang-bang",), progress=False)
+    >>> runs.spikes[0], runs.n_simulated  # no spike, then the paper's spike on day 75
+    ((None, 0.0), 2)
+    >>> {key: r.summary["deaths"] for key, r in runs.results.items()}
+    {('Bang-bang', 0, 0, 0): 0, ('Bang-bang', 0, 1, 0): 1}
     """
 
     levels: tuple
@@ -73,7 +82,13 @@ class GridRuns:
 
 
 def spike_axis(spike_heights, spike_days) -> tuple:
-    """The flat spike axis: (None, 0.0) for no spike, then (day, height) for every height and day."""
+    """The flat spike axis: (None, 0.0) for no spike, then (day, height) for every height and day.
+
+    Examples
+    --------
+    >>> spike_axis((0.5, 1.0), (30, 75))
+    ((None, 0.0), (30, 0.5), (75, 0.5), (30, 1.0), (75, 1.0))
+    """
     return ((None, 0.0),) + tuple((d, h) for h in spike_heights for d in spike_days)
 
 
@@ -100,6 +115,19 @@ def run_grid(levels=GRID_LEVELS, spike_heights=GRID_SPIKE_HEIGHTS, spike_days=GR
 
     ``controllers`` is a selection of names in :data:`CONTROLLERS` (default
     :data:`GRID_CONTROLLERS`). Every value is checked before any season runs.
+
+    Examples
+    --------
+    One UIA mean, the paper's spike on day 75 or none, 10 fish, one controller: two seasons.
+
+    >>> runs = run_grid(levels=(0.035,), spike_heights=GRID_SPIKE_HEIGHTS[:1], spike_days=(75,),
+    ...                 n_fish=(10,), controllers=("Bang-bang",), progress=False)
+    >>> runs.n_simulated, round(runs.results[("Bang-bang", 0, 1, 0)].summary["rmse_pct"], 2)
+    (2, 17.3)
+    >>> run_grid(n_fish=(0,))
+    Traceback (most recent call last):
+    ...
+    ValueError: n_fish must be an integer in [1, 100], got 0
     """
     levels, heights, days, fish, names = _axes(levels, spike_heights, spike_days, n_fish, controllers)
     spikes = spike_axis(heights, days)
@@ -158,6 +186,14 @@ def precompute_grid(runs: GridRuns | None = None, **grid_options) -> dict:
     level i, flat spike s and fish k. A season holds ``w`` (g at ``days``), ``f`` (daily
     feeding in percent), ``alive`` ([day, fish] wherever the count changes), ``s`` (the
     summary) and ``jump`` (:func:`survivor_jump`, or None).
+
+    Examples
+    --------
+    >>> runs = run_grid(levels=(0.035,), spike_heights=GRID_SPIKE_HEIGHTS[:1], spike_days=(75,),
+    ...                 n_fish=(10,), controllers=("Bang-bang",), progress=False)
+    >>> grid = precompute_grid(runs)
+    >>> grid["n_days"], len(grid["days"]), grid["spike_k1"], grid["index"]  # k1 in %/day
+    (336, 169, [18.0], {'Bang-bang': [[[0], [1]]]})
     """
     if runs is None:
         runs = run_grid(**grid_options)
@@ -196,19 +232,44 @@ def precompute_grid(runs: GridRuns | None = None, **grid_options) -> dict:
 
 
 def spike_index(grid: dict, height: int | None, day: int = 0) -> int:
-    """Flat spike index of height index ``height`` (None: no spike) and day index ``day``."""
+    """Flat spike index of height index ``height`` (None: no spike) and day index ``day``.
+
+    Examples
+    --------
+    >>> grid = {"spike_days": [30, 75, 200]}
+    >>> spike_index(grid, None), spike_index(grid, 0, 1), spike_index(grid, 1, 2)
+    (0, 2, 6)
+    """
     if height is None:
         return 0
     return 1 + height * len(grid["spike_days"]) + day
 
 
 def grid_run(grid: dict, controller: str, level: int, spike: int, fish: int) -> dict:
-    """The stored season of ``controller`` at grid indices (level, flat spike, fish)."""
+    """The stored season of ``controller`` at grid indices (level, flat spike, fish).
+
+    Examples
+    --------
+    >>> runs = run_grid(levels=(0.035,), spike_heights=GRID_SPIKE_HEIGHTS[:1], spike_days=(75,),
+    ...                 n_fish=(10,), controllers=("Bang-bang",), progress=False)
+    >>> season = grid_run(precompute_grid(runs), "Bang-bang", 0, 1, 0)
+    >>> season["s"]["deaths"], season["alive"]  # [day, fish alive] where the count changes
+    (1, [[1, 10], [76, 9]])
+    """
     return grid["runs"][controller][grid["index"][controller][level][spike][fish]]
 
 
 def grid_summary(grid: dict, level: int = 0, spike: int = 1, fish: int | None = None) -> pd.DataFrame:
-    """Summaries of one grid setting (indices; ``fish=None``: every fish count) per controller."""
+    """Summaries of one grid setting (indices; ``fish=None``: every fish count) per controller.
+
+    Examples
+    --------
+    >>> runs = run_grid(levels=(0.035,), spike_heights=GRID_SPIKE_HEIGHTS[:1], spike_days=(75,),
+    ...                 n_fish=(10,), controllers=("Bang-bang",), progress=False)
+    >>> grid_summary(precompute_grid(runs), level=0, spike=1)
+      controller  n_fish  deaths  rmse_pct  food_g  final_weight_g  failed_solves
+    0  Bang-bang      10       1      17.3  3426.6           438.2              0
+    """
     fish_idx = range(len(grid["n_fish"])) if fish is None else [fish]
     rows = [{"controller": c, **grid_run(grid, c, level, spike, k)["s"]} for k in fish_idx
             for c in grid["controllers"]]
@@ -224,6 +285,13 @@ def default_indices(grid: dict) -> dict:
     """Grid indices nearest to :data:`DEFAULTS` (the paper's Case 3, 10 fish).
 
     ``height`` and ``day`` index the spike sliders' axes; ``spike`` is the flat index.
+
+    Examples
+    --------
+    >>> grid = {"levels": [0.035, 0.3], "spike_heights": [0.654, 1.0], "spike_days": [30, 75, 200],
+    ...         "n_fish": [10, 25]}
+    >>> default_indices(grid)
+    {'level': 0, 'height': 0, 'day': 1, 'spike': 2, 'fish': 0}
     """
     h = _nearest(grid["spike_heights"], DEFAULTS["spike_height"])
     d = _nearest(grid["spike_days"], DEFAULTS["spike_day"])

@@ -32,6 +32,15 @@ class LiveExplorer(W.VBox):
 
     ``controllers`` (name -> factory) defaults to :data:`~fishlib.explorer.core.CONTROLLERS`.
     Seasons already seen are kept, so going back to a setting is instant.
+
+    Examples
+    --------
+    Built without a kernel, it shows the default setting (the paper's Case 3):
+
+    >>> from fishlib.controllers import BangBang
+    >>> ui = LiveExplorer({"Bang-bang": BangBang})
+    >>> ui.setting()["spike_day"], ui.summary.value.split(",")[0]
+    (75, '<b>Bang-bang</b>: deaths <b>1/10</b>')
     """
 
     def __init__(self, controllers=None, dpi: int = 80):
@@ -109,5 +118,16 @@ class LiveExplorer(W.VBox):
 
 
 def live_explorer(controllers=None, dpi: int = 80) -> LiveExplorer:
-    """The ipywidgets explorer (see :class:`LiveExplorer`); needs a running kernel (``make lab``)."""
+    """The ipywidgets explorer (see :class:`LiveExplorer`); needs a running kernel (``make lab``).
+
+    Examples
+    --------
+    Without a kernel the widgets are built but draw nothing; a setting still computes:
+
+    >>> from fishlib.controllers import PID
+    >>> ui = live_explorer({"PID": PID})
+    >>> ui.w_fish.value = 1  # a slider change runs the new setting
+    >>> ui.summary.value.split(",")[0]
+    '<b>PID</b>: deaths <b>0/1</b>'
+    """
     return LiveExplorer(controllers, dpi)

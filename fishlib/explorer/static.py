@@ -40,6 +40,19 @@ def static_explorer_html(grid: dict) -> str:
     ------
     ValueError
         If ``grid`` lacks a key of :func:`precompute_grid` or holds no controller.
+
+    Examples
+    --------
+    >>> from fishlib.explorer import GRID_SPIKE_HEIGHTS, precompute_grid, run_grid
+    >>> runs = run_grid(levels=(0.035,), spike_heights=GRID_SPIKE_HEIGHTS[:1], spike_days=(75,),
+    ...                 n_fish=(10,), controllers=("Bang-bang",), progress=False)
+    >>> page = static_explorer_html(precompute_grid(runs))
+    >>> page.startswith('<div class="fishlib-explorer">'), page.count("class='fx-row'")  # one table row
+    (True, 1)
+    >>> static_explorer_html({})
+    Traceback (most recent call last):
+    ...
+    ValueError: grid is missing 'days'; build it with precompute_grid()
     """
     for key in _KEYS:
         if key not in grid:
