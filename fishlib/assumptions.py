@@ -31,13 +31,28 @@ def _probe(label: str, reading: str, number: int = 1, n_fish: int = 10, params: 
 
 
 def sigma_as_printed(DO):
-    """sigma(DO) with the paper's table values taken literally (DO_crit = 0.3, DO_min = 1)."""
+    """sigma(DO) with the paper's table values taken literally (DO_crit = 0.3, DO_min = 1).
+
+    Examples
+    --------
+    >>> sigma_as_printed([0.2, 0.5, 1.0, 2.0]).round(3).tolist()  # more oxygen, less growth
+    [1.0, 0.714, 0.0, 0.0]
+    """
     DO = np.asarray(DO, float)
     return np.clip((DO - 1.0) / (0.3 - 1.0), 0.0, 1.0) + 0.0  # + 0.0 turns -0.0 into 0.0
 
 
 def do_limits() -> pd.DataFrame:
-    """The oxygen factor at a few levels under our reading and under the literal table."""
+    """The oxygen factor at a few levels under our reading and under the literal table.
+
+    Examples
+    --------
+    >>> table = do_limits()
+    >>> list(table.columns)
+    ['DO_mg_L', 'sigma (DO_min=0.3, DO_crit=1)', 'sigma as printed (DO_min=1, DO_crit=0.3)']
+    >>> table.round(3).to_numpy()[[1, 4]].tolist()  # at 0.5 and 2 mg/L the readings disagree
+    [[0.5, 0.286, 0.714], [2.0, 1.0, 0.0]]
+    """
     DO = np.array([0.2, 0.5, 0.8, 1.0, 2.0, 5.0])
     ours = model.sigma(DO, Params())
     return pd.DataFrame({"DO_mg_L": DO, "sigma (DO_min=0.3, DO_crit=1)": ours,
@@ -45,7 +60,17 @@ def do_limits() -> pd.DataFrame:
 
 
 def season_effects() -> pd.DataFrame:
-    """Bang-bang seasons under each alternative reading that changes the closed loop."""
+    """Bang-bang seasons under each alternative reading that changes the closed loop.
+
+    Examples
+    --------
+    >>> effects = season_effects()
+    >>> effects.loc[[0, 3, 4], ["reading", "deaths", "rmse_pct"]].round(2)
+                   reading deaths  rmse_pct
+    0  the book's readings   0/10     16.34
+    3            rho = 0.8   0/10     30.35
+    4            rho = 1.2   0/10      8.09
+    """
     P = Params.for_cases()
     yang = P.replace(T_min=15.0, T_max=41.0)
     rows = [
@@ -81,6 +106,14 @@ def death_rules(n_fish=(10, 25)) -> pd.DataFrame:
     each time the sum passes a whole fish. Case 3's spike is ``SPIKE_K1`` (18 %/day), except
     for ``accumulate``, which is paired with :data:`ACCUMULATE_SPIKE_K1` (15.2 %/day), the
     middle of the window in which it kills the paper's 1 of 10 and 4 of 25 on the spike day.
+
+    Examples
+    --------
+    >>> death_rules(n_fish=(10,))
+         case  n_fish  floor  round  accumulate
+    0  Case 1      10      0      0           1
+    1  Case 2      10      0      0           1
+    2  Case 3      10      1      2           2
     """
     rows = []
     for number in (1, 2, 3):
@@ -109,7 +142,18 @@ def death_rules(n_fish=(10, 25)) -> pd.DataFrame:
 
 
 def rho_for_maximum_case(target_g: float = 7922.9, n_fish: int = 10) -> float:
-    """The photoperiod factor rho that would give the paper's Table 1 maximum case (bisection)."""
+    """The photoperiod factor rho that would give the paper's Table 1 maximum case (bisection).
+
+    Examples
+    --------
+    The bisection runs only for a target that rho in [0.05, 1] can reach (the default
+    target, 7922.9 g, gives rho = 0.628; 60 halvings take a few seconds):
+
+    >>> rho_for_maximum_case(target_g=1.0)
+    Traceback (most recent call last):
+    ...
+    ValueError: target_g must be between 114.1 and 26379.4 g
+    """
     u = sensitivity_inputs()["Maximum case"]
 
     def final(rho):
@@ -126,7 +170,13 @@ def rho_for_maximum_case(target_g: float = 7922.9, n_fish: int = 10) -> float:
 
 
 def metric_readings() -> pd.DataFrame:
-    """The food and RMSE definitions against their alternatives, on bang-bang Case 1."""
+    """The food and RMSE definitions against their alternatives, on bang-bang Case 1.
+
+    Examples
+    --------
+    >>> metric_readings()["value"].round(2).tolist()
+    [3499.95, 34999.51, 1049.99, 16.34, 14.73, 6.56]
+    """
     sc = case(1)
     r = simulate(sc, BangBang())
     t = r.trajectory
@@ -148,6 +198,13 @@ def energy_units(densities=(1.0, 1.5, 2.0)) -> pd.DataFrame:
 
     With xi_kcal = E xi_g, the model in grams has h E**(m-1) and k_min E**(n-1). The paper
     gives no energy density, so E here is hypothetical; E = 1 is our reading.
+
+    Examples
+    --------
+    >>> energy_units(densities=(1.0, 2.0))[["reading", "rmse_pct"]].round(2)
+                        reading  rmse_pct
+    0  kcal with E = 1.0 kcal/g     16.34
+    1  kcal with E = 2.0 kcal/g     30.55
     """
     P = Params.for_cases()
     rows = []
@@ -158,7 +215,15 @@ def energy_units(densities=(1.0, 1.5, 2.0)) -> pd.DataFrame:
 
 
 def switch_day_vs_swing(amplitudes=(0.0, 2.0, 3.0, 4.0, 4.32, 5.0)) -> pd.DataFrame:
-    """The calibration curve: bang-bang's first reduced-feeding day against the T swing."""
+    """The calibration curve: bang-bang's first reduced-feeding day against the T swing.
+
+    Examples
+    --------
+    >>> switch_day_vs_swing(amplitudes=(0.0, 4.32))  # the Cases' swing, 4.32 degC: day 135
+       T_amp_degC  first day f < 1
+    0        0.00             87.0
+    1        4.32            135.0
+    """
     return pd.DataFrame({"T_amp_degC": amplitudes,
                          "first day f < 1": [first_reduced_feeding_day(replace(CASE_WATER, T_amp=a))
                                              for a in amplitudes]})
@@ -178,6 +243,15 @@ def starved_fish(alive, deaths, UIA, params: Params) -> int:
     ``alive`` are the morning counts, ``deaths`` the deaths at each day's end, ``UIA`` the
     day's ammonia. The deaths rule's own deaths are replayed (with its carry); a day on which
     more fish died than the rule kills is a starvation day (all the fish died).
+
+    Examples
+    --------
+    >>> from fishlib.scenarios import case
+    >>> t = simulate(case(3), BangBang()).trajectory  # the spike kills 1 fish; none starves
+    >>> int(t["deaths"].sum()), starved_fish(t["alive"], t["deaths"], t["UIA"], Params.for_cases())
+    (1, 0)
+    >>> starved_fish([10, 0], [10, 0], [0.0, 0.0], Params.for_cases())  # 10 died with no ammonia
+    10
     """
     carry, starved = 0.0, 0
     for n, d, u in zip(np.asarray(alive, int), np.asarray(deaths, int), np.asarray(UIA, float)):
@@ -245,8 +319,26 @@ def deaths_rule_tables(qlearning: bool = True, episodes: int = 4096, seed: int =
 
 
 def deaths_rule_effect(tables: pd.DataFrame) -> dict:
-    """Headline numbers of :func:`deaths_rule_tables` for the assumptions chapter's prose:
-    what the accumulate alternative changes against our floor rule, and the starvation rule."""
+    """Headline numbers of :func:`deaths_rule_tables` for the assumptions chapter's prose.
+
+    What the accumulate alternative changes against our floor rule, and the starvation rule.
+
+    Examples
+    --------
+    A two-row stand-in for the tables (one open-loop season, one closed loop):
+
+    >>> tables = pd.DataFrame([
+    ...     dict(table=1, case="Time-varying UIA", controller="open loop", n_fish=10, deaths_floor=0,
+    ...          deaths_accumulate=1, starved_floor=0, starved_accumulate=0, weight_g_floor=5000.0),
+    ...     dict(table=2, case="Case 3", controller="Bang-bang", n_fish=10, deaths_floor=1,
+    ...          deaths_accumulate=2, starved_floor=0, starved_accumulate=0, rmse_pct_floor=16.0,
+    ...          rmse_pct_accumulate=16.5, food_g_floor=3400.0, food_g_accumulate=3230.0)])
+    >>> effect = deaths_rule_effect(tables)
+    >>> effect["runs_more_deaths"], effect["max_abs_rmse_change"], round(effect["max_abs_food_change_pct"], 6)
+    (1, 0.5, 5.0)
+    >>> effect["uia_alive_floor"], effect["uia_alive_accumulate"]
+    (10, 9)
+    """
     t2 = tables[tables.table >= 2]
     d_rmse = t2["rmse_pct_accumulate"] - t2["rmse_pct_floor"]
     d_food = (t2["food_g_accumulate"] - t2["food_g_floor"]) / t2["food_g_floor"]
@@ -273,8 +365,15 @@ def deaths_rule_effect(tables: pd.DataFrame) -> dict:
 
 
 def death_days(number: int, n_fish: int = 10, params: Params | None = None, **case_options) -> list[int]:
-    """Days on which fish die in Case ``number`` (deaths depend on the UIA profile only, while
-    the biomass stays above 0 g)."""
+    """Days on which fish die in Case ``number``, while the biomass stays above 0 g.
+
+    Deaths depend on the UIA profile only, not on the feeding.
+
+    Examples
+    --------
+    >>> death_days(3), death_days(3, n_fish=25), death_days(1)  # the spike on day 75
+    ([75], [75, 75, 75, 75], [])
+    """
     p = Params.for_cases() if params is None else params
     alive, carry, days = n_fish, 0.0, []
     for day, u in enumerate(case(number, n_fish=n_fish, params=p, **case_options).UIA, start=1):
