@@ -115,7 +115,20 @@ def key(name: str, config: dict[str, Any]) -> str:
 
 
 def cache_dir() -> Path | None:
-    """The folder of :func:`cached` (``$FISHLIB_CACHE_DIR``), or None when caching is off."""
+    """The folder of :func:`cached` (``$FISHLIB_CACHE_DIR``), or None when caching is off.
+
+    Examples
+    --------
+    >>> saved = os.environ.pop(CACHE_ENV, None)
+    >>> cache_dir() is None  # unset: caching is off
+    True
+    >>> os.environ[CACHE_ENV] = "_build/.fishlib_cache"
+    >>> cache_dir()
+    PosixPath('_build/.fishlib_cache')
+    >>> del os.environ[CACHE_ENV]
+    >>> if saved is not None:
+    ...     os.environ[CACHE_ENV] = saved
+    """
     folder = os.environ.get(CACHE_ENV, "")
     return Path(folder) if folder else None
 
@@ -127,6 +140,24 @@ def cached(name: str, config: dict[str, Any], compute: Callable[[], T]) -> T:
     scenario, the seed, the options): values, arrays, dataclasses and containers of them.
     Without ``$FISHLIB_CACHE_DIR`` this is just ``compute()``. A stored result is a pickle
     written by this same source; one that cannot be read is computed again and replaced.
+
+    Examples
+    --------
+    >>> calls = []
+    >>> def compute():
+    ...     calls.append(1)
+    ...     return sum(range(10))
+    >>> saved = os.environ.pop(CACHE_ENV, None)
+    >>> with tempfile.TemporaryDirectory() as folder:
+    ...     os.environ[CACHE_ENV] = folder
+    ...     first = cached("sum", {"n": 10}, compute)
+    ...     again = cached("sum", {"n": 10}, compute)  # read from the folder
+    ...     other = cached("sum", {"n": 11}, compute)  # another key: computed
+    >>> first, again, len(calls)
+    (45, 45, 2)
+    >>> del os.environ[CACHE_ENV]
+    >>> if saved is not None:
+    ...     os.environ[CACHE_ENV] = saved
     """
     folder = cache_dir()
     if folder is None:
@@ -153,6 +184,21 @@ def clear_if_changed(stamp: Path, inputs: Iterable[Path], outputs: Iterable[Path
 
     The stamp is then (re)written, so the next call with unchanged inputs keeps the outputs.
     A missing stamp counts as a change.
+
+    Examples
+    --------
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     src, out, stamp = Path(tmp, "src.txt"), Path(tmp, "out"), Path(tmp, "stamp")
+    ...     _ = src.write_text("one")
+    ...     out.mkdir()
+    ...     first = clear_if_changed(stamp, [src], [out])  # no stamp yet: cleared
+    ...     out.mkdir()
+    ...     same = clear_if_changed(stamp, [src], [out])   # unchanged input: kept
+    ...     _ = src.write_text("two")
+    ...     edited = clear_if_changed(stamp, [src], [out])
+    ...     left = out.exists()
+    >>> first, same, edited, left
+    (True, False, True, False)
     """
     stamp = Path(stamp)
     current = fingerprint(inputs)
@@ -169,7 +215,20 @@ def clear_if_changed(stamp: Path, inputs: Iterable[Path], outputs: Iterable[Path
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``cache.py stamp STAMP INPUT... --clear OUTPUT...``: :func:`clear_if_changed` for make."""
+    """``cache.py stamp STAMP INPUT... --clear OUTPUT...``: :func:`clear_if_changed` for make.
+
+    Examples
+    --------
+    >>> import contextlib, io
+    >>> printed = io.StringIO()
+    >>> with tempfile.TemporaryDirectory() as tmp, contextlib.redirect_stdout(printed):
+    ...     args = ["stamp", str(Path(tmp, "stamp")), str(Path(tmp, "src.txt")), "--clear", str(Path(tmp, "out"))]
+    ...     codes = main(args), main(args)  # the second run finds the stamp current
+    >>> codes, printed.getvalue().count("changed: cleared")
+    ((0, 0), 1)
+    >>> main(["stamp"])  # too few arguments: the usage goes to stderr
+    2
+    """
     args = sys.argv[1:] if argv is None else argv
     if len(args) < 4 or args[0] != "stamp" or "--clear" not in args:
         print("usage: python fishlib/cache.py stamp STAMP INPUT... --clear OUTPUT...", file=sys.stderr)
