@@ -45,6 +45,13 @@ def calibrate_case_water(target_day: int = 135, base: WaterProfile = CASE_WATER,
 
     ``params`` are the fish the water is calibrated for (default: the Cases' printed model;
     ``Params.calibrated()`` for the calibrated model).
+
+    Examples
+    --------
+    Bisection in a bracket around the book's swing, to 0.04 degC:
+
+    >>> calibrate_case_water(lo=4.0, hi=4.64, tol=0.04).T_amp  # the Cases' water, CASE_WATER
+    4.32
     """
     if not (1 <= target_day <= 336):
         raise ValueError(f"target_day must be in [1, 336], got {target_day!r}")
@@ -60,7 +67,15 @@ def calibrate_case_water(target_day: int = 135, base: WaterProfile = CASE_WATER,
 
 
 def full_ration_final_weight(water: WaterProfile, params: Params | None = None, case_number: int = 1) -> float:
-    """Weight (g) at the season's end of one fish fed f = 1 every day in the Case's water."""
+    """Weight (g) at the season's end of one fish fed f = 1 every day in the Case's water.
+
+    Examples
+    --------
+    >>> round(full_ration_final_weight(CASE_WATER))  # the printed model: 11 kg
+    10960
+    >>> round(full_ration_final_weight(CASE_WATER, Params.calibrated()), 1)  # the fitted fish
+    113.6
+    """
     sc = case(case_number, n_fish=1, water=water, params=params)
     from .model import simulate_open_loop
 
@@ -70,13 +85,21 @@ def full_ration_final_weight(water: WaterProfile, params: Params | None = None, 
 
 def calibrate_case_water_to_reference(params: Params, base: WaterProfile = CASE_WATER, lo: float = 0.0,
                                       hi: float = 8.0, tol: float = 0.01) -> WaterProfile:
-    """Temperature swing A (bisection, to ``tol`` degC) at which one fish fed f = 1 in Case 1
-    ends the season at the reference's last weight: Case water as good for growth as the pond's.
+    """Temperature swing A at which one fish fed f = 1 in Case 1 ends at the reference's last weight.
+
+    Bisection to ``tol`` degC: Case water as good for growth as the pond's.
 
     The rule for a model fitted to the measured fish (:meth:`Params.calibrated`). The book's
     rule (bang-bang's first cut on day 135, :func:`calibrate_case_water`) is met there only
     by water so poor that the fish lag the reference from the fourth week on (see the
     results chapter).
+
+    Examples
+    --------
+    A coarse bisection (to 0.25 degC; the default 0.01 gives 2.5):
+
+    >>> calibrate_case_water_to_reference(Params.calibrated(), lo=2.0, hi=3.0, tol=0.25).T_amp
+    2.38
     """
     target = float(case(1).reference[-1])
     if full_ration_final_weight(replace(base, T_amp=lo), params) < target:
