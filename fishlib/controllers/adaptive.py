@@ -69,6 +69,18 @@ class AdaptiveMPC1(MPC1):
         MPC1's arguments (horizon, lam, f_min, f_max, solver, solver_options, forecast, compiled).
 
     After a season, ``theta_history`` holds theta_hat after each morning (one value a day).
+
+    Examples
+    --------
+    A month on a plant that grows 20 % faster than the model (h x 1.2), weighed every day:
+
+    >>> from fishlib import Params, case, simulate
+    >>> sc = case(1, params=Params.calibrated())
+    >>> sc = sc.replace(T=sc.T[:31], DO=sc.DO[:31], UIA=sc.UIA[:31], reference=sc.reference[:31])
+    >>> ctrl = AdaptiveMPC1()
+    >>> r = simulate(sc, ctrl, plant=sc.params.replace(h=sc.params.h * 1.2))
+    >>> ctrl.theta_history[0], round(ctrl.theta_history[-1], 3)  # from the prior towards 1.2
+    (1.0, 1.205)
     """
 
     name = "MPC1 adaptive"

@@ -17,7 +17,15 @@ if TYPE_CHECKING:  # pragma: no cover
 
 @dataclass(frozen=True)
 class Observation:
-    """What a controller measures on the morning of a day."""
+    """What a controller measures on the morning of a day.
+
+    Examples
+    --------
+    >>> obs = Observation(day=1, index=0, weight_g=6.24, biomass_g=62.4, alive=10, T=29.7, DO=2.0,
+    ...                   UIA=0.04, reference_g=5.57)
+    >>> obs.sampled, obs.reference_g - obs.weight_g < 0  # weighed today; ahead of the reference
+    (True, True)
+    """
 
     day: int            #: day of the season, 1-based
     index: int          #: 0-based index into the scenario's daily arrays
@@ -53,7 +61,21 @@ class Decision:
 
 
 class Controller:
-    """Base class: subclasses override ``make_step`` and, if they need it, ``setup``."""
+    """Base class: subclasses override ``make_step`` and, if they need it, ``setup``.
+
+    Examples
+    --------
+    A controller that feeds half a ration every day, run through the ordinary loop:
+
+    >>> from fishlib import case, simulate
+    >>> class Half(Controller):
+    ...     name = "half"
+    ...     def make_step(self, obs):
+    ...         return Decision(f=0.5)
+    >>> r = simulate(case(1), Half())
+    >>> r.controller, set(r.trajectory["f"])
+    ('half', {0.5})
+    """
 
     name = "controller"
 

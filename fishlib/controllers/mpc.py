@@ -109,7 +109,22 @@ def _check_solver_options(solver, options):
 
 
 class SolverFailureWarning(RuntimeWarning):
-    """More than :data:`FAILURE_WARN_FRACTION` of a season's daily solves failed (fell back)."""
+    """More than :data:`FAILURE_WARN_FRACTION` of a season's daily solves failed (fell back).
+
+    Examples
+    --------
+    An SQP allowed a single iteration fails on some days, and the season says so:
+
+    >>> import warnings
+    >>> from fishlib import case, simulate
+    >>> sc = case(1)
+    >>> sc = sc.replace(T=sc.T[:15], DO=sc.DO[:15], UIA=sc.UIA[:15], reference=sc.reference[:15])
+    >>> with warnings.catch_warnings(record=True) as caught:
+    ...     warnings.simplefilter("always")
+    ...     r = simulate(sc, MPC1(solver_options={"max_iter": 1}))
+    >>> [w.category.__name__ for w in caught], r.summary["failed_solves"]
+    (['SolverFailureWarning'], 2)
+    """
 
 
 #: Fraction of failed daily solves above which a season warns (:class:`SolverFailureWarning`).
@@ -124,6 +139,14 @@ def smooth_ops(eps: float):
     ``smax(a, b) = (a + b + sqrt((a - b)**2 + eps**2)) / 2`` differs from ``max`` by at most
     ``eps / 2`` (at ``a = b``) and is infinitely differentiable; ``if_else`` (tau) is kept,
     since tau is already C^3 at T_opt. Used inside the MPC prediction only, never the plant.
+
+    Examples
+    --------
+    >>> ops = smooth_ops(0.1)
+    >>> float(ops.fmax(1.0, 1.0))  # max(1, 1) = 1, off by eps / 2 where the arguments meet
+    1.05
+    >>> round(float(ops.fmin(0.0, 2.0)), 4)  # far apart: nearly the true min
+    -0.0012
     """
     import casadi as ca
 
@@ -140,7 +163,19 @@ def smooth_ops(eps: float):
 
 @dataclass
 class SolveRecord:
-    """One daily solve: what IPOPT reported and how long it took."""
+    """One daily solve: what IPOPT reported and how long it took.
+
+    Examples
+    --------
+    >>> from fishlib import case, simulate
+    >>> sc = case(1)
+    >>> sc = sc.replace(T=sc.T[:15], DO=sc.DO[:15], UIA=sc.UIA[:15], reference=sc.reference[:15])
+    >>> mpc = MPC1()
+    >>> _ = simulate(sc, mpc)
+    >>> first = mpc.solve_log[0]
+    >>> first.day, first.status, first.return_status, len(mpc.solve_log)
+    (1, 'ok', 'Solve_Succeeded', 15)
+    """
 
     day: int
     status: str          #: "ok" or "fallback:<reason>"

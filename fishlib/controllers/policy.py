@@ -26,6 +26,18 @@ class PolicyController(Controller):
         the levels the policy was trained with.
     name : str
         The controller's name in tables.
+
+    Examples
+    --------
+    A plain function of the observation ``[w, alive, day, w_ref]``: the top level (index 9,
+    f = 1) below the reference, the lowest (index 0, f = 0.1) above it, which is bang-bang:
+
+    >>> from fishlib import case, simulate
+    >>> policy = PolicyController(lambda obs: 9 if obs[0] < obs[3] else 0, name="threshold")
+    >>> policy
+    PolicyController(function, levels=10)
+    >>> simulate(case(1), policy)  # bang-bang's own season
+    Result(Case 1, threshold: deaths 0/10, RMSE 16.345 %, food 3500.0 g)
     """
 
     def __init__(self, policy, feed_levels=None, name: str = "Policy"):
