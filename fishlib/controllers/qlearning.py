@@ -117,6 +117,13 @@ def stack_params(plants, n: int):
     The model's numpy functions broadcast over parameter arrays as over states, so a batch of
     seasons can integrate a batch of plants. The readings (growth, mortality_term, deaths_rule)
     must agree.
+
+    Examples
+    --------
+    >>> from fishlib import Params
+    >>> batch = stack_params([Params(), Params(h=0.4)], 2)
+    >>> batch.h.tolist(), batch.growth
+    ([0.8, 0.4], 'printed')
     """
     from ..params import Params
 
@@ -181,6 +188,18 @@ def q_table_frame(agent, pop: int = -1, time: int = 0, errors=None):
     pandas.DataFrame
         Columns ``e from``, ``e to`` (cell bounds), one ``Q(f=level)`` column per action and
         ``greedy f`` (NaN in a cell never visited, whose values are still the initial zeros).
+
+    Examples
+    --------
+    >>> import fishlib as fl
+    >>> sc = fl.case(1)
+    >>> month = sc.replace(T=sc.T[:30], DO=sc.DO[:30], UIA=sc.UIA[:30], reference=sc.reference[:30])
+    >>> agent = QLearning(n_envs=8).train(month, episodes=16, seed=0, progress=False)
+    >>> table = q_table_frame(agent)
+    >>> table.shape, list(table.columns)  # 30 error cells, two feeding levels
+    ((30, 5), ['e from', 'e to', 'Q(f=0.1)', 'Q(f=1)', 'greedy f'])
+    >>> table.loc[2].round(3).tolist()
+    [-0.601, -0.512, -0.514, -0.648, 0.1]
     """
     import pandas as pd
 
@@ -209,6 +228,18 @@ def td_example(agent, result, day: int, alpha: float | None = None) -> dict:
     the paper's reward r (no shaping), Q(s, a) and max Q(s', .). Returns those, the TD error
     delta = r + gamma max Q(s', .) - Q(s, a) and the updated value Q(s, a) + alpha delta
     (``alpha`` defaults to the agent's initial learning rate). The table is not changed.
+
+    Examples
+    --------
+    >>> import fishlib as fl
+    >>> sc = fl.case(1)
+    >>> month = sc.replace(T=sc.T[:30], DO=sc.DO[:30], UIA=sc.UIA[:30], reference=sc.reference[:30])
+    >>> agent = QLearning(n_envs=8).train(month, episodes=16, seed=0, progress=False)
+    >>> step = td_example(agent, fl.simulate(month, agent), day=5)
+    >>> step["f"], round(step["reward"], 4), round(step["td_error"], 4)
+    (1.0, -0.052, -0.0353)
+    >>> step["q_new"] == step["q"] + step["alpha"] * step["td_error"]
+    True
     """
     from ..rl import reward
 
@@ -564,6 +595,16 @@ def bangbang_action_values(scenario, days, levels=(0.1, 0.9, 1.0), gamma: float 
     sum of the paper's rewards to the end of the season. Returns a DataFrame, one row per
     day, one column per level: the differences between columns are the action gaps that a
     Q-table has to resolve.
+
+    Examples
+    --------
+    >>> import fishlib as fl
+    >>> sc = fl.case(1)
+    >>> month = sc.replace(T=sc.T[:30], DO=sc.DO[:30], UIA=sc.UIA[:30], reference=sc.reference[:30])
+    >>> bangbang_action_values(month, [1, 20]).round(3).reset_index()  # f = 1 is worth most on both days
+       day  Q(f=0.1)  Q(f=0.9)  Q(f=1)
+    0    1    -0.364    -0.258  -0.247
+    1   20    -0.293    -0.229  -0.222
     """
     import pandas as pd
 
