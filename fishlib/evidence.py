@@ -60,6 +60,12 @@ def code_growth_params(params: Params | None = None, h_unused: bool = True, wate
     logistic (``Z``, ``beta``, ``eta``) is unchanged, so fish still die of the real UIA.
     Feed the inputs of a study from the original ``params`` (the DO and UIA ranges of the
     sensitivity study are built from these limits): see :func:`sensitivity_table_under`.
+
+    Examples
+    --------
+    >>> p = code_growth_params()
+    >>> p.h, p.UIA_crit, p.Z == Params.for_cases().Z  # h unused, UIA harmless, deaths unchanged
+    (1.0, 1000.0, True)
     """
     p = Params.for_cases() if params is None else params
     if h_unused:
@@ -70,7 +76,14 @@ def code_growth_params(params: Params | None = None, h_unused: bool = True, wate
 
 
 def code_t_limits_params(params: Params | None = None) -> Params:
-    """``params`` (default: the Cases') with the authors' temperature limits 27.64-31.76 degC."""
+    """``params`` (default: the Cases') with the authors' temperature limits 27.64-31.76 degC.
+
+    Examples
+    --------
+    >>> p = code_t_limits_params()
+    >>> p.T_min, p.T_opt, p.T_max
+    (27.64, 29.7, 31.76)
+    """
     p = Params.for_cases() if params is None else params
     return p.replace(**CODE_T_LIMITS)
 
@@ -80,6 +93,19 @@ def sensitivity_table_under(plant: Params, inputs: Params | None = None, n_fish:
 
     Same five open-loop cases and columns as :func:`fishlib.studies.sensitivity_table`
     (which is this function with ``inputs = plant``).
+
+    Examples
+    --------
+    The authors' growth function (no h, no DO or UIA in growth) on the book's inputs:
+
+    >>> table = sensitivity_table_under(code_growth_params(Params()), inputs=Params())
+    >>> table[["case", "weight_g", "deaths"]].round(1)  # DO no longer matters
+                   case  weight_g  deaths
+    0      Maximum case   48206.7       0
+    1    Time-varying f    7844.5       0
+    2    Time-varying T    5758.2       0
+    3   Time-varying DO   48206.7       0
+    4  Time-varying UIA      11.6       9
     """
     rows = []
     for name, u in sensitivity_inputs(params=plant if inputs is None else inputs).items():
@@ -95,6 +121,11 @@ def feeding_controllers(mpc1: bool = True) -> dict[str, Callable]:
     Q-learning is left out of the reruns (a training costs about 10 s a run); the ration
     and reward settings of the authors' Q-learning are measured by :func:`ration_effect`
     and :func:`qlearning_penalty`.
+
+    Examples
+    --------
+    >>> list(feeding_controllers()), list(feeding_controllers(mpc1=False))
+    (['Bang-bang', 'PID', 'MPC1'], ['Bang-bang', 'PID'])
     """
     ctrls: dict[str, Callable] = {"Bang-bang": BangBang, "PID": PID}
     if mpc1:
@@ -110,6 +141,17 @@ def closed_loop_tables(params: Params, water: WaterProfile = CASE_WATER, mpc1: b
 
     Returns ``(table, results)`` as :func:`fishlib.results.run_table`; the table has the
     columns case, controller, deaths, n_fish, rmse_pct, food_g, table (2 or 3).
+
+    Examples
+    --------
+    Table 2's bang-bang and PID runs (without MPC1 and MPC2, to be quick):
+
+    >>> table, results = closed_loop_tables(Params.for_cases(), mpc1=False, mpc2=False)
+    >>> len(table), len(results)
+    (8, 8)
+    >>> table.loc[[4], ["case", "controller", "deaths", "n_fish", "rmse_pct"]].round(2)
+         case controller  deaths  n_fish  rmse_pct
+    4  Case 3  Bang-bang       1      10      17.3
     """
     t2, res = run_table(feeding_controllers(mpc1), TABLE2_RUNS, progress=progress, water=water, params=params)
     t2["table"] = 2
@@ -132,6 +174,13 @@ def ration_effect(results: dict, R: float = CODE_RL["R"]) -> pd.DataFrame:
     season's own. ``results`` maps (case, controller, fish) to a Result, as
     :func:`closed_loop_tables` returns it. Columns: case, controller, n_fish, rmse_pct,
     food_g (the season's ration), food_at_R_g, ratio.
+
+    Examples
+    --------
+    >>> results = {("Case 1", "Bang-bang", 10): simulate(case(1), BangBang())}
+    >>> ration_effect(results)[["food_g", "food_at_R_g", "ratio"]].round(3)  # R = 0.03 instead of 0.1
+         food_g  food_at_R_g  ratio
+    0  3499.951     1049.985    0.3
     """
     rows = []
     for (c, ctrl, n), r in results.items():
@@ -149,6 +198,13 @@ def qlearning_penalty(lams=(0.002, CODE_RL["lam"])) -> pd.DataFrame:
     whose squared cost equals the penalty of the full ration, ``100 sqrt(lambda)``; below it,
     a day at f = 1 costs more reward than the error it could remove. ``full_minus_low``: the
     reward a day at f = 1 gives up against f = 0.1, the lowest feeding level.
+
+    Examples
+    --------
+    >>> qlearning_penalty().round(3)  # the book's 0.002 and the authors' 0.1
+         lam  break_even_error_pct  full_minus_low
+    0  0.002                 4.472           0.002
+    1  0.100                31.623           0.099
     """
     rows = []
     for lam in lams:
@@ -158,7 +214,13 @@ def qlearning_penalty(lams=(0.002, CODE_RL["lam"])) -> pd.DataFrame:
 
 
 def decisions_per_season(dt_days: int = CODE_RL["dt_days"], n_days: int = 336) -> int:
-    """Feeding decisions in a season with one decision every ``dt_days`` days."""
+    """Feeding decisions in a season with one decision every ``dt_days`` days.
+
+    Examples
+    --------
+    >>> decisions_per_season(), decisions_per_season(1)  # the authors' weekly step, ours daily
+    (48, 336)
+    """
     if isinstance(dt_days, bool) or not (isinstance(dt_days, (int, np.integer)) and 1 <= dt_days <= n_days):
         raise ValueError(f"dt_days must be an integer in [1, {n_days}], got {dt_days!r}")
     return int(np.ceil(n_days / dt_days))
@@ -170,6 +232,14 @@ def qlearning_with_code_settings(number: int = 1, n_fish: int = 10, episodes: in
 
     Daily decisions (our environment; the authors' weekly step is not emulated). Columns:
     lam, rmse_pct, food_g (R = 0.10), food_at_code_R_g (R = 0.03), mean_f.
+
+    Examples
+    --------
+    A short training (16 episodes; the book trains 4096) with the authors' penalty:
+
+    >>> qlearning_with_code_settings(episodes=16, lams=(0.1,)).round(3)
+       lam  rmse_pct    food_g  food_at_code_R_g  mean_f
+    0  0.1    44.261  1731.934            519.58   0.534
     """
     from .controllers.qlearning import QLearning
 
@@ -197,6 +267,12 @@ def spike_scenario(width: int, height: float, n_fish: int = 10, centre: int = SP
     as long as the shoulder kills no one (k1 < 10 %/day at 10 fish, below about 0.59 mg/L).
     ``keep_peak=False``: a flat spike at ``height``. ``width = 1`` with ``keep_peak`` and a
     height up to the peak's is the book's Case 3.
+
+    Examples
+    --------
+    >>> sc = spike_scenario(3, 0.5)  # days 74-76 at 0.5 mg/L, day 75 keeps the 0.654 mg/L peak
+    >>> sc.UIA[72:77].round(3).tolist()
+    [0.054, 0.5, 0.654, 0.5, 0.051]
     """
     if isinstance(width, bool) or not isinstance(width, (int, np.integer)) or width < 1 or width % 2 == 0:
         raise ValueError(f"width must be an odd positive number of days, got {width!r}")
@@ -220,6 +296,13 @@ def spike_table(widths=(1, 3, 5, 9, 17), heights=(0.48, 0.55, 0.62, 0.70), n_fis
     The spikes of :func:`spike_scenario` (``keep_peak`` as there), run with ``controller``
     (default bang-bang, whose Case 3 RMSE is the paper's 27.7 %). Columns: width_days,
     height_mg_L, n_fish, deaths, rmse_pct, food_g.
+
+    Examples
+    --------
+    >>> spike_table(widths=(1, 3), heights=(0.55,), n_fish=(10,)).round(2)
+       width_days  height_mg_L  n_fish  deaths  rmse_pct   food_g
+    0           1         0.55      10       1     17.30  3426.64
+    1           3         0.55      10       1     19.77  3473.93
     """
     rows = []
     for w in widths:
@@ -243,6 +326,14 @@ def profile_range(periods=(28.0, 42.0, 56.0, 84.0, 112.0, 168.0), target_day: in
     :func:`fishlib.calibration.calibrate_case_water`); oxygen is the book's. Then bang-bang
     runs each Case. A period for which no swing up to 8 degC reaches the target has NaN
     rows. Columns: period_days, T_amp_degC, switch_day, case, deaths, rmse_pct, food_g.
+
+    Examples
+    --------
+    The book's own period (56 days) gives back the book's swing and Case 1:
+
+    >>> profile_range(periods=(56.0,), cases=(1,)).round(2)
+       period_days  T_amp_degC  switch_day    case  deaths  rmse_pct   food_g
+    0         56.0        4.32       135.0  Case 1       0     16.34  3499.95
     """
     from .progress import tqdm
 
@@ -274,6 +365,11 @@ def rho_for_table1_maximum(target_g: float | None = None, n_fish: int = 10, xtol
     Same question as :func:`fishlib.assumptions.rho_for_maximum_case` (60 bisection steps),
     answered with about a tenth of the model runs; ``target_g`` defaults to the paper's
     maximum case (data/paper_tables.csv).
+
+    Examples
+    --------
+    >>> round(rho_for_table1_maximum(xtol=1e-3), 3)  # as rho_for_maximum_case
+    0.628
     """
     from scipy.optimize import brentq
 
@@ -302,6 +398,16 @@ def readings_table(readings: dict, mpc2: bool = True, progress: bool = False) ->
     rmse_pct, food_g) and the Results keyed by (reading, case, controller, fish). MPC1 is
     not rerun: it costs about ten bang-bang seasons a run and tracks like bang-bang in
     the book's tables.
+
+    Examples
+    --------
+    >>> long, results = readings_table({"book": (Params.for_cases(), CASE_WATER)}, mpc2=False)
+    >>> len(results)
+    8
+    >>> long.loc[[0, 4], ["reading", "case", "controller", "deaths"]]
+      reading    case controller  deaths
+    0    book  Case 1  Bang-bang       0
+    4    book  Case 3  Bang-bang       1
     """
     from .progress import tqdm
 
@@ -315,7 +421,17 @@ def readings_table(readings: dict, mpc2: bool = True, progress: bool = False) ->
 
 
 def side_by_side(long: pd.DataFrame, metric: str, paper: bool = True) -> pd.DataFrame:
-    """One column per reading for ``metric`` (rows: case, controller, fish), and the paper's."""
+    """One column per reading for ``metric`` (rows: case, controller, fish), and the paper's.
+
+    Examples
+    --------
+    >>> long = pd.DataFrame({"reading": ["book", "code"], "case": ["Case 1", "Case 1"],
+    ...                      "controller": ["Bang-bang", "Bang-bang"], "n_fish": [10, 10],
+    ...                      "rmse_pct": [16.34, 20.0]})
+    >>> side_by_side(long, "rmse_pct")
+         case controller  n_fish   book  code   paper
+    0  Case 1  Bang-bang      10  16.34  20.0  14.109
+    """
     keys = ["case", "controller", "n_fish"]
     wide = long.pivot_table(index=keys, columns="reading", values=metric, sort=False).reset_index()
     wide.columns.name = None
@@ -333,6 +449,16 @@ def table1_readings(readings: dict) -> pd.DataFrame:
 
     ``readings`` maps a label to ``(plant params, input params or None)`` as
     :func:`sensitivity_table_under` takes them. Columns: case, one per reading, paper.
+
+    Examples
+    --------
+    >>> table1_readings({"code": (code_growth_params(Params()), Params())}).round(1)
+                   case     code   paper
+    0      Maximum case  48206.7  7922.9
+    1    Time-varying f   7844.5  4549.2
+    2    Time-varying T   5758.2  1220.2
+    3   Time-varying DO  48206.7  4759.2
+    4  Time-varying UIA     11.6     0.1
     """
     from .results import paper_table
 
