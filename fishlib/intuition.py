@@ -41,6 +41,16 @@ def pid_terms(result: Result, kp: float = 0.1, ki: float = 12.0, kd: float = 0.0
     pandas.DataFrame
         Columns ``day``, ``error_g``, ``P``, ``I``, ``D``, ``u`` (= P + I + D, before
         saturation) and ``f`` (the ration the season actually fed).
+
+    Examples
+    --------
+    >>> from fishlib import case
+    >>> from fishlib.controllers import PID
+    >>> terms = pid_terms(simulate(case(1), PID()))
+    >>> terms.loc[1, ["error_g", "P", "I", "D", "u"]].round(3).tolist()  # day 2: I dominates
+    [0.648, 0.065, 7.838, 0.006, 7.909]
+    >>> bool(np.allclose(terms["u"].clip(0.1, 1.0), terms["f"]))  # the ration PID fed
+    True
     """
     for name, g in (("kp", kp), ("ki", ki), ("kd", kd)):
         check_real(name, g, 0.0)
@@ -105,6 +115,18 @@ def receding_horizon(scenario, day: int, mpc=None, mornings: int = 2) -> tuple[p
         ``applied`` (True for k = 0, the only step the plant receives).
     result : Result
         The closed-loop season.
+
+    Examples
+    --------
+    >>> from fishlib import case
+    >>> sc = case(1)
+    >>> sc = sc.replace(T=sc.T[:20], DO=sc.DO[:20], UIA=sc.UIA[:20], reference=sc.reference[:20])
+    >>> plans, result = receding_horizon(sc, day=10)
+    >>> plans.shape, int(plans["applied"].sum())  # two mornings x N = 6 steps, one applied each
+    ((12, 7), 2)
+    >>> predicted = plans.loc[0, "weight_pred_g"]  # for the morning of day 11, planned on day 10
+    >>> bool(np.isclose(predicted, result.trajectory.loc[10, "weight_g"]))  # the plant is the model
+    True
     """
     from .controllers import MPC1
 
@@ -130,6 +152,13 @@ def p_only_pi_pid(scenario, kp: float = 0.1, ki: float = 12.0, kd: float = 0.01)
 
     The three share ``kp``; PI adds ``ki``, PID adds ``kd`` too, so the differences between
     the seasons are what the I and the D terms do.
+
+    Examples
+    --------
+    >>> from fishlib import case
+    >>> runs = p_only_pi_pid(case(1))
+    >>> {label: round(r.summary["rmse_pct"], 2) for label, r in runs.items()}
+    {'P only': 27.42, 'PI': 26.02, 'PID': 26.02}
     """
     from .controllers import PID
 
