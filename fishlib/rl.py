@@ -136,6 +136,14 @@ def weight_bound(scenario: Scenario, params: Params | None = None, f_max: float 
     printed continuous mortality removes less biomass, so the bound is the biomass bound
     with one fish left, plus :data:`BOUND_MARGIN`. One fish at full ration in Case 1 reaches
     about 21.3 kg; this bound is 23.4 kg (x 1.01).
+
+    Examples
+    --------
+    >>> from fishlib import case
+    >>> round(weight_bound(case(1, n_fish=1)))  # g: 23.4 kg x 1.01
+    23683
+    >>> weight_bound(case(1, n_fish=1), f_max=0.5) < weight_bound(case(1, n_fish=1))
+    True
     """
     p = scenario.params if params is None else params
     n0, t = float(scenario.n_fish), float(scenario.n_days)
@@ -155,7 +163,16 @@ def weight_bound(scenario: Scenario, params: Params | None = None, f_max: float 
 
 
 def observation_space(scenario: Scenario, params: Params, levels: np.ndarray) -> spaces.Box:
-    """The Box of ``[mean weight g, fish alive, day (1-based), reference weight g]``."""
+    """The Box of ``[mean weight g, fish alive, day (1-based), reference weight g]``.
+
+    Examples
+    --------
+    >>> from fishlib import case
+    >>> sc = case(1)
+    >>> box = observation_space(sc, sc.params, np.asarray(DEFAULT_LEVELS))
+    >>> box.low.tolist(), box.high.round(1).tolist()
+    ([0.0, 0.0, 1.0, 0.0], [29505.0, 10.0, 337.0, 433.3])
+    """
     w_hi = max(weight_bound(scenario, params, float(levels.max())), float(scenario.w0))
     high = np.array([w_hi, scenario.n_fish, scenario.n_days + 1, float(scenario.reference.max())])
     return spaces.Box(low=np.array([0.0, 0.0, 1.0, 0.0]), high=high, dtype=np.float64)
@@ -322,6 +339,18 @@ class FishFeedingBatch(VectorEnv):
       ``reset()`` until the season ends, not mixed with ``step``.
 
     The state is read from the arrays ``biomass``, ``alive`` and ``weight``.
+
+    Examples
+    --------
+    Three seasons of Case 1 in lock step: full ration, the lowest level, full ration.
+
+    >>> batch = FishFeedingBatch(num_envs=3, case=1)
+    >>> obs, info = batch.reset(seed=0)
+    >>> obs.shape
+    (3, 4)
+    >>> reward, done = batch.advance(np.array([9, 0, 9]))
+    >>> reward.round(6).tolist(), done.tolist(), batch.weight.round(3).tolist()
+    ([-0.003965, -0.008804, -0.003965], [False, False, False], [6.613, 6.271, 6.613])
     """
 
     metadata = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}

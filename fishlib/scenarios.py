@@ -201,6 +201,14 @@ def sensitivity_inputs(n_days: int = SEASON_DAYS, period: float = 84.0, params: 
     f from 0 to 1; T from T_min to T_max (tau from exp(-kappa) to 1 twice a cycle);
     DO from DO_min to DO_crit; UIA from UIA_crit to UIA_max. The others stay optimal
     (f = 1, T = T_opt, DO = 5 mg/L, UIA = 0). Default parameters: T_opt = 33 degC as printed.
+
+    Examples
+    --------
+    >>> inputs = sensitivity_inputs()
+    >>> list(inputs)
+    ['Maximum case', 'Time-varying f', 'Time-varying T', 'Time-varying DO', 'Time-varying UIA']
+    >>> inputs["Time-varying f"]["f"][[0, 42]].tolist(), float(inputs["Maximum case"]["T"][0])  # f: 0 to 1 in half a period
+    ([0.0, 1.0], 33.0)
     """
     p = Params() if params is None else params
     d = np.arange(n_days)
@@ -224,6 +232,13 @@ def spike_k1_window(outcomes=((10, 1), (25, 4)), spike_day: int = SPIKE_DAY, par
     ``Params.for_cases()``: floor, [16, 20)). Under ``"accumulate"`` the fractional deaths
     carried into the spike day from Case 2's background ammonia are included. Raises
     ValueError if no spike satisfies every outcome, or if fish die before the spike.
+
+    Examples
+    --------
+    >>> spike_k1_window()  # floor(10 k1/100) = 1 and floor(25 k1/100) = 4
+    (16.0, 20.0)
+    >>> [round(k, 2) for k in spike_k1_window(params=Params.for_cases(deaths_rule="accumulate"))]
+    [13.22, 17.22]
     """
     from .model import daily_deaths
 

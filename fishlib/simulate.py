@@ -183,7 +183,17 @@ def simulate(scenario: Scenario, controller: Controller, params: Params | None =
 
 
 def children(ss: np.random.SeedSequence, n: int) -> list:
-    """The first ``n`` children of ``ss``, the same on every call (``ss.spawn`` would move on)."""
+    """The first ``n`` children of ``ss``, the same on every call (``ss.spawn`` would move on).
+
+    Examples
+    --------
+    >>> ss = np.random.SeedSequence(0)
+    >>> first, again = children(ss, 2), children(ss, 2)
+    >>> [c.spawn_key for c in first]
+    [(0,), (1,)]
+    >>> first[1].generate_state(1).tolist() == again[1].generate_state(1).tolist()
+    True
+    """
     return [np.random.SeedSequence(ss.entropy, spawn_key=tuple(ss.spawn_key) + (k,), pool_size=ss.pool_size)
             for k in range(n)]
 
