@@ -17,6 +17,12 @@ def validation_inputs(n_days: int = SEASON_DAYS) -> dict:
 
     f between 0.6 and 1, T around the optimum 29.7 +/- 3 degC, DO between 1.5 and 3.5 mg/L,
     UIA between 0 and 0.05 mg/L (below critical: no fish dies, as in the paper's Fig. 2b).
+
+    Examples
+    --------
+    >>> u = validation_inputs()
+    >>> sorted(u), round(float(u["f"].min()), 3), round(float(u["UIA"].max()), 3)
+    (['DO', 'T', 'UIA', 'f'], 0.6, 0.05)
     """
     d = np.arange(n_days)
     return dict(f=0.8 + 0.2 * np.sin(2 * np.pi * d / 60), T=29.7 + 3 * np.sin(2 * np.pi * d / 90),
@@ -28,6 +34,13 @@ def validation_runs(populations=POPULATIONS, params: Params | None = None, w0: f
 
     Columns: day (0 = stocking), model ("population" or "individual"), population,
     mean_g, total_g, alive.
+
+    Examples
+    --------
+    >>> runs = validation_runs((1, 10))
+    >>> final = runs.groupby(["model", "population"])["mean_g"].last().round(1)
+    >>> final.to_dict()  # ten fish grow slower than one (xi**m on the total biomass)
+    {('individual', 1): 10258.7, ('population', 1): 9655.2, ('population', 10): 1272.7}
     """
     p = Params.for_cases() if params is None else params
     u = validation_inputs()
@@ -48,6 +61,13 @@ def validation_agreement(params: Params | None = None) -> pd.DataFrame:
     Rows: with the printed mortality term (k1/100) xi on, and with it off (eta moved far
     away so k1 = 0): the second must be zero to rounding, the first is the mortality term's
     own effect over the season.
+
+    Examples
+    --------
+    >>> validation_agreement()[["reading", "max_rel_gap"]].round(4)
+                  reading  max_rel_gap
+    0   mortality term on       0.0588
+    1  mortality term off       0.0000
     """
     p = Params.for_cases() if params is None else params
     rows = []
@@ -62,7 +82,14 @@ def validation_agreement(params: Params | None = None) -> pd.DataFrame:
 
 
 def sensitivity_runs(n_fish: int = 10, params: Params | None = None, w0: float = 6.24) -> dict:
-    """Open-loop seasons of the five sensitivity cases: name -> (inputs, mean weight, alive)."""
+    """Open-loop seasons of the five sensitivity cases: name -> (inputs, mean weight, alive).
+
+    Examples
+    --------
+    >>> u, w, alive = sensitivity_runs()["Time-varying UIA"]
+    >>> round(float(w[-1]), 1), int(alive[-1])  # 9 of 10 fish die
+    (2.5, 1)
+    """
     p = Params() if params is None else params
     out = {}
     for name, u in sensitivity_inputs(params=p).items():
