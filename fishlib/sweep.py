@@ -104,6 +104,16 @@ def run_cell(scenario, plant: Params, setting: Setting, controller, seed: np.ran
 
     ``seed`` is the (plant, setting) pair's SeedSequence; its first child draws the water,
     its second seeds ``simulate`` (stocked weights, deaths, weighing noise).
+
+    Examples
+    --------
+    >>> from fishlib import case
+    >>> from fishlib.controllers import BangBang
+    >>> sc = case(1)
+    >>> exact = run_cell(sc, sc.params, Setting(), BangBang(), np.random.SeedSequence(0))
+    >>> weighed = run_cell(sc, sc.params, Setting(measurement=Sampling()), BangBang(), np.random.SeedSequence(0))
+    >>> round(exact["rmse_pct"], 3), round(weighed["rmse_pct"], 3)  # weekly samples of 5 fish track worse
+    (16.345, 19.123)
     """
     from .simulate import children, simulate
 
@@ -302,14 +312,38 @@ def run_study(scenario, plants, controllers: dict, settings=(Setting(),), seed: 
 
 
 def save_study(df: pd.DataFrame, path) -> Path:
-    """Write a study table as Parquet (pyarrow); :func:`load_study` reads it back exactly."""
+    """Write a study table as Parquet (pyarrow); :func:`load_study` reads it back exactly.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> df = pd.DataFrame({"controller": ["bang-bang", "PID"], "rmse_pct": [16.34, 26.02]})
+    >>> with tempfile.TemporaryDirectory() as folder:
+    ...     path = save_study(df, Path(folder) / "study.parquet")
+    ...     same = load_study(path).equals(df)
+    >>> path.name, same
+    ('study.parquet', True)
+    """
     path = Path(path)
     df.to_parquet(path, engine="pyarrow", index=False)
     return path
 
 
 def load_study(path) -> pd.DataFrame:
-    """Read a table written by :func:`save_study`."""
+    """Read a table written by :func:`save_study`.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as folder:
+    ...     path = save_study(pd.DataFrame({"deaths": [0, 1]}), Path(folder) / "study.parquet")
+    ...     load_study(path)["deaths"].tolist()
+    [0, 1]
+    >>> load_study("no-such-study.parquet")
+    Traceback (most recent call last):
+    ...
+    FileNotFoundError: study file not found: no-such-study.parquet
+    """
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"study file not found: {path}")
