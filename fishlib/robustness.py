@@ -72,6 +72,12 @@ def calibration_moments(path=None) -> tuple[tuple, np.ndarray, np.ndarray]:
 
     The mean is the ``estimate`` column; the covariance the Gauss-Newton ``cov_<name>``
     columns (one row per parameter).
+
+    Examples
+    --------
+    >>> names, mean, cov = calibration_moments()
+    >>> names, mean.round(4).tolist(), cov.shape
+    (('h', 'k_min'), [1.2025, 0.1291], (2, 2))
     """
     from .estimation import read_calibration
 
@@ -103,18 +109,37 @@ def calibration_plants(n: int, seed=0, path=None) -> list[Params]:
     Returns
     -------
     list of Params
+
+    Examples
+    --------
+    >>> [(round(p.h, 4), round(p.k_min, 4)) for p in calibration_plants(2, seed=0)]
+    [(1.2084, 0.1298), (1.1979, 0.1282)]
     """
     names, mean, cov = calibration_moments(path)
     return gaussian_plants(n, names, mean, cov, base=Params.calibrated(path=path), seed=seed)
 
 
 def calibrated_box_plants(n: int, rel: float = BOX_REL, seed=0) -> list[Params]:
-    """``n`` plants in the +/- ``rel`` box (h, rho, m, n, k_min, j, T_opt) around :meth:`Params.calibrated`."""
+    """``n`` plants in the +/- ``rel`` box (h, rho, m, n, k_min, j, T_opt) around :meth:`Params.calibrated`.
+
+    Examples
+    --------
+    >>> [round(p.h / Params.calibrated().h, 3) for p in calibrated_box_plants(3, seed=0)]  # within 10 %
+    [1.027, 1.046, 1.046]
+    """
     return box_plants(n, rel, base=Params.calibrated(), seed=seed)
 
 
 def plants(distribution: str, n: int, seed: int = 0) -> list[Params]:
-    """The plants of one of :data:`DISTRIBUTIONS`, drawn from ``SeedSequence([seed, k])`` (k its index)."""
+    """The plants of one of :data:`DISTRIBUTIONS`, drawn from ``SeedSequence([seed, k])`` (k its index).
+
+    Examples
+    --------
+    >>> plants("nominal", 5) == [Params.calibrated()]  # the model itself, once
+    True
+    >>> [round(p.h, 4) for p in plants("box", 2)]
+    [1.1017, 1.1729]
+    """
     if distribution not in DISTRIBUTIONS:
         raise ValueError(f"distribution must be one of {DISTRIBUTIONS}, got {distribution!r}")
     n = check_int("n", n, 1)
@@ -127,7 +152,14 @@ def plants(distribution: str, n: int, seed: int = 0) -> list[Params]:
 
 
 def plant_sampler(distribution: str):
-    """A ``(rng, n) -> n Params`` draw from ``distribution``, for domain-randomised Q-learning."""
+    """A ``(rng, n) -> n Params`` draw from ``distribution``, for domain-randomised Q-learning.
+
+    Examples
+    --------
+    >>> draw = plant_sampler("box")
+    >>> len(draw(np.random.default_rng(0), 2))
+    2
+    """
     if distribution == "calibration":
         return lambda rng, n: calibration_plants(n, seed=rng)
     if distribution == "box":
@@ -138,7 +170,14 @@ def plant_sampler(distribution: str):
 # --- the study ------------------------------------------------------------------------------
 
 def study_scenario():
-    """Case 1, 10 fish, the calibrated model and the calibrated Case water."""
+    """Case 1, 10 fish, the calibrated model and the calibrated Case water.
+
+    Examples
+    --------
+    >>> sc = study_scenario()
+    >>> sc.name, sc.n_fish, sc.params == Params.calibrated(), round(float(sc.T.max()) - 29.7, 2)  # swing 2.5 degC
+    ('Case 1', 10, True, 2.5)
+    """
     from .results import calibrated_water
     from .scenarios import case
 
@@ -147,7 +186,13 @@ def study_scenario():
 
 
 def settings(distribution: str = "calibration") -> list[Setting]:
-    """The noise settings a distribution's plants meet (see the module docstring)."""
+    """The noise settings a distribution's plants meet (see the module docstring).
+
+    Examples
+    --------
+    >>> [s.name for s in settings("calibration")], [s.name for s in settings("box")]
+    (['model error', 'noisy weighing', 'forecast error'], ['model error'])
+    """
     from .measurement import Sampling
     from .water import WaterModel
 
@@ -162,6 +207,17 @@ def train_agents(scenario, seed: int = 0, episodes: int = 4096, progress: bool =
     """The Q-learning agents: trained on the nominal model, and with domain randomisation per distribution.
 
     Returns {"nominal": QLearning, "calibration": QLearning, "box": QLearning}; all from ``seed``.
+
+    Examples
+    --------
+    Two episodes on a month of the calibrated model (the study trains 4096 on the season):
+
+    >>> from fishlib import case
+    >>> sc = case(1, params=Params.calibrated())
+    >>> month = sc.replace(T=sc.T[:30], DO=sc.DO[:30], UIA=sc.UIA[:30], reference=sc.reference[:30])
+    >>> agents = train_agents(month, episodes=2, progress=False)
+    >>> sorted(agents), agents["box"].Q.shape
+    (['box', 'calibration', 'nominal'], (90, 2))
     """
     from .controllers import QLearning
 
@@ -173,7 +229,13 @@ def train_agents(scenario, seed: int = 0, episodes: int = 4096, progress: bool =
 
 
 def study_controllers(distribution: str, agents: dict | None = None) -> dict:
-    """Label -> controller for one distribution (MPC2 is run separately, on a subset)."""
+    """Label -> controller for one distribution (MPC2 is run separately, on a subset).
+
+    Examples
+    --------
+    >>> list(study_controllers("box"))  # without trained agents: no Q-learning
+    ['bang-bang', 'PID', 'MPC1', 'MPC1 adaptive']
+    """
     from .controllers import MPC1, PID, AdaptiveMPC1, BangBang
 
     out = {"bang-bang": BangBang(), "PID": PID(anti_windup="clamping"), "MPC1": MPC1(),
@@ -247,6 +309,15 @@ def check_rows(df: pd.DataFrame, rows, seed: int = 0, agents: dict | None = None
     ``agents`` (keys as :func:`train_agents`'s). Returns columns distribution, plant,
     setting, controller, stored_rmse_pct, recomputed_rmse_pct and equal (exact equality of
     every result column except the wall-clock ones).
+
+    Examples
+    --------
+    The committed study's first row (bang-bang on the nominal plant, forecast error), again:
+
+    >>> study = pd.read_parquet(STUDY_PATH)
+    >>> checked = check_rows(study, [0])
+    >>> checked[["controller", "setting", "stored_rmse_pct", "equal"]].round(2).to_dict("records")
+    [{'controller': 'bang-bang', 'setting': 'forecast error', 'stored_rmse_pct': 38.28, 'equal': True}]
     """
     from .controllers import MPC2
     from .sweep import RESULT_KEYS
@@ -286,6 +357,16 @@ def summary_table(df: pd.DataFrame, metrics=METRICS, lo: float = 5.0, hi: float 
 
     Returns numeric columns ``<metric>_median``, ``<metric>_p5`` and ``<metric>_p95`` (named
     after ``lo`` and ``hi``) and ``n`` (seasons).
+
+    Examples
+    --------
+    >>> df = pd.DataFrame({"distribution": "box", "plant": [0, 1, 2, 0, 1, 2], "setting": "model error",
+    ...                    "controller": ["bang-bang"] * 3 + ["PID"] * 3,
+    ...                    "rmse_pct": [10.0, 12.0, 14.0, 11.0, 15.0, 16.0]})
+    >>> summary_table(df, metrics=("rmse_pct",))[["controller", "n", "rmse_pct_median", "rmse_pct_p5"]]
+      controller  n  rmse_pct_median  rmse_pct_p5
+    0  bang-bang  3             12.0         10.2
+    1        PID  3             15.0         11.4
     """
     lo, hi = check_real("lo", lo, 0.0, 100.0), check_real("hi", hi, 0.0, 100.0)
     keys = ["distribution", "setting", "controller"]
@@ -302,7 +383,16 @@ def summary_table(df: pd.DataFrame, metrics=METRICS, lo: float = 5.0, hi: float 
 
 
 def formatted_summary(summary: pd.DataFrame, metrics=METRICS, digits=None) -> pd.DataFrame:
-    """:func:`summary_table` as 'median [p5, p95]' strings, one column per metric."""
+    """:func:`summary_table` as 'median [p5, p95]' strings, one column per metric.
+
+    Examples
+    --------
+    >>> df = pd.DataFrame({"distribution": "box", "plant": [0, 1, 2, 0, 1, 2], "setting": "model error",
+    ...                    "controller": ["bang-bang"] * 3 + ["PID"] * 3,
+    ...                    "rmse_pct": [10.0, 12.0, 14.0, 11.0, 15.0, 16.0]})
+    >>> formatted_summary(summary_table(df, metrics=("rmse_pct",)), metrics=("rmse_pct",))["RMSE (%)"].tolist()
+    ['12.00 [10.20, 13.80]', '15.00 [11.40, 15.90]']
+    """
     digits = digits or {"rmse_pct": 2, "food_g": 0, "fcr": 2, "deaths": 0, "final_biomass_g": 0}
     out = summary[["distribution", "setting", "controller", "n"]].copy()
     for m in metrics:
@@ -316,6 +406,11 @@ def bootstrap_ci(x, n_boot: int = 2000, level: float = 0.95, seed: int = 0, stat
     """(statistic, low, high): a percentile bootstrap confidence interval of ``stat(x)``.
 
     ``n_boot`` resamples of ``x`` with replacement, drawn with ``np.random.default_rng(seed)``.
+
+    Examples
+    --------
+    >>> bootstrap_ci([1.0, 2.0, 3.0, 4.0], n_boot=1000)
+    (2.5, 1.5, 3.5)
     """
     x = np.asarray(x, float)
     if x.ndim != 1 or x.size < 2 or not np.isfinite(x).all():
@@ -338,6 +433,17 @@ def paired_differences(df: pd.DataFrame, metrics=METRICS, baseline: str = BASELI
     distribution, setting, controller, metric, n (pairs), mean_diff, ci_lo, ci_hi,
     baseline_mean (the baseline's mean over the same plants), rel_diff_pct (mean_diff over
     baseline_mean).
+
+    Examples
+    --------
+    Three plants: PID tracks 1, 3 and 2 RMSE points worse than bang-bang on them.
+
+    >>> df = pd.DataFrame({"distribution": "box", "plant": [0, 1, 2, 0, 1, 2], "setting": "model error",
+    ...                    "controller": ["bang-bang"] * 3 + ["PID"] * 3,
+    ...                    "rmse_pct": [10.0, 12.0, 14.0, 11.0, 15.0, 16.0]})
+    >>> d = paired_differences(df, metrics=("rmse_pct",), n_boot=1000)
+    >>> d[["controller", "n", "mean_diff", "ci_lo", "ci_hi", "baseline_mean"]].to_dict("records")
+    [{'controller': 'PID', 'n': 3, 'mean_diff': 2.0, 'ci_lo': 1.0, 'ci_hi': 3.0, 'baseline_mean': 12.0}]
     """
     keys = ["distribution", "plant", "setting"]
     base = df[df["controller"] == baseline]
