@@ -113,6 +113,17 @@ def train_table(runs=TABLE2_RUNS, episodes: int = 4096, seed: int = 0,
     map (case name, label, fish) to the Result and the trained QLearning. ``options`` go to
     :class:`fishlib.controllers.QLearning`. (Moved here from
     ``fishlib.controllers.qlearning``, which keeps an alias.)
+
+    Examples
+    --------
+    A short training (16 episodes; the book trains 4096) for one fish in Case 1:
+
+    >>> table, results, agents = train_table(runs=((1, 1),), episodes=16, progress=False)
+    >>> table[["case", "controller", "deaths", "n_fish", "rmse_pct"]].round(3)
+         case  controller  deaths  n_fish  rmse_pct
+    0  Case 1  Q-learning       0       1     2.714
+    >>> list(agents)
+    [RunKey(case='Case 1', controller='Q-learning', n_fish=1)]
     """
     rows, results, agents = [], {}, {}
     for number, n_fish in runs:
@@ -134,6 +145,15 @@ def performance_table(controllers: dict[str, Callable[[], Controller]] | None = 
     Columns: case, controller, deaths, n_fish, rmse_pct, food_g. With ``qlearning`` a
     Q-learning agent is trained from ``seed`` for each run (it learns per scenario) and joins
     the table like any other controller.
+
+    Examples
+    --------
+    >>> performance_table({"Bang-bang": BangBang}, qlearning=False, progress=False).round(2)
+         case controller  deaths  n_fish  rmse_pct   food_g
+    0  Case 1  Bang-bang       0      10     16.34  3499.95
+    1  Case 2  Bang-bang       0      10     16.33  3465.91
+    2  Case 3  Bang-bang       1      10     17.30  3426.64
+    3  Case 3  Bang-bang       4      25     34.32  4159.22
     """
     table = run_table(default_controllers() if controllers is None else controllers, progress=progress)[0]
     if qlearning:
@@ -147,7 +167,18 @@ def performance_table(controllers: dict[str, Callable[[], Controller]] | None = 
 
 
 def mpc2_table(make=None, progress: bool = True) -> pd.DataFrame:
-    """The paper's Table 3: MPC2 in Case 3 at 10 and 25 fish."""
+    """The paper's Table 3: MPC2 in Case 3 at 10 and 25 fish.
+
+    Examples
+    --------
+    With a two-day horizon (the book's MPC2 plans five days and takes seconds a season):
+
+    >>> from fishlib.controllers import MPC2
+    >>> mpc2_table(make=lambda: MPC2(horizon=2), progress=False).round(2)
+         case controller  deaths  n_fish  rmse_pct   food_g
+    0  Case 3       MPC2       0      10      7.14  2469.72
+    1  Case 3       MPC2       0      25     23.45  3266.54
+    """
     if make is None:
         from .controllers import MPC2 as make
     return run_table({"MPC2": make}, runs=((3, 10), (3, 25)), progress=progress)[0]
@@ -261,7 +292,16 @@ def as_text(beside: pd.DataFrame) -> str:
 
 
 def deviations(ours: pd.DataFrame, table: int, metrics=None) -> pd.DataFrame:
-    """Numeric relative deviations (ours - paper) / paper per key and metric, long format."""
+    """Numeric relative deviations (ours - paper) / paper per key and metric, long format.
+
+    Examples
+    --------
+    >>> ours, _ = run_table({"Bang-bang": BangBang}, runs=((1, 10),), progress=False)
+    >>> deviations(ours, 2)[["metric", "ours", "paper", "rel_dev"]].round(4)
+         metric       ours     paper  rel_dev
+    0  rmse_pct    16.3445    14.109   0.1584
+    1    food_g  3499.9506  3479.700   0.0058
+    """
     paper = paper_table(table)
     keys = ["case"] if table == 1 else ["case", "controller", "n_fish"]
     if metrics is None:
@@ -276,7 +316,15 @@ def deviations(ours: pd.DataFrame, table: int, metrics=None) -> pd.DataFrame:
 
 
 def styled(beside: pd.DataFrame):
-    """A pandas Styler of a :func:`beside_paper` table: formatted, and the cells over 10 % highlighted."""
+    """A pandas Styler of a :func:`beside_paper` table: formatted, and the cells over 10 % highlighted.
+
+    Examples
+    --------
+    >>> ours, _ = run_table({"Bang-bang": BangBang}, runs=((1, 10),), progress=False)
+    >>> html = styled(beside_paper(ours, table=2)).to_html()
+    >>> "0/10" in html, "+15.8 % *" in html, html.count("#ffd6d6")  # the RMSE is 15.8 % off: shaded
+    (True, True, 1)
+    """
     import hashlib
 
     # a content-derived id keeps the HTML identical from build to build (pandas draws a random one)
@@ -308,6 +356,14 @@ def calibrated_water(params=None, rule: str = "reference"):
     weight, i.e. Case water as good for growth as the pond's
     (:func:`fishlib.calibration.calibrate_case_water_to_reference`). ``params`` default:
     ``Params.calibrated()``.
+
+    Examples
+    --------
+    The book's rule on the printed model gives back the Cases' water (a 4.32 degC swing):
+
+    >>> from fishlib import Params
+    >>> calibrated_water(Params.for_cases(), rule="day135").T_amp
+    4.32
     """
     from .calibration import calibrate_case_water, calibrate_case_water_to_reference
     from .params import Params
@@ -322,8 +378,9 @@ def calibrated_water(params=None, rule: str = "reference"):
 
 def calibrated_tables(params=None, water=None, qlearning: bool = True, seed: int = 0,
                       progress: bool = True) -> tuple[pd.DataFrame, pd.DataFrame]:
-    """Tables 2 and 3 on the calibrated model: same runs, controllers and metrics as the
-    reproduction, with ``params`` (default ``Params.calibrated()``) and the re-calibrated
+    """Tables 2 and 3 on the calibrated model: same runs, controllers and metrics as the reproduction.
+
+    With ``params`` (default ``Params.calibrated()``) and the re-calibrated
     ``water`` (default :func:`calibrated_water`). Q-learning is trained from ``seed`` on
     each calibrated scenario. Returns (table 2, table 3) shaped like
     :func:`performance_table` and :func:`mpc2_table`.
@@ -356,6 +413,15 @@ def three_way(reproduction: pd.DataFrame, calibrated: pd.DataFrame, table: int,
     ``reproduction`` and ``calibrated`` are tables like :func:`performance_table`'s (keys
     case, controller, n_fish); the paper's values come from data/paper_tables.csv.
     Returns formatted strings, one row per run.
+
+    Examples
+    --------
+    >>> from fishlib import Params
+    >>> ours, _ = run_table({"Bang-bang": BangBang}, runs=((1, 10),), progress=False)
+    >>> calib, _ = run_table({"Bang-bang": BangBang}, runs=((1, 10),), progress=False, params=Params.calibrated())
+    >>> three_way(ours, calib, 2, metrics=("food_g",))
+         case controller  n_fish food_g repro food_g calib food_g paper
+    0  Case 1  Bang-bang      10      3499.95      2713.17      3479.70
     """
     keys = ["case", "controller", "n_fish"]
     paper = paper_table(table)
@@ -385,6 +451,14 @@ def conclusions(table2: pd.DataFrame, table3: pd.DataFrame) -> pd.DataFrame:
     Returns one row per conclusion: ``conclusion``, ``value`` (the number the test
     reads) and ``holds`` (bool). Run it on the paper's tables, the reproduction and the
     calibrated model to see which conclusions survive.
+
+    Examples
+    --------
+    On the paper's own tables every conclusion holds:
+
+    >>> verdicts = conclusions(paper_table(2), paper_table(3))
+    >>> bool(verdicts["holds"].all()), round(float(verdicts.loc[0, "value"]), 2)  # MPC2 saves 20 % of the food
+    (True, 20.19)
     """
     t = pd.concat([table2, table3], ignore_index=True)
     c3 = [("Case 3", 10), ("Case 3", 25)]
@@ -422,6 +496,11 @@ def first_cut_day(result: Result, below: float = 1.0) -> int | None:
 
     A day counts when its ``f`` is below ``below`` by more than 1e-6, so a solver's rounding
     of a full ration does not count as a cut.
+
+    Examples
+    --------
+    >>> first_cut_day(simulate(case(1), BangBang()))  # the Cases' water was calibrated for this
+    135
     """
     if not (0.0 < below <= 1.0):
         raise ValueError(f"below must be in (0, 1], got {below!r}")
@@ -474,6 +553,15 @@ def narrow(table: pd.DataFrame, digits: int = 2, sources=("ours", "paper", "dev"
     (``ours``/``paper``/``dev`` for :func:`beside_paper`, ``repro``/``calib``/``paper`` for
     :func:`three_way`). Numbers are printed with ``digits`` decimals (deviations as they
     are), so the table fits the text column.
+
+    Examples
+    --------
+    >>> ours, _ = run_table({"Bang-bang": BangBang}, runs=((1, 10),), progress=False)
+    >>> table = narrow(beside_paper(ours, table=2))
+    >>> table.columns[3:6].tolist()
+    [('deaths', 'ours'), ('deaths', 'paper'), ('RMSE (%)', 'ours')]
+    >>> table[("RMSE (%)", "ours")].tolist(), table[("RMSE (%)", "dev")].tolist()
+    (['16.34'], ['+15.8 % *'])
     """
     if any(c.endswith(" dev") for c in table.columns) and not any(
             isinstance(v, str) for c in table.columns if c.endswith(" dev") for v in table[c]):
@@ -507,6 +595,12 @@ def conclusions_beside(verdicts: dict[str, pd.DataFrame], digits: int = 2) -> pd
 
     ``verdicts`` maps a source label (e.g. ``paper``, ``repro``, ``calib``) to the output of
     :func:`conclusions`. Each cell reads ``value ✓`` (holds) or ``value ✗``.
+
+    Examples
+    --------
+    >>> paper = conclusions(paper_table(2), paper_table(3))
+    >>> conclusions_beside({"paper": paper})["paper"].tolist()[:2]
+    ['20.19 ✓', '13.28 ✓']
     """
     first = next(iter(verdicts.values()))
     out = pd.DataFrame({"conclusion": first["conclusion"]})
@@ -521,6 +615,15 @@ def compact_beside(ours: pd.DataFrame, table: int = 2):
     decimal, food in whole grams, no deviation columns (:func:`beside_paper` has them). The
     cells more than :data:`FLAG_ABOVE` away from the paper are shaded. ``ours`` is a table
     like :func:`run_table`'s (keys case, controller, n_fish; deaths, rmse_pct, food_g).
+
+    Examples
+    --------
+    >>> ours, _ = run_table({"Bang-bang": BangBang}, runs=((1, 10),), progress=False)
+    >>> st = compact_beside(ours)
+    >>> st.data.columns[3:7].tolist()
+    [('deaths', 'ours'), ('deaths', 'paper'), ('RMSE [%]', 'ours'), ('RMSE [%]', 'paper')]
+    >>> st.to_html().count("#ffd6d6")  # the RMSE, 15.8 % off the paper's
+    1
     """
     if table not in (2, 3):
         raise ValueError(f"table must be 2 or 3, got {table!r}")
@@ -565,6 +668,13 @@ def narrow_beside(ours: pd.DataFrame, table: int, extra: dict | None = None, dec
     ``ours`` as for :func:`beside_paper` (Tables 2-3); ``extra`` maps a column label to a
     sequence of values appended after the paper's metrics (e.g. food at another ration).
     Cells that deviate from the paper by more than :data:`FLAG_ABOVE` are highlighted.
+
+    Examples
+    --------
+    >>> ours, _ = run_table({"Bang-bang": BangBang}, runs=((1, 10),), progress=False)
+    >>> st = narrow_beside(ours, 2, extra={"food at R = 0.03": [1050.0]})
+    >>> st.data.columns[-1], st.to_html().count("#ffd6d6")
+    (('food at R = 0.03', 'ours'), 1)
     """
     import hashlib
 
@@ -606,5 +716,12 @@ TABLE_STYLES = [{"selector": "th, td", "props": "padding: 0.15em 0.7em; text-ali
 
 
 def padded(styler):
-    """``styler`` with :data:`TABLE_STYLES` (cell padding), for tables shown in the book."""
+    """``styler`` with :data:`TABLE_STYLES` (cell padding), for tables shown in the book.
+
+    Examples
+    --------
+    >>> st = padded(pd.DataFrame({"deaths": [0, 1]}).style)
+    >>> [rule["selector"] for rule in st.table_styles]
+    ['th, td', 'th.col_heading']
+    """
     return styler.set_table_styles(TABLE_STYLES, overwrite=False)
