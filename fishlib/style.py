@@ -87,7 +87,16 @@ RC = {
 
 
 def use() -> None:
-    """Apply the book's style to matplotlib's global settings (call once per chapter)."""
+    """Apply the book's style to matplotlib's global settings (call once per chapter).
+
+    Examples
+    --------
+    >>> import matplotlib as mpl
+    >>> with mpl.rc_context():  # restores the settings afterwards
+    ...     use()
+    ...     mpl.rcParams["xtick.labelsize"], mpl.rcParams["axes.grid"]
+    (9.0, True)
+    """
     import matplotlib as mpl
 
     mpl.rcParams.update(RC)
@@ -96,7 +105,16 @@ def use() -> None:
 
 @contextmanager
 def context():
-    """The book's style inside a ``with`` block only (for tests and one-off figures)."""
+    """The book's style inside a ``with`` block only (for tests and one-off figures).
+
+    Examples
+    --------
+    >>> import matplotlib as mpl
+    >>> with context():
+    ...     inside = mpl.rcParams["legend.fontsize"], mpl.rcParams["axes.spines.top"]
+    >>> inside
+    (9.0, False)
+    """
     import matplotlib as mpl
 
     with mpl.rc_context(RC):
@@ -124,6 +142,15 @@ def smallest_text_px(fig, displayed_px: float = COLUMN_PX) -> float:
 
     Walks every visible, non-empty text artist (titles, labels, tick labels, legends,
     annotations). The figure is drawn first so that tick labels exist.
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> fig, ax = plt.subplots(figsize=(7.3, 3), dpi=100)  # 730 px wide
+    >>> ax.tick_params(labelsize=9)
+    >>> round(float(smallest_text_px(fig)), 1), round(float(smallest_text_px(fig, displayed_px=365)), 1)  # 9 pt, 100 dpi
+    (12.5, 6.2)
+    >>> plt.close(fig)
     """
     fig.canvas.draw()
     width_px = fig.get_figwidth() * fig.dpi
