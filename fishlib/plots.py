@@ -8,6 +8,18 @@ def closed_loop(results, water: bool = False, title: str | None = None, dpi: int
     """Weight against reference and feeding over the season (and T, DO, UIA if ``water``).
 
     ``results`` is a Result or a dict label -> Result, drawn on the same axes.
+
+    Examples
+    --------
+    >>> from fishlib import case, simulate
+    >>> from fishlib.controllers import PID, BangBang
+    >>> sc = case(1)
+    >>> month = sc.replace(T=sc.T[:30], DO=sc.DO[:30], UIA=sc.UIA[:30], reference=sc.reference[:30])
+    >>> results = {"Bang-bang": simulate(month, BangBang()), "PID": simulate(month, PID())}
+    >>> fig = closed_loop(results, water=True)
+    >>> len(fig.axes), fig.axes[0].get_ylabel(), len(fig.axes[0].lines)  # reference + 2 controllers
+    (5, 'Individual weight [g/fish]', 3)
+    >>> plt.close(fig)
     """
     if not isinstance(results, dict):
         results = {results.controller: results}
@@ -44,6 +56,15 @@ def controllers_bars(tables: dict, case: str = "Case 3", n_fish: int = 10, contr
     columns case, controller, n_fish, rmse_pct, food_g (Tables 2 and 3 concatenated).
     Bars are hatched as well as coloured, so the sets stay apart in grey print; the legend
     sits above the panels, off the data.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> from fishlib.results import paper_table
+    >>> fig = controllers_bars({"paper": pd.concat([paper_table(2), paper_table(3)])})
+    >>> [t.get_text() for t in fig.axes[0].get_xticklabels()], len(fig.axes[0].patches)
+    (['Bang-bang', 'PID', 'MPC1', 'Q-learning', 'MPC2'], 5)
+    >>> plt.close(fig)
     """
     import numpy as np
 
@@ -83,6 +104,18 @@ def tracking_and_feeding(results, title: str | None = None, styles: dict | None 
     label -> Result; ``styles`` optionally maps a label to extra ``plot`` keywords (to
     draw coinciding curves with distinct dashes, say; ``alpha``, ``lw`` and ``zorder`` also
     apply to the ration's step curve, to keep a chattering curve from hiding the others).
+
+    Examples
+    --------
+    >>> from fishlib import case, simulate
+    >>> from fishlib.controllers import PID, BangBang
+    >>> sc = case(1)
+    >>> month = sc.replace(T=sc.T[:30], DO=sc.DO[:30], UIA=sc.UIA[:30], reference=sc.reference[:30])
+    >>> results = {"Bang-bang": simulate(month, BangBang()), "PID": simulate(month, PID())}
+    >>> fig = tracking_and_feeding(results)
+    >>> [t.get_text() for t in fig.legends[0].get_texts()]
+    ['Reference (measured)', 'Bang-bang', 'PID']
+    >>> plt.close(fig)
     """
     if not isinstance(results, dict):
         results = {results.controller: results}
@@ -112,6 +145,18 @@ def pid_intuition(variants: dict, terms):
     ``terms`` is :func:`fishlib.intuition.pid_terms` of the full PID's season. The terms are
     drawn on a symmetric log scale (linear within ±1), with the band the ration is clipped
     to shaded. Both legends sit in the empty bottom-right corner.
+
+    Examples
+    --------
+    >>> from fishlib import case
+    >>> from fishlib.intuition import p_only_pi_pid, pid_terms
+    >>> sc = case(1)
+    >>> month = sc.replace(T=sc.T[:30], DO=sc.DO[:30], UIA=sc.UIA[:30], reference=sc.reference[:30])
+    >>> variants = p_only_pi_pid(month)
+    >>> fig = pid_intuition(variants, pid_terms(variants["PID"]))
+    >>> [a.get_title() for a in fig.axes[:3]]
+    ['Tracking error', 'Ration fed', "The PID's three terms"]
+    >>> plt.close(fig)
     """
     fig, ax = plt.subplots(2, 2, figsize=(7.5, 5.6))
     dashes = ["-", "--", ":"]
@@ -143,6 +188,17 @@ def receding_horizon(plans, result, window: int = 12):
     mornings; bottom: the rations fed so far, each morning's plan over the horizon, and the
     first move of each plan (the only one applied, circled). One colour per morning in
     both panels.
+
+    Examples
+    --------
+    >>> from fishlib import case
+    >>> from fishlib.intuition import receding_horizon as plans_of
+    >>> sc = case(1)
+    >>> sc = sc.replace(T=sc.T[:20], DO=sc.DO[:20], UIA=sc.UIA[:20], reference=sc.reference[:20])
+    >>> fig = receding_horizon(*plans_of(sc, day=10))
+    >>> [a.get_title() for a in fig.axes]
+    ['Tracking error: measured and predicted', 'Rations: planned and applied']
+    >>> plt.close(fig)
     """
     from matplotlib.ticker import MaxNLocator
 
@@ -186,6 +242,17 @@ def study_boxes(df, metrics=("rmse_pct", "food_g", "fcr"), settings=None, contro
     style's width (``figure.figsize``, 7.5 in in the book) at the style's dpi, at most
     ``ncols`` settings a row (more settings wrap onto further rows of metric blocks), with
     the style's fonts, so its text stays readable where the book shows it.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> df = pd.DataFrame({"distribution": "box", "plant": [0, 1, 2, 0, 1, 2], "setting": "model error",
+    ...                    "controller": ["bang-bang"] * 3 + ["PID"] * 3,
+    ...                    "rmse_pct": [10.0, 12.0, 14.0, 11.0, 15.0, 16.0]})
+    >>> fig = study_boxes(df, metrics=("rmse_pct",))
+    >>> fig.axes[0].get_title(), [t.get_text() for t in fig.axes[0].get_xticklabels()]
+    ('model error', ['bang-bang', 'PID'])
+    >>> plt.close(fig)
     """
     from .checks import check_int
 
@@ -222,6 +289,18 @@ def paired_intervals(pdiff, metric: str, settings=None, label: str | None = None
 
     One panel per setting, at most ``ncols`` a row; a dot and a bar per controller, a vertical
     line at zero. The figure is the style's width at the style's dpi and fonts.
+
+    Examples
+    --------
+    >>> from fishlib.robustness import paired_differences
+    >>> import pandas as pd
+    >>> df = pd.DataFrame({"distribution": "box", "plant": [0, 1, 2, 0, 1, 2], "setting": "model error",
+    ...                    "controller": ["bang-bang"] * 3 + ["PID"] * 3,
+    ...                    "rmse_pct": [10.0, 12.0, 14.0, 11.0, 15.0, 16.0]})
+    >>> fig = paired_intervals(paired_differences(df, metrics=("rmse_pct",), n_boot=100), "rmse_pct")
+    >>> fig.axes[0].get_title(), [t.get_text() for t in fig.axes[0].get_yticklabels()]
+    ('model error', ['PID'])
+    >>> plt.close(fig)
     """
     from .checks import check_int
 
@@ -256,6 +335,20 @@ def closed_loop_grid(results, water: bool = False, uncontrolled=None, ncols: int
     UIA. ``uncontrolled`` (a Scenario) adds its water profiles in grey, the water without
     control. The legend sits under the panels, off the data. Call ``fishlib.style.use()``
     first for the book's fonts and line styles.
+
+    Examples
+    --------
+    >>> from fishlib import case, simulate
+    >>> from fishlib.controllers import PID, BangBang
+    >>> sc = case(1)
+    >>> month = sc.replace(T=sc.T[:30], DO=sc.DO[:30], UIA=sc.UIA[:30], reference=sc.reference[:30])
+    >>> results = {"Bang-bang": simulate(month, BangBang()), "PID": simulate(month, PID())}
+    >>> fig = closed_loop_grid(results, water=True, uncontrolled=month)
+    >>> len(fig.axes), sum(a.get_visible() for a in fig.axes)  # 2 x 3 grid, five panels used
+    (6, 5)
+    >>> [t.get_text() for t in fig.legends[0].get_texts()]
+    ['Reference', 'Bang-bang', 'PID', 'uncontrolled']
+    >>> plt.close(fig)
     """
     from .checks import check_int
 
