@@ -17,8 +17,22 @@ import re
 
 import fishlib
 
-# A name listed here may go without an example; each entry carries the reason. Keep it tiny.
-NO_EXAMPLE: dict[str, str] = {}
+# A name listed here may go without an example; each entry carries the reason. Keep it tiny:
+# only whole studies that have no small form (no argument shrinks them to a doctest's budget,
+# ``make doctest`` <= 10 s); the examples of the functions they call cover their parts.
+NO_EXAMPLE: dict[str, str] = {
+    "fishlib.assumptions.deaths_rule_tables": "Tables 1-3 twice (both deaths rules), MPC2 and Q-learning "
+                                              "trainings included: minutes",
+    "fishlib.estimation.write_calibration": "make calibrate: the full IPOPT fit on all 13 means, 2 x 21 profile "
+                                            "refits and the hold-out, ~7 s even with refits=2 (calibrate and "
+                                            "to_frame have examples)",
+    "fishlib.results.book_tables": "every table of the book (eight Q-learning trainings, MPC2): minutes",
+    "fishlib.results.calibrated_tables": "calibrates the water, then MPC1 and MPC2 (default horizon) on every run "
+                                         "of Tables 2-3, with no argument to drop them",
+    "fishlib.robustness.run_robustness": "the whole study: 32 s even at n_plants=1, mpc2_plants=0, episodes=2 "
+                                         "(the nominal plant always meets MPC2)",
+    "fishlib.robustness.main": "make study: runs run_robustness and writes data/robustness_study.parquet",
+}
 
 _EXAMPLES = re.compile(r"^Examples\n-{8}\n", re.M)
 
@@ -76,9 +90,13 @@ def test_walk_finds_the_api():
 
 
 def test_every_public_name_has_an_example():
-    missing = {name: docstring_problems(obj.__doc__) for name, obj in public_names().items()
-               if name not in NO_EXAMPLE}
-    missing = {name: problems for name, problems in missing.items() if problems}
+    missing = {}
+    for name, obj in public_names().items():
+        problems = docstring_problems(obj.__doc__)
+        if name in NO_EXAMPLE:  # excused from the example only, not from the summary line
+            problems = [p for p in problems if p != "no Examples section"]
+        if problems:
+            missing[name] = problems
     assert not missing, f"{len(missing)} public names lack a numpydoc example:\n" + "\n".join(
         f"  {name}: {', '.join(problems)}" for name, problems in sorted(missing.items()))
 
