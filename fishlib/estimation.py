@@ -344,11 +344,11 @@ def sensitivity(fit: GrowthFit, theta, names=CANDIDATES) -> pd.DataFrame:
     Examples
     --------
     >>> fit = GrowthFit(data=growth_data().upto(56))
-    >>> S = sensitivity(fit, fit.fit()["theta"])
-    >>> S.shape, S.index.tolist()
-    ((2, 8), [28, 56])
-    >>> bool(np.allclose(S["b"], S["h"]))  # h and b enter only as their product
-    True
+    >>> S = sensitivity(fit, fit.fit()["theta"], names=("h", "b", "k_min"))
+    >>> S.round(3).reset_index()  # h and b enter only as their product: equal columns
+       day      h      b  k_min
+    0   28  5.803  5.803 -0.221
+    1   56  9.190  9.190 -0.382
     """
     names = _check_names(names)
     base = fit.base.replace(**dict(zip(fit.names, theta)))
@@ -366,11 +366,15 @@ def identifiability(S: pd.DataFrame, subsets: dict) -> pd.DataFrame:
 
     Examples
     --------
-    >>> fit = GrowthFit(data=growth_data().upto(56))
-    >>> S = sensitivity(fit, fit.fit()["theta"])
-    >>> table = identifiability(S, {"h": ("h",), "h and b": ("h", "b")})
-    >>> table["condition number"].tolist()  # h alone is identifiable, h with b is not
-    [1.0, inf]
+    Sensitivities of two weighings (rounded from :func:`sensitivity`'s example):
+
+    >>> S = pd.DataFrame({"h": [5.8, 9.2], "b": [5.8, 9.2], "k_min": [-0.22, -0.38]}, index=[28, 56])
+    >>> table = identifiability(S, {"h": ("h",), "h, k_min": ("h", "k_min"), "h, b": ("h", "b")})
+    >>> table[["parameters", "condition number"]].round(1)  # h with b cannot be told apart
+      parameters  condition number
+    0          h               1.0
+    1   h, k_min             658.2
+    2       h, b               inf
     """
     rows = []
     for label, cols in subsets.items():

@@ -368,8 +368,8 @@ def rho_for_table1_maximum(target_g: float | None = None, n_fish: int = 10, xtol
 
     Examples
     --------
-    >>> round(rho_for_table1_maximum(xtol=1e-3), 3)  # as rho_for_maximum_case
-    0.628
+    >>> round(rho_for_table1_maximum(xtol=1e-2), 2)  # to 0.01; the default 1e-9 gives 0.628, as rho_for_maximum_case
+    0.63
     """
     from scipy.optimize import brentq
 

@@ -42,6 +42,7 @@ still produces them.
 """
 from __future__ import annotations
 
+import functools
 import time
 from pathlib import Path
 
@@ -178,11 +179,22 @@ def study_scenario():
     >>> sc.name, sc.n_fish, sc.params == Params.calibrated(), round(float(sc.T.max()) - 29.7, 2)  # swing 2.5 degC
     ('Case 1', 10, True, 2.5)
     """
-    from .results import calibrated_water
     from .scenarios import case
 
     params = Params.calibrated()
-    return case(1, n_fish=10, water=calibrated_water(params), params=params)
+    return case(1, n_fish=10, water=_study_water(params), params=params)
+
+
+@functools.lru_cache(maxsize=4)
+def _study_water(params: Params):
+    """:func:`fishlib.results.calibrated_water` of ``params``, once per process and model.
+
+    A bisection of ~10 seasons that every :func:`study_scenario` (each :func:`check_rows`)
+    would repeat; the water is a frozen WaterProfile and Params are frozen, so sharing it is safe.
+    """
+    from .results import calibrated_water
+
+    return calibrated_water(params)
 
 
 def settings(distribution: str = "calibration") -> list[Setting]:

@@ -20,12 +20,15 @@ class ExplorerFigure:
 
     Examples
     --------
+    >>> import numpy as np
     >>> from fishlib.explorer import explore
     >>> fig = ExplorerFigure()
     >>> fig.update({"Bang-bang": explore("Bang-bang")}, title="Case 3", spike_day=75)
     ExplorerFigure(1 controller slots)
-    >>> fig.png()[:4]  # a PNG image
-    b'\x89PNG'
+    >>> line = fig.slots[0][2]  # the fish-alive panel of the first controller
+    >>> alive = np.asarray(line.get_ydata())
+    >>> int(alive[0]), int(alive[-1])  # the spike kills one of 10
+    (10, 9)
     """
 
     def __init__(self, dpi: int = 80):

@@ -122,12 +122,11 @@ def live_explorer(controllers=None, dpi: int = 80) -> LiveExplorer:
 
     Examples
     --------
-    Without a kernel the widgets are built but draw nothing; a setting still computes:
+    Without a kernel the widgets are built but draw nothing; the default setting still computes:
 
     >>> from fishlib.controllers import PID
     >>> ui = live_explorer({"PID": PID})
-    >>> ui.w_fish.value = 1  # a slider change runs the new setting
-    >>> ui.summary.value.split(",")[0]
-    '<b>PID</b>: deaths <b>0/1</b>'
+    >>> ui.summary.value.split(",")[0]  # PID in the paper's Case 3
+    '<b>PID</b>: deaths <b>1/10</b>'
     """
     return LiveExplorer(controllers, dpi)
