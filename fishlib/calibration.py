@@ -63,7 +63,12 @@ def calibrate_case_water(target_day: int = 135, base: WaterProfile = CASE_WATER,
             hi = mid
         else:
             lo = mid
-    return replace(base, T_amp=float(np.round(hi, 2)))
+    # reported to 0.01 degC: rounding hi down can cross below the threshold (an 84-day period
+    # ends at 4.711, whose nearest 4.71 switches on day 134), so step up to the next hundredth
+    amp = float(np.round(hi, 2))
+    if amp < hi and first_reduced_feeding_day(replace(base, T_amp=amp), params=params) < target_day:
+        amp = float(np.round(amp + 0.01, 2))
+    return replace(base, T_amp=amp)
 
 
 def full_ration_final_weight(water: WaterProfile, params: Params | None = None, case_number: int = 1) -> float:

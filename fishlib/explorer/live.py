@@ -122,11 +122,12 @@ def live_explorer(controllers=None, dpi: int = 80) -> LiveExplorer:
 
     Examples
     --------
-    Without a kernel the widgets are built but draw nothing; the default setting still computes:
+    ``live_explorer()`` in a notebook cell shows the sliders (see :class:`LiveExplorer` for
+    one built without a kernel). Its controllers are checked before any widget is made:
 
-    >>> from fishlib.controllers import PID
-    >>> ui = live_explorer({"PID": PID})
-    >>> ui.summary.value.split(",")[0]  # PID in the paper's Case 3
-    '<b>PID</b>: deaths <b>1/10</b>'
+    >>> live_explorer(controllers={})
+    Traceback (most recent call last):
+    ...
+    ValueError: controllers must hold at least one factory
     """
     return LiveExplorer(controllers, dpi)
