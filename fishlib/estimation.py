@@ -343,12 +343,14 @@ def sensitivity(fit: GrowthFit, theta, names=CANDIDATES) -> pd.DataFrame:
 
     Examples
     --------
+    At the paper's h and k_min, over the first two months:
+
     >>> fit = GrowthFit(data=growth_data().upto(56))
-    >>> S = sensitivity(fit, fit.fit()["theta"], names=("h", "b", "k_min"))
+    >>> S = sensitivity(fit, [fit.base.h, fit.base.k_min], names=("h", "b", "k_min"))
     >>> S.round(3).reset_index()  # h and b enter only as their product: equal columns
-       day      h      b  k_min
-    0   28  5.803  5.803 -0.221
-    1   56  9.190  9.190 -0.382
+       day       h       b  k_min
+    0   28  18.541  18.541 -0.182
+    1   56  36.381  36.381 -0.406
     """
     names = _check_names(names)
     base = fit.base.replace(**dict(zip(fit.names, theta)))
@@ -366,7 +368,7 @@ def identifiability(S: pd.DataFrame, subsets: dict) -> pd.DataFrame:
 
     Examples
     --------
-    Sensitivities of two weighings (rounded from :func:`sensitivity`'s example):
+    Sensitivities of two weighings (rounded, at the estimate of :class:`GrowthFit`'s example):
 
     >>> S = pd.DataFrame({"h": [5.8, 9.2], "b": [5.8, 9.2], "k_min": [-0.22, -0.38]}, index=[28, 56])
     >>> table = identifiability(S, {"h": ("h",), "h, k_min": ("h", "k_min"), "h, b": ("h", "b")})

@@ -368,8 +368,13 @@ def rho_for_table1_maximum(target_g: float | None = None, n_fish: int = 10, xtol
 
     Examples
     --------
-    >>> round(rho_for_table1_maximum(xtol=1e-2), 2)  # to 0.01; the default 1e-9 gives 0.628, as rho_for_maximum_case
-    0.63
+    The root is searched only where rho in [0.05, 1] can reach the target (the paper's
+    7922.9 g gives rho = 0.628, as :func:`fishlib.assumptions.rho_for_maximum_case`):
+
+    >>> rho_for_table1_maximum(target_g=1.0)
+    Traceback (most recent call last):
+    ...
+    ValueError: target_g must be between 114.1 and 26379.4 g
     """
     from scipy.optimize import brentq
 

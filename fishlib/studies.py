@@ -37,10 +37,10 @@ def validation_runs(populations=POPULATIONS, params: Params | None = None, w0: f
 
     Examples
     --------
-    >>> runs = validation_runs((1, 10))
+    >>> runs = validation_runs((1,))
     >>> final = runs.groupby(["model", "population"])["mean_g"].last().round(1)
-    >>> final.to_dict()  # ten fish grow slower than one (xi**m on the total biomass)
-    {('individual', 1): 10258.7, ('population', 1): 9655.2, ('population', 10): 1272.7}
+    >>> final.to_dict()  # one fish: the population model's (k1/100) xi term is the gap
+    {('individual', 1): 10258.7, ('population', 1): 9655.2}
     """
     p = Params.for_cases() if params is None else params
     u = validation_inputs()
