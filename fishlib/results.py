@@ -359,11 +359,14 @@ def calibrated_water(params=None, rule: str = "reference"):
 
     Examples
     --------
-    The book's rule on the printed model gives back the Cases' water (a 4.32 degC swing):
+    The reference rule is for fitted fish: the printed model's fish outgrow the reference in
+    any of these waters (the calibrated fish get a 2.5 degC swing, ``calibrated_water()``):
 
     >>> from fishlib import Params
-    >>> calibrated_water(Params.for_cases(), rule="day135").T_amp
-    4.32
+    >>> calibrated_water(Params.for_cases())
+    Traceback (most recent call last):
+    ...
+    ValueError: no swing up to hi=8.0 degC brings the fish down to the reference's 433.3 g
     """
     from .calibration import calibrate_case_water, calibrate_case_water_to_reference
     from .params import Params
