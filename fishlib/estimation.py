@@ -614,10 +614,12 @@ def to_frame(cal: Calibration, seed: int = BOOTSTRAP_SEED) -> pd.DataFrame:
     >>> theta = fit.fit()["theta"]
     >>> gn = gauss_newton(fit, theta)
     >>> boot = bootstrap(fit, theta, gn["s2"], refits=2, progress=False)
-    >>> cal = Calibration(fit, theta, gn, boot, holdout=holdout(last_fit_day=56, data=fit.data))
-    >>> frame = to_frame(cal)
+    >>> errors = {"in_rmse_pct": 0.0, "out_rmse_pct": 7.6}  # a hold-out, given by hand here (see holdout)
+    >>> frame = to_frame(Calibration(fit, theta, gn, boot, holdout=errors))
     >>> frame["parameter"].tolist(), [c for c in frame.columns if c.startswith("cov_")]
     (['h', 'k_min'], ['cov_h', 'cov_k_min'])
+    >>> frame["holdout_out_rmse_pct"].tolist(), frame["bootstrap_seed"].tolist()
+    ([7.6, 7.6], [0, 0])
     """
     iv = cal.intervals()
     for j, n in enumerate(cal.names):
