@@ -86,7 +86,11 @@ def test_walk_finds_the_api():
     assert "fishlib.model.tau" in names and "fishlib.explorer.grid.run_grid" in names
     assert "fishlib.controllers.mpc.MPC1" in names
     # re-exports are counted where they are defined, not where they are imported
-    assert "fishlib.results.Params" not in names
+    import fishlib.studies
+
+    assert fishlib.studies.Sampling is names["fishlib.measurement.Sampling"]
+    assert "fishlib.studies.Sampling" not in names
+    assert not any(name.split(".")[-1].startswith("_") for name in names)
 
 
 def test_every_public_name_has_an_example():
