@@ -320,8 +320,10 @@ def gauss_newton(fit: GrowthFit, theta) -> dict:
 
     Examples
     --------
+    At the estimate of the first three months (h = 0.7585, k_min = 0.0574, from ``fit.fit()``):
+
     >>> fit = GrowthFit(data=growth_data().upto(84))  # three means, two parameters
-    >>> gn = gauss_newton(fit, fit.fit()["theta"])
+    >>> gn = gauss_newton(fit, [0.7585, 0.0574])
     >>> gn["dof"], round(gn["s2"], 4), gn["cov"].shape
     (1, 0.1129, (2, 2))
     """
@@ -501,14 +503,17 @@ class Calibration:
 
     Examples
     --------
+    The first three months' estimate with three bootstrap refits (those of :func:`bootstrap`'s
+    example, rounded):
+
     >>> fit = GrowthFit(data=growth_data().upto(84))
-    >>> theta = fit.fit()["theta"]
-    >>> gn = gauss_newton(fit, theta)
-    >>> cal = Calibration(fit, theta, gn, bootstrap(fit, theta, gn["s2"], refits=3, progress=False))
-    >>> cal.intervals()[["parameter", "paper", "estimate", "boot_refits"]].round(3)
-      parameter  paper  estimate  boot_refits
-    0         h  0.800     0.758            3
-    1     k_min  0.001     0.057            3
+    >>> theta = np.array([0.7585, 0.0574])
+    >>> boot = np.array([[0.700, 0.047], [0.706, 0.049], [1.083, 0.108]])
+    >>> cal = Calibration(fit, theta, gauss_newton(fit, theta), boot)
+    >>> cal.intervals()[["parameter", "paper", "estimate", "se_gn", "boot_refits"]].round(3)
+      parameter  paper  estimate  se_gn  boot_refits
+    0         h  0.800     0.758  0.195            3
+    1     k_min  0.001     0.057  0.032            3
     """
 
     fit: GrowthFit
@@ -610,12 +615,14 @@ def to_frame(cal: Calibration, seed: int = BOOTSTRAP_SEED) -> pd.DataFrame:
 
     Examples
     --------
+    A calibration put together by hand (the estimate and refits of :class:`Calibration`'s
+    example, hold-out errors made up for the layout):
+
     >>> fit = GrowthFit(data=growth_data().upto(84))
-    >>> theta = fit.fit()["theta"]
-    >>> gn = gauss_newton(fit, theta)
-    >>> boot = bootstrap(fit, theta, gn["s2"], refits=2, progress=False)
-    >>> errors = {"in_rmse_pct": 0.0, "out_rmse_pct": 7.6}  # a hold-out, given by hand here (see holdout)
-    >>> frame = to_frame(Calibration(fit, theta, gn, boot, holdout=errors))
+    >>> theta = np.array([0.7585, 0.0574])
+    >>> boot = np.array([[0.700, 0.047], [0.706, 0.049]])
+    >>> errors = {"in_rmse_pct": 0.0, "out_rmse_pct": 7.6}
+    >>> frame = to_frame(Calibration(fit, theta, gauss_newton(fit, theta), boot, holdout=errors))
     >>> frame["parameter"].tolist(), [c for c in frame.columns if c.startswith("cov_")]
     (['h', 'k_min'], ['cov_h', 'cov_k_min'])
     >>> frame["holdout_out_rmse_pct"].tolist(), frame["bootstrap_seed"].tolist()
