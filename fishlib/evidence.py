@@ -177,10 +177,12 @@ def ration_effect(results: dict, R: float = CODE_RL["R"]) -> pd.DataFrame:
 
     Examples
     --------
-    >>> results = {("Case 1", "Bang-bang", 10): simulate(case(1), BangBang())}
+    >>> sc = case(1)
+    >>> month = sc.replace(T=sc.T[:30], DO=sc.DO[:30], UIA=sc.UIA[:30], reference=sc.reference[:30])
+    >>> results = {("Case 1", "Bang-bang", 10): simulate(month, BangBang())}
     >>> ration_effect(results)[["food_g", "food_at_R_g", "ratio"]].round(3)  # R = 0.03 instead of 0.1
-         food_g  food_at_R_g  ratio
-    0  3499.951     1049.985    0.3
+       food_g  food_at_R_g  ratio
+    0  39.991       11.997    0.3
     """
     rows = []
     for (c, ctrl, n), r in results.items():

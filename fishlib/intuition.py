@@ -46,7 +46,9 @@ def pid_terms(result: Result, kp: float = 0.1, ki: float = 12.0, kd: float = 0.0
     --------
     >>> from fishlib import case
     >>> from fishlib.controllers import PID
-    >>> terms = pid_terms(simulate(case(1), PID()))
+    >>> sc = case(1)
+    >>> month = sc.replace(T=sc.T[:30], DO=sc.DO[:30], UIA=sc.UIA[:30], reference=sc.reference[:30])
+    >>> terms = pid_terms(simulate(month, PID()))
     >>> terms.loc[1, ["error_g", "P", "I", "D", "u"]].round(3).tolist()  # day 2: I dominates
     [0.648, 0.065, 7.838, 0.006, 7.909]
     >>> bool(np.allclose(terms["u"].clip(0.1, 1.0), terms["f"]))  # the ration PID fed
@@ -155,10 +157,14 @@ def p_only_pi_pid(scenario, kp: float = 0.1, ki: float = 12.0, kd: float = 0.01)
 
     Examples
     --------
+    A month of Case 1: without the integral the fish fall far behind.
+
     >>> from fishlib import case
-    >>> runs = p_only_pi_pid(case(1))
+    >>> sc = case(1)
+    >>> month = sc.replace(T=sc.T[:30], DO=sc.DO[:30], UIA=sc.UIA[:30], reference=sc.reference[:30])
+    >>> runs = p_only_pi_pid(month)
     >>> {label: round(r.summary["rmse_pct"], 2) for label, r in runs.items()}
-    {'P only': 27.42, 'PI': 26.02, 'PID': 26.02}
+    {'P only': 41.39, 'PI': 20.31, 'PID': 20.31}
     """
     from .controllers import PID
 

@@ -110,10 +110,11 @@ def run_cell(scenario, plant: Params, setting: Setting, controller, seed: np.ran
     >>> from fishlib import case
     >>> from fishlib.controllers import BangBang
     >>> sc = case(1)
+    >>> sc = sc.replace(T=sc.T[:30], DO=sc.DO[:30], UIA=sc.UIA[:30], reference=sc.reference[:30])  # a month
     >>> exact = run_cell(sc, sc.params, Setting(), BangBang(), np.random.SeedSequence(0))
     >>> weighed = run_cell(sc, sc.params, Setting(measurement=Sampling()), BangBang(), np.random.SeedSequence(0))
     >>> round(exact["rmse_pct"], 3), round(weighed["rmse_pct"], 3)  # weekly samples of 5 fish track worse
-    (16.345, 19.123)
+    (17.017, 20.313)
     """
     from .simulate import children, simulate
 

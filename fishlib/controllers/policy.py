@@ -33,11 +33,16 @@ class PolicyController(Controller):
     f = 1) below the reference, the lowest (index 0, f = 0.1) above it, which is bang-bang:
 
     >>> from fishlib import case, simulate
+    >>> from fishlib.controllers import BangBang
+    >>> sc = case(1)
+    >>> month = sc.replace(T=sc.T[:30], DO=sc.DO[:30], UIA=sc.UIA[:30], reference=sc.reference[:30])
     >>> policy = PolicyController(lambda obs: 9 if obs[0] < obs[3] else 0, name="threshold")
     >>> policy
     PolicyController(function, levels=10)
-    >>> simulate(case(1), policy)  # bang-bang's own season
-    Result(Case 1, threshold: deaths 0/10, RMSE 16.345 %, food 3500.0 g)
+    >>> simulate(month, policy)  # bang-bang's own month
+    Result(Case 1, threshold: deaths 0/10, RMSE 17.017 %, food 40.0 g)
+    >>> simulate(month, BangBang()).summary["rmse_pct"] == simulate(month, policy).summary["rmse_pct"]
+    True
     """
 
     def __init__(self, policy, feed_levels=None, name: str = "Policy"):
