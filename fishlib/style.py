@@ -152,7 +152,7 @@ def smallest_text_px(fig, displayed_px: float = COLUMN_PX) -> float:
     (12.5, 6.2)
     >>> plt.close(fig)
     """
-    fig.canvas.draw()
+    fig.draw_without_rendering()  # lays out the tick labels of any figure, pyplot's or not
     width_px = fig.get_figwidth() * fig.dpi
     return text_px(_smallest_pt(fig), fig.dpi, width_px, displayed_px)
 

@@ -1,10 +1,8 @@
-"""A bug the docstring examples found in fishlib.style, left to the owner of style.py.
+"""A bug the docstring examples found in fishlib.style (fixed).
 
-``smallest_text_px`` draws the figure with ``fig.canvas.draw()`` so that tick labels exist.
-A plain ``matplotlib.figure.Figure`` (not made by pyplot, as ``ExplorerFigure`` is) has the
-base canvas, whose ``draw`` renders nothing: its tick labels are never laid out and the
-smallest text is read off the other artists only. ``fig.draw_without_rendering()`` (which
-``png_metadata`` uses) would lay them out for any figure.
+``smallest_text_px`` drew the figure with ``fig.canvas.draw()``: a plain
+``matplotlib.figure.Figure`` (not made by pyplot, as ``ExplorerFigure`` is) has the base
+canvas, whose ``draw`` lays out nothing, so its tick labels were missed.
 """
 import matplotlib.figure
 import pytest
@@ -12,7 +10,6 @@ import pytest
 from fishlib import style
 
 
-@pytest.mark.xfail(strict=True, reason="smallest_text_px misses the tick labels of a figure not made by pyplot")
 def test_smallest_text_of_a_plain_figure_counts_its_tick_labels():
     fig = matplotlib.figure.Figure(figsize=(7.3, 3), dpi=100)
     ax = fig.subplots()
