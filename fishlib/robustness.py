@@ -170,19 +170,28 @@ def plant_sampler(distribution: str):
 
 # --- the study ------------------------------------------------------------------------------
 
-def study_scenario():
+def study_scenario(days: int | None = None):
     """Case 1, 10 fish, the calibrated model and the calibrated Case water.
+
+    ``days`` (default: the whole season) keeps the season's first days only: a quick run of
+    the study's whole pipeline (the tests use it); the committed study is the whole season.
 
     Examples
     --------
     >>> sc = study_scenario()
     >>> sc.name, sc.n_fish, sc.params == Params.calibrated(), round(float(sc.T.max()) - 29.7, 2)  # swing 2.5 degC
     ('Case 1', 10, True, 2.5)
+    >>> study_scenario(days=30).n_days
+    30
     """
     from .scenarios import case
 
     params = Params.calibrated()
-    return case(1, n_fish=10, water=_study_water(params), params=params)
+    sc = case(1, n_fish=10, water=_study_water(params), params=params)
+    if days is None:
+        return sc
+    days = check_int("days", days, 1, sc.n_days)
+    return sc.replace(T=sc.T[:days], DO=sc.DO[:days], UIA=sc.UIA[:days], reference=sc.reference[:days])
 
 
 @functools.lru_cache(maxsize=4)
@@ -270,24 +279,25 @@ def _run_seed(seed: int, distribution: str) -> int:
 
 
 def run_robustness(n_plants: int = 500, mpc2_plants: int = MPC2_PLANTS, seed: int = 0, episodes: int = 4096,
-                   client=None, workers=None, progress: bool = True) -> tuple[pd.DataFrame, dict]:
+                   client=None, workers=None, progress: bool = True, days: int | None = None) -> tuple[pd.DataFrame, dict]:
     """Run the whole study; returns (table, info).
 
     The table is :func:`fishlib.sweep.run_study`'s, one row per (distribution, plant,
     setting, controller), with a first column ``distribution``. ``info`` holds the timings
     (``train_s``, ``sweep_s``, ``mpc2_s``) and the configuration. ``client``/``workers`` go to
-    ``run_study`` (Dask or local processes).
+    ``run_study`` (Dask or local processes). ``days`` shortens the season
+    (:func:`study_scenario`); :func:`check_rows` must then be given the same ``days``.
     """
     n_plants = check_int("n_plants", n_plants, 1)
     mpc2_plants = check_int("mpc2_plants", mpc2_plants, 0, n_plants)
     seed = check_int("seed", seed, 0)
     from .controllers import MPC2
 
-    sc = study_scenario()
+    sc = study_scenario(days)
     t0 = time.perf_counter()
     agents = train_agents(sc, seed=seed, episodes=episodes, progress=progress)
     info = {"train_s": time.perf_counter() - t0, "n_plants": n_plants, "mpc2_plants": mpc2_plants, "seed": seed,
-            "episodes": episodes}
+            "episodes": episodes, "days": sc.n_days}
     frames = []
     t0 = time.perf_counter()
     kw = dict(client=client, workers=workers, progress=progress)
@@ -314,7 +324,8 @@ def run_robustness(n_plants: int = 500, mpc2_plants: int = MPC2_PLANTS, seed: in
     return out, info
 
 
-def check_rows(df: pd.DataFrame, rows, seed: int = 0, agents: dict | None = None) -> pd.DataFrame:
+def check_rows(df: pd.DataFrame, rows, seed: int = 0, agents: dict | None = None,
+               days: int | None = None) -> pd.DataFrame:
     """Recompute rows of a committed study with today's fishlib; one row per checked row.
 
     ``rows`` are index labels of ``df``. A Q-learning row needs its trained agent in
@@ -335,7 +346,7 @@ def check_rows(df: pd.DataFrame, rows, seed: int = 0, agents: dict | None = None
     from .sweep import RESULT_KEYS
 
     seed = check_int("seed", seed, 0)
-    sc = study_scenario()
+    sc = study_scenario(days)
     out = []
     for ix in rows:
         r = df.loc[ix]

@@ -213,7 +213,9 @@ def test_check_rows_rebuilds_a_q_learning_row_from_its_agent(sc):
 
 
 def test_run_robustness_small(sc):
-    df, info = rb.run_robustness(n_plants=2, mpc2_plants=1, episodes=16, progress=False)
+    # the whole pipeline on the season's first 60 days (the committed study runs all 336)
+    df, info = rb.run_robustness(n_plants=2, mpc2_plants=1, episodes=16, progress=False, days=60)
+    assert info["days"] == 60
     assert list(df.columns[:4]) == ["distribution", "plant", "setting", "controller"]
     n = df.groupby(["distribution", "controller"]).size()
     assert n[("nominal", "bang-bang")] == 3 and n[("calibration", "MPC1 adaptive")] == 6
@@ -223,7 +225,8 @@ def test_run_robustness_small(sc):
     # the MPC2 subset met the same plants and noise as the full sweep: its rows recompute from the sweep's seeds
     rows = df.index[(df.controller.isin(["MPC2", "MPC1 adaptive"])) & (df.distribution == "calibration")
                     & (df.setting == "noisy weighing")]
-    assert rb.check_rows(df, list(rows))["equal"].all()
+    assert rb.check_rows(df, list(rows), days=60)["equal"].all()
+    assert not rb.check_rows(df, list(rows)[:1], days=61)["equal"].any()  # another season is another result
 
 
 def test_study_plots_only_read_the_table():
