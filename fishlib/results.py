@@ -389,7 +389,7 @@ def calibrated_tables(params=None, water=None, qlearning: bool = True, seed: int
         rows = []
         for c, n in TABLE2_RUNS:
             sc = case(c, n_fish=n, water=water, params=params)
-            r = simulate(sc, QLearning().train(sc, seed=seed, progress=progress))
+            r = simulate(sc, trained_agent(sc, seed=seed, progress=progress))
             rows.append(r.row(case=sc.name, controller="Q-learning"))
         run_index = {(f"Case {c}", n): i for i, (c, n) in enumerate(TABLE2_RUNS)}
         table2 = pd.concat([table2, pd.DataFrame(rows)], ignore_index=True)

@@ -241,8 +241,10 @@ def train_agents(scenario, seed: int = 0, episodes: int = 4096, progress: bool =
     (['box', 'calibration', 'nominal'], (90, 2))
     """
     from .controllers import QLearning
+    from .results import trained_agent
 
-    agents = {"nominal": QLearning().train(scenario, episodes=episodes, seed=seed, progress=progress)}
+    # the nominal agent is the calibrated tables' Case 1 agent (one training per build)
+    agents = {"nominal": trained_agent(scenario, episodes, seed, progress)}
     for d in ("calibration", "box"):
         agents[d] = QLearning().train(scenario, episodes=episodes, seed=seed, progress=progress,
                                       plant_sampler=plant_sampler(d))
