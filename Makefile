@@ -94,14 +94,18 @@ chromium:
 # READABILITY=warn reports the readability rules (figure text, overflow, alt text, hidden
 # regression cells, empty pages) without failing on them.
 # SITE_JOBS pages are checked at once, each in a chromium of its own (2: one per core).
+# The screenshots are for people to look at: `make test` checks every page at both widths
+# without saving them (a third of the check's time).
 READABILITY ?= error
 SITE_JOBS ?= 2
+SITE_SHOTS ?= --screenshots _build/screenshots
 site: $(STAMP) chromium
 	$(BIN)/python tools/check_site.py _build/html --toc _toc.yml --readability $(READABILITY) \
-	  --jobs $(SITE_JOBS) --screenshots _build/screenshots --json _build/site-check.json
+	  --jobs $(SITE_JOBS) $(SITE_SHOTS) --json _build/site-check.json
 
 # chromium first, so the browser tests in `check` run rather than skip on a fresh machine;
 # check before book, so the book renders the notebooks check executed.
+test: SITE_SHOTS = --no-screenshots
 test: chromium lint prose check book site
 
 bench: $(STAMP)

@@ -849,6 +849,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("build", nargs="?", default="_build/html", type=Path)
     ap.add_argument("--toc", default="_toc.yml", type=Path)
     ap.add_argument("--screenshots", default="_build/screenshots", type=Path)
+    ap.add_argument("--no-screenshots", action="store_true", help="check every page without saving screenshots")
     ap.add_argument("--chromium", default=os.environ.get("CHROMIUM"))
     ap.add_argument("--page-timeout", type=float, default=30.0)
     ap.add_argument("--readability", choices=("error", "warn"), default="error",
@@ -862,6 +863,8 @@ def main(argv: list[str] | None = None) -> int:
                     help=f"seconds the explorer may take to get ready (default {EXPLORER_TIMEOUT_S:g})")
     ap.add_argument("--json", type=Path, help="also write the findings as JSON here")
     args = ap.parse_args(argv)
+    if args.no_screenshots:
+        args.screenshots = None
     if args.jobs < 1:
         ap.error(f"--jobs must be at least 1, got {args.jobs}")
     if args.explorer_timeout <= 0:
