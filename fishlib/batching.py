@@ -132,10 +132,7 @@ def run_lockstep(jobs, prototype, params):
 
     >>> from fishlib import case, simulate
     >>> from fishlib.controllers import MPC1
-    >>> def short(number, days=5):
-    ...     sc = case(number)
-    ...     return sc.replace(T=sc.T[:days], DO=sc.DO[:days], UIA=sc.UIA[:days], reference=sc.reference[:days])
-    >>> seasons = [short(1), short(3)]
+    >>> seasons = [case(1).first_days(5), case(3).first_days(5)]
     >>> jobs = [lambda c, sc=sc: simulate(sc, c) for sc in seasons]
     >>> together = run_lockstep(jobs, MPC1(), seasons[0].params)
     >>> alone = [simulate(sc, MPC1()) for sc in seasons]

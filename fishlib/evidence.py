@@ -178,7 +178,7 @@ def ration_effect(results: dict, R: float = CODE_RL["R"]) -> pd.DataFrame:
     Examples
     --------
     >>> sc = case(1)
-    >>> month = sc.replace(T=sc.T[:30], DO=sc.DO[:30], UIA=sc.UIA[:30], reference=sc.reference[:30])
+    >>> month = sc.first_days(30)
     >>> results = {("Case 1", "Bang-bang", 10): simulate(month, BangBang())}
     >>> ration_effect(results)[["food_g", "food_at_R_g", "ratio"]].round(3)  # R = 0.03 instead of 0.1
        food_g  food_at_R_g  ratio

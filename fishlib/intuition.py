@@ -47,7 +47,7 @@ def pid_terms(result: Result, kp: float = 0.1, ki: float = 12.0, kd: float = 0.0
     >>> from fishlib import case
     >>> from fishlib.controllers import PID
     >>> sc = case(1)
-    >>> month = sc.replace(T=sc.T[:30], DO=sc.DO[:30], UIA=sc.UIA[:30], reference=sc.reference[:30])
+    >>> month = sc.first_days(30)
     >>> terms = pid_terms(simulate(month, PID()))
     >>> terms.loc[1, ["error_g", "P", "I", "D", "u"]].round(3).tolist()  # day 2: I dominates
     [0.648, 0.065, 7.838, 0.006, 7.909]
@@ -122,7 +122,7 @@ def receding_horizon(scenario, day: int, mpc=None, mornings: int = 2) -> tuple[p
     --------
     >>> from fishlib import case
     >>> sc = case(1)
-    >>> sc = sc.replace(T=sc.T[:20], DO=sc.DO[:20], UIA=sc.UIA[:20], reference=sc.reference[:20])
+    >>> sc = sc.first_days(20)
     >>> plans, result = receding_horizon(sc, day=10)
     >>> plans.shape, int(plans["applied"].sum())  # two mornings x N = 6 steps, one applied each
     ((12, 7), 2)
@@ -161,7 +161,7 @@ def p_only_pi_pid(scenario, kp: float = 0.1, ki: float = 12.0, kd: float = 0.01)
 
     >>> from fishlib import case
     >>> sc = case(1)
-    >>> month = sc.replace(T=sc.T[:30], DO=sc.DO[:30], UIA=sc.UIA[:30], reference=sc.reference[:30])
+    >>> month = sc.first_days(30)
     >>> runs = p_only_pi_pid(month)
     >>> {label: round(r.summary["rmse_pct"], 2) for label, r in runs.items()}
     {'P only': 41.39, 'PI': 20.31, 'PID': 20.31}

@@ -198,7 +198,7 @@ def pid_intuition(variants: dict, terms):
     >>> from fishlib import case
     >>> from fishlib.intuition import p_only_pi_pid, pid_terms
     >>> sc = case(1)
-    >>> month = sc.replace(T=sc.T[:30], DO=sc.DO[:30], UIA=sc.UIA[:30], reference=sc.reference[:30])
+    >>> month = sc.first_days(30)
     >>> variants = p_only_pi_pid(month)
     >>> fig = pid_intuition(variants, pid_terms(variants["PID"]))
     >>> [a.get_title() for a in fig.axes[:3]]
@@ -241,7 +241,7 @@ def receding_horizon(plans, result, window: int = 12):
     >>> from fishlib import case
     >>> from fishlib.intuition import receding_horizon as plans_of
     >>> sc = case(1)
-    >>> sc = sc.replace(T=sc.T[:20], DO=sc.DO[:20], UIA=sc.UIA[:20], reference=sc.reference[:20])
+    >>> sc = sc.first_days(20)
     >>> fig = receding_horizon(*plans_of(sc, day=10))
     >>> [a.get_title() for a in fig.axes]
     ['Tracking error: measured and predicted', 'Rations: planned and applied']

@@ -130,14 +130,30 @@ class Scenario:
         Examples
         --------
         >>> sc = case(1)
-        >>> short = sc.replace(T=sc.T[:30], DO=sc.DO[:30], UIA=sc.UIA[:30], reference=sc.reference[:30])
-        >>> short.n_days, sc.n_days
-        (30, 336)
+        >>> sc.replace(n_fish=25).n_fish, sc.n_fish
+        (25, 10)
         """
         return dataclasses.replace(self, **changes)
 
     #: The old name of :meth:`replace`, kept as an alias for the chapters that call it.
     with_ = replace
+
+    def first_days(self, days: int) -> "Scenario":
+        """The season's first ``days`` days: water, reference and all else unchanged.
+
+        Examples
+        --------
+        >>> sc = case(1)
+        >>> month = sc.first_days(30)
+        >>> month.n_days, bool((month.UIA == sc.UIA[:30]).all()), month.n_fish
+        (30, True, 10)
+        >>> sc.first_days(337)
+        Traceback (most recent call last):
+        ...
+        ValueError: days must be an integer in [1, 336], got 337
+        """
+        d = check_int("days", days, 1, self.n_days)
+        return self.replace(T=self.T[:d], DO=self.DO[:d], UIA=self.UIA[:d], reference=self.reference[:d])
 
 
 def case_uia(number: int, days: np.ndarray, spike_day: int = SPIKE_DAY, spike_height: float | None = None,

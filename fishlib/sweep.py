@@ -110,7 +110,7 @@ def run_cell(scenario, plant: Params, setting: Setting, controller, seed: np.ran
     >>> from fishlib import case
     >>> from fishlib.controllers import BangBang
     >>> sc = case(1)
-    >>> sc = sc.replace(T=sc.T[:30], DO=sc.DO[:30], UIA=sc.UIA[:30], reference=sc.reference[:30])  # a month
+    >>> sc = sc.first_days(30)  # a month
     >>> exact = run_cell(sc, sc.params, Setting(), BangBang(), np.random.SeedSequence(0))
     >>> weighed = run_cell(sc, sc.params, Setting(measurement=Sampling()), BangBang(), np.random.SeedSequence(0))
     >>> round(exact["rmse_pct"], 3), round(weighed["rmse_pct"], 3)  # weekly samples of 5 fish track worse
@@ -243,7 +243,7 @@ def run_study(scenario, plants, controllers: dict, settings=(Setting(),), seed: 
     >>> from fishlib.controllers import BangBang
     >>> from fishlib.plants import box_plants
     >>> sc = fl.case(1)
-    >>> short = sc.replace(T=sc.T[:20], DO=sc.DO[:20], UIA=sc.UIA[:20], reference=sc.reference[:20])
+    >>> short = sc.first_days(20)
     >>> df = run_study(short, box_plants(2, seed=0), {"Bang-bang": BangBang()}, progress=False)
     >>> df[["plant", "setting", "controller", "deaths"]].values.tolist()
     [[0, 'exact', 'Bang-bang', 0], [1, 'exact', 'Bang-bang', 0]]

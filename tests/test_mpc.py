@@ -10,12 +10,6 @@ from fishlib.controllers import MPC1, MPC2, Observation
 from fishlib.controllers.mpc import SolverFailureWarning, smooth_ops
 
 
-def _short(scenario, days=60):
-    """The first ``days`` days of a scenario (keeps closed-loop tests fast)."""
-    return scenario.with_(T=scenario.T[:days], DO=scenario.DO[:days], UIA=scenario.UIA[:days],
-                          reference=scenario.reference[:days])
-
-
 def _obs(s, index, weight, alive=10):
     return Observation(day=index + 1, index=index, weight_g=weight, biomass_g=weight * alive, alive=alive,
                        T=float(s.T[index]), DO=float(s.DO[index]), UIA=float(s.UIA[index]),
@@ -97,7 +91,7 @@ def test_smooth_prediction_error_is_bounded():
 
 
 def test_solvers_agree_in_closed_loop():
-    s = _short(fl.case(3), 120)
+    s = fl.case(3).first_days(120)
     a, b = fl.simulate(s, MPC1(solver="sqpmethod")), fl.simulate(s, MPC1(solver="ipopt"))
     assert np.abs(a.trajectory.f - b.trajectory.f).max() < 1e-3
     assert a.summary["food_g"] == pytest.approx(b.summary["food_g"], rel=1e-5)
@@ -124,7 +118,7 @@ def test_mpc1_case3_deaths(n_fish, deaths):
 
 @pytest.mark.parametrize("solver, option", [("sqpmethod", "max_iter"), ("ipopt", "ipopt.max_iter")])
 def test_forced_failures_max_iter_zero(solver, option):
-    s = _short(fl.case(1), 30)
+    s = fl.case(1).first_days(30)
     with pytest.warns(SolverFailureWarning):
         r = fl.simulate(s, MPC1(solver=solver, solver_options={option: 0}))
     assert r.summary["failed_solves"] == s.n_days
@@ -156,7 +150,7 @@ def test_solver_exceptions_fall_back_to_shifted_plan(cls):
             super().setup(scenario, params)
             self.solver = _Raising(self.solver, {10, 11, 12})
 
-    s = _short(fl.case(3), 40)
+    s = fl.case(3).first_days(40)
     c = Flaky(**({"retry": False} if cls is MPC2 else {}))
     with pytest.warns(SolverFailureWarning, match="3 of 40"):
         r = fl.simulate(s, c)
@@ -183,7 +177,7 @@ def test_mpc1_fallback_uses_previous_plan():
 
 
 def test_same_inputs_same_results():
-    s = _short(fl.case(3), 90)
+    s = fl.case(3).first_days(90)
     a, b = fl.simulate(s, MPC1()), fl.simulate(s, MPC1())
     cols = ["weight_g", "f", "alive", "deaths", "status"]
     assert a.trajectory[cols].equals(b.trajectory[cols])
@@ -193,7 +187,7 @@ def test_same_inputs_same_results():
 
 @pytest.mark.parametrize("solver", ["sqpmethod", "ipopt"])
 def test_mpc2_respects_bounds_and_rate_limits(solver):
-    s = _short(fl.case(3, n_fish=10), 120)
+    s = fl.case(3, n_fish=10).first_days(120)
     c = MPC2(bounds={"T": (25.0, 33.0)}, rates={"T": 0.5}, solver=solver)
     r = fl.simulate(s, c)
     tr = r.trajectory
@@ -245,7 +239,7 @@ def test_mpc2_retries_a_failed_day_with_ipopt():
             super().setup(scenario, params)
             self.solver = _Raising(self.solver, {10, 11, 12})
 
-    s = _short(fl.case(3), 40)
+    s = fl.case(3).first_days(40)
     c = Flaky()
     r = fl.simulate(s, c)
     assert r.summary["failed_solves"] == 0
@@ -259,7 +253,7 @@ def test_mpc2_retries_a_failed_day_with_ipopt():
 @pytest.mark.parametrize("horizon, n_fish", [(15, 1), (10, 1), (15, 10)])
 def test_mpc2_long_horizons_solve_every_day_at_ipopts_optimum(horizon, n_fish):
     """Where the SQP alone failed on most days (issue 11), the retry solves every day, at IPOPT's plan."""
-    s = _short(fl.case(1, n_fish=n_fish), 40)
+    s = fl.case(1, n_fish=n_fish).first_days(40)
     r = fl.simulate(s, MPC2(horizon=horizon))
     ref = fl.simulate(s, MPC2(horizon=horizon, solver="ipopt", retry=False))
     assert r.summary["failed_solves"] == ref.summary["failed_solves"] == 0
@@ -268,7 +262,7 @@ def test_mpc2_long_horizons_solve_every_day_at_ipopts_optimum(horizon, n_fish):
 
 
 def test_more_than_one_percent_failures_warn():
-    s = _short(fl.case(1), 30)
+    s = fl.case(1).first_days(30)
     with pytest.warns(SolverFailureWarning, match="30 of 30 daily solves failed"):
         r = fl.simulate(s, MPC2(retry=False, solver_options={"max_iter": 0}))
     assert r.summary["failed_solves"] == 30
@@ -299,7 +293,7 @@ def test_mpc2_validates_retry(retry):
 
 def test_solvers_print_nothing(capfd):
     """IPOPT and CasADi write from C: capfd sees the file descriptors, not only sys.stdout."""
-    s = _short(fl.case(3, n_fish=1), 25)
+    s = fl.case(3, n_fish=1).first_days(25)
     fl.simulate(s, MPC2(horizon=15))                          # SQP fails, IPOPT retries
     fl.simulate(s, MPC2(solver="ipopt", retry=False))
     with warnings.catch_warnings():

@@ -184,7 +184,7 @@ def test_trained_agent_is_cached_by_its_settings_not_their_spelling(tmp_path, mo
 
     monkeypatch.setenv("FISHLIB_CACHE_DIR", str(tmp_path))
     c1 = fl.case(1)
-    week = c1.with_(T=c1.T[:7], DO=c1.DO[:7], UIA=c1.UIA[:7], reference=c1.reference[:7])
+    week = c1.first_days(7)
     first = trained_agent(week, episodes=8, progress=False, n_envs=2)
 
     def no_training(*args, **kwargs):

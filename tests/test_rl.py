@@ -14,11 +14,6 @@ from fishlib import rl
 from fishlib.controllers import PolicyController
 
 
-def short(sc, n_days):
-    """The first ``n_days`` days of a scenario (a short season, for autoreset tests)."""
-    return sc.with_(T=sc.T[:n_days], DO=sc.DO[:n_days], UIA=sc.UIA[:n_days], reference=sc.reference[:n_days])
-
-
 def best_water(n_fish, params=None, uia=None):
     """A season in which the fish grow fastest: T = T_opt, DO above critical, no ammonia."""
     sc = fl.case(1, n_fish=n_fish, params=params)
@@ -120,7 +115,7 @@ def test_make_with_rgb_array_warns_nothing_and_passes_the_checker():
 
 def test_make_vec_uses_the_batch_and_matches_sync_vector_env():
     """Same actions through gym's SyncVectorEnv of single envs and through the batch: identical."""
-    sc = short(fl.case(3), 5)
+    sc = fl.case(3).first_days(5)
     batch = gym.make_vec(rl.ENV_ID, num_envs=3, scenario=sc)
     sync = gym.make_vec(rl.ENV_ID, num_envs=3, vectorization_mode="sync", scenario=sc)
     assert isinstance(batch, rl.FishFeedingBatch) and batch.metadata["autoreset_mode"] == sync.metadata["autoreset_mode"]

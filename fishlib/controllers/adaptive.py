@@ -76,7 +76,7 @@ class AdaptiveMPC1(MPC1):
 
     >>> from fishlib import Params, case, simulate
     >>> sc = case(1, params=Params.calibrated())
-    >>> sc = sc.replace(T=sc.T[:31], DO=sc.DO[:31], UIA=sc.UIA[:31], reference=sc.reference[:31])
+    >>> sc = sc.first_days(31)
     >>> ctrl = AdaptiveMPC1()
     >>> r = simulate(sc, ctrl, plant=sc.params.replace(h=sc.params.h * 1.2))
     >>> ctrl.theta_history[0], round(ctrl.theta_history[-1], 3)  # from the prior towards 1.2

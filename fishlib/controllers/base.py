@@ -73,7 +73,7 @@ class Controller:
     ...     def make_step(self, obs):
     ...         return Decision(f=0.5)
     >>> sc = case(1)
-    >>> r = simulate(sc.replace(T=sc.T[:30], DO=sc.DO[:30], UIA=sc.UIA[:30], reference=sc.reference[:30]), Half())
+    >>> r = simulate(sc.first_days(30), Half())
     >>> r.controller, set(r.trajectory["f"])
     ('half', {0.5})
     """

@@ -118,7 +118,7 @@ class SolverFailureWarning(RuntimeWarning):
     >>> import warnings
     >>> from fishlib import case, simulate
     >>> sc = case(1)
-    >>> sc = sc.replace(T=sc.T[:15], DO=sc.DO[:15], UIA=sc.UIA[:15], reference=sc.reference[:15])
+    >>> sc = sc.first_days(15)
     >>> with warnings.catch_warnings(record=True) as caught:
     ...     warnings.simplefilter("always")
     ...     r = simulate(sc, MPC1(solver_options={"max_iter": 1}))
@@ -169,7 +169,7 @@ class SolveRecord:
     --------
     >>> from fishlib import case, simulate
     >>> sc = case(1)
-    >>> sc = sc.replace(T=sc.T[:15], DO=sc.DO[:15], UIA=sc.UIA[:15], reference=sc.reference[:15])
+    >>> sc = sc.first_days(15)
     >>> mpc = MPC1()
     >>> _ = simulate(sc, mpc)
     >>> first = mpc.solve_log[0]
@@ -586,7 +586,7 @@ class MPC2(_MPC):
     --------
     >>> import fishlib as fl
     >>> sc = fl.case(3)
-    >>> three = sc.replace(T=sc.T[:3], DO=sc.DO[:3], UIA=sc.UIA[:3], reference=sc.reference[:3])
+    >>> three = sc.first_days(3)
     >>> fl.simulate(three, MPC2(horizon=3)).summary["failed_solves"]
     0
     >>> MPC2(targets={"UIA": 0.0})

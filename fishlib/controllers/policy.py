@@ -35,7 +35,7 @@ class PolicyController(Controller):
     >>> from fishlib import case, simulate
     >>> from fishlib.controllers import BangBang
     >>> sc = case(1)
-    >>> month = sc.replace(T=sc.T[:30], DO=sc.DO[:30], UIA=sc.UIA[:30], reference=sc.reference[:30])
+    >>> month = sc.first_days(30)
     >>> policy = PolicyController(lambda obs: 9 if obs[0] < obs[3] else 0, name="threshold")
     >>> policy
     PolicyController(function, levels=10)

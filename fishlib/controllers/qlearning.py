@@ -193,7 +193,7 @@ def q_table_frame(agent, pop: int = -1, time: int = 0, errors=None):
     --------
     >>> import fishlib as fl
     >>> sc = fl.case(1)
-    >>> month = sc.replace(T=sc.T[:30], DO=sc.DO[:30], UIA=sc.UIA[:30], reference=sc.reference[:30])
+    >>> month = sc.first_days(30)
     >>> agent = QLearning(n_envs=8).train(month, episodes=16, seed=0, progress=False)
     >>> table = q_table_frame(agent)
     >>> table.shape, list(table.columns)  # 30 error cells, two feeding levels
@@ -233,7 +233,7 @@ def td_example(agent, result, day: int, alpha: float | None = None) -> dict:
     --------
     >>> import fishlib as fl
     >>> sc = fl.case(1)
-    >>> month = sc.replace(T=sc.T[:30], DO=sc.DO[:30], UIA=sc.UIA[:30], reference=sc.reference[:30])
+    >>> month = sc.first_days(30)
     >>> agent = QLearning(n_envs=8).train(month, episodes=16, seed=0, progress=False)
     >>> step = td_example(agent, fl.simulate(month, agent), day=5)
     >>> step["f"], round(step["reward"], 4), round(step["td_error"], 4)
@@ -290,7 +290,7 @@ class QLearning(Controller):
     --------
     >>> import fishlib as fl
     >>> sc = fl.case(1)
-    >>> month = sc.replace(T=sc.T[:30], DO=sc.DO[:30], UIA=sc.UIA[:30], reference=sc.reference[:30])
+    >>> month = sc.first_days(30)
     >>> q = QLearning(n_envs=8).train(month, episodes=16, seed=0, progress=False)
     >>> q.Q.shape  # 30 error cells x 3 population cells, 2 feeding levels
     (90, 2)
@@ -600,7 +600,7 @@ def bangbang_action_values(scenario, days, levels=(0.1, 0.9, 1.0), gamma: float 
     --------
     >>> import fishlib as fl
     >>> sc = fl.case(1)
-    >>> month = sc.replace(T=sc.T[:30], DO=sc.DO[:30], UIA=sc.UIA[:30], reference=sc.reference[:30])
+    >>> month = sc.first_days(30)
     >>> bangbang_action_values(month, [1, 20]).round(3).reset_index()  # f = 1 is worth most on both days
        day  Q(f=0.1)  Q(f=0.9)  Q(f=1)
     0    1    -0.364    -0.258  -0.247
