@@ -5,6 +5,7 @@ ours: nothing here copies them into a result.
 """
 from __future__ import annotations
 
+import functools
 from typing import Callable, Iterable, NamedTuple
 
 import numpy as np
@@ -113,7 +114,7 @@ def trained_agent(scenario, episodes: int = 4096, seed: int = 0, progress: bool 
     Examples
     --------
     >>> from fishlib import case
-    >>> week = case(1).with_(T=case(1).T[:7], DO=case(1).DO[:7], UIA=case(1).UIA[:7], reference=case(1).reference[:7])
+    >>> week = case(1).first_days(7)
     >>> trained_agent(week, episodes=4, progress=False, n_envs=2).Q.shape[1]  # two feeding levels
     2
     """
@@ -335,6 +336,9 @@ def deviations(ours: pd.DataFrame, table: int, metrics=None) -> pd.DataFrame:
 
 # --- the tables on the calibrated model (fishlib.estimation, Params.calibrated) -------------
 
+# A bisection over ~10 seasons that several chapters and every robustness check ask for;
+# Params and the returned WaterProfile are frozen, so one answer per process is safe.
+@functools.lru_cache(maxsize=8)
 def calibrated_water(params=None, rule: str = "reference"):
     """The Cases' water re-calibrated for the calibrated fish.
 
@@ -586,7 +590,8 @@ def narrow(table: pd.DataFrame, digits: int | dict = 2, sources=None, extra: dic
                                      else table[k]).tolist()
     if "n_fish" not in table and "n_fish" in table.attrs:  # Table 1: the deaths are out of this stock
         data[("", "fish")] = list(table.attrs["n_fish"])
-    devs = {_source(c)[0]: table[c].to_numpy(float) for c in table.columns if c.endswith(" dev")}
+    marks = flagged(table)  # metric -> its rows beyond FLAG_ABOVE
+    over = {_source(c)[0]: marks[c].to_numpy() for c in table.columns if c.endswith(" dev")}
     shown = {_source(c) for c in table.columns if c not in keys}
     if sources is not None and not set(sources) <= {src for _, src in shown}:
         raise ValueError(f"sources must be among {sorted({src for _, src in shown})}, got {list(sources)!r}")
@@ -603,10 +608,10 @@ def narrow(table: pd.DataFrame, digits: int | dict = 2, sources=None, extra: dic
         d = digits.get(metric, 2) if isinstance(digits, dict) else digits
         fmt[col] = (_fmt_dev if src == "dev" else
                     "{:.0f}" if metric == "deaths" else "{:." + str(d) + "f}")
-        if metric in devs:
+        if metric in over:
             show_dev = (metric, "dev") in shown and (sources is None or "dev" in sources)
             if src == ("dev" if show_dev else "ours"):
-                flag_of[col] = np.abs(devs[metric]) > FLAG_ABOVE  # inf counts, NaN (no paper value) does not
+                flag_of[col] = over[metric]
     for label, values in (extra or {}).items():
         col = (label, "ours")
         data[col] = np.asarray(list(values), float)

@@ -42,7 +42,6 @@ still produces them.
 """
 from __future__ import annotations
 
-import functools
 import time
 from pathlib import Path
 
@@ -184,26 +183,12 @@ def study_scenario(days: int | None = None):
     >>> study_scenario(days=30).n_days
     30
     """
+    from .results import calibrated_water
     from .scenarios import case
 
     params = Params.calibrated()
-    sc = case(1, n_fish=10, water=_study_water(params), params=params)
-    if days is None:
-        return sc
-    days = check_int("days", days, 1, sc.n_days)
-    return sc.replace(T=sc.T[:days], DO=sc.DO[:days], UIA=sc.UIA[:days], reference=sc.reference[:days])
-
-
-@functools.lru_cache(maxsize=4)
-def _study_water(params: Params):
-    """:func:`fishlib.results.calibrated_water` of ``params``, once per process and model.
-
-    A bisection of ~10 seasons that every :func:`study_scenario` (each :func:`check_rows`)
-    would repeat; the water is a frozen WaterProfile and Params are frozen, so sharing it is safe.
-    """
-    from .results import calibrated_water
-
-    return calibrated_water(params)
+    sc = case(1, n_fish=10, water=calibrated_water(params), params=params)
+    return sc if days is None else sc.first_days(days)
 
 
 def settings(distribution: str = "calibration") -> list[Setting]:
@@ -235,7 +220,7 @@ def train_agents(scenario, seed: int = 0, episodes: int = 4096, progress: bool =
 
     >>> from fishlib import case
     >>> sc = case(1, params=Params.calibrated())
-    >>> month = sc.replace(T=sc.T[:30], DO=sc.DO[:30], UIA=sc.UIA[:30], reference=sc.reference[:30])
+    >>> month = sc.first_days(30)
     >>> agents = train_agents(month, episodes=2, progress=False)
     >>> sorted(agents), agents["box"].Q.shape
     (['box', 'calibration', 'nominal'], (90, 2))
