@@ -20,6 +20,7 @@ and well packed:
 from __future__ import annotations
 
 import os
+from collections import Counter
 from pathlib import Path
 
 import pytest
@@ -76,20 +77,16 @@ def _groups(config) -> dict[str, tuple[str, int]]:
 @pytest.hookimpl(tryfirst=True)  # before xdist reads the marks
 def pytest_collection_modifyitems(config, items):
     same = _groups(config)
-    group_of, position, size = {}, {}, {}
+    group_of, position, kind, count = {}, {}, {}, Counter()
     for i, item in enumerate(items):
         path = item.nodeid.split("::")[0]
-        name = Path(path).name
-        if _is_cell(item):
-            group, pos = same.get(name, (Path(path).stem, 0))
-            kind = 0
-        elif path.startswith("fishlib"):
-            group, pos, kind = "doctests", 0, 2
+        if _is_cell(item):  # notebooks first, then test modules, then doctests
+            group, pos = same.get(Path(path).name, (Path(path).stem, 0))
+            kind[group] = 0
         else:
-            group, pos, kind = path, 0, 1
-        group_of[item] = group
-        position[item] = (pos, i)
-        size[group] = size.get(group, (kind, 0))[0], size.get(group, (kind, 0))[1] + 1
-    for item in items:
-        item.add_marker(pytest.mark.xdist_group(group_of[item]))
-    items.sort(key=lambda it: (size[group_of[it]][0], -size[group_of[it]][1], group_of[it], position[it]))
+            group, pos = ("doctests", 0) if path.startswith("fishlib") else (path, 0)
+            kind[group] = 2 if group == "doctests" else 1
+        group_of[item], position[item] = group, (pos, i)
+        count[group] += 1
+        item.add_marker(pytest.mark.xdist_group(group))
+    items.sort(key=lambda it: (kind[group_of[it]], -count[group_of[it]], group_of[it], position[it]))
