@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import math
 from types import SimpleNamespace
+from typing import NamedTuple
 
 import numpy as np
 
@@ -143,7 +144,44 @@ def anabolism(f, T, DO, params: Params | None = None, ops=NUMPY):
     0.23312
     """
     p = _p(params)
-    return p.h * p.rho * f * p.b * (1.0 - p.a) * tau(T, p, ops) * sigma(DO, p, ops)
+    return _psi(f, tau(T, p, ops), sigma(DO, p, ops), p)
+
+
+def _psi(f, tau_T, sigma_DO, p: Params):
+    # one expression, one order of operations, for the per-day and the precomputed factors
+    return p.h * p.rho * f * p.b * (1.0 - p.a) * tau_T * sigma_DO
+
+
+class WaterFactors(NamedTuple):
+    """A day's water factors: tau(T), sigma(DO), v(UIA), k(T) and k1(UIA) (percent a day).
+
+    Examples
+    --------
+    >>> round(float(water_factors(29.7, 8.0, 0.04, Params.for_cases()).k1), 4)  # percent a day
+    0.0378
+    """
+
+    tau: object
+    sigma: object
+    v: object
+    k: object
+    k1: object
+
+
+def water_factors(T, DO, UIA, params: Params | None = None) -> WaterFactors:
+    """The factors of Eq. 1-2 that depend on the water only (numpy; scalars or arrays).
+
+    They are constant within a day, so a batch of seasons that shares its water computes them
+    once and :func:`step_day_water` steps it from them, bit for bit as :func:`step_day`.
+
+    Examples
+    --------
+    >>> w = water_factors(33.0, 8.0, 0.0)
+    >>> float(w.tau), float(w.sigma), float(w.v), round(float(w.k), 6)
+    (1.0, 1.0, 1.0, 0.001498)
+    """
+    p = _p(params)
+    return WaterFactors(tau(T, p), sigma(DO, p), v(UIA, p), catabolism(T, p), mortality(UIA, p))
 
 
 def individual_rate(w, f, T, DO, UIA, params: Params | None = None, ops=NUMPY):
@@ -165,6 +203,12 @@ def _day_coefficients(f, T, DO, UIA, p: Params, ops):
     k = catabolism(T, p, ops)
     mort = None if p.mortality_term == "deaths" else mortality(UIA, p, ops) / 100.0
     return psi_v, k, mort
+
+
+def _coefficients(f, w: WaterFactors, p: Params):
+    """:func:`_day_coefficients` from the day's water factors (the same operations)."""
+    mort = None if p.mortality_term == "deaths" else w.k1 / 100.0
+    return _psi(f, w.tau, w.sigma, p) * w.v, w.k, mort
 
 
 def _biomass_rate(xi, n_alive, coeffs, p: Params, ops, stocking):
@@ -220,8 +264,12 @@ def daily_deaths(n_alive, UIA, params: Params | None = None, carry=0.0):
     [0, 1]
     """
     p = _p(params)
+    return _deaths(n_alive, mortality(UIA, p), p, carry)
+
+
+def _deaths(n_alive, k1, p: Params, carry):
     n_alive = np.asarray(n_alive)
-    expected = n_alive * mortality(UIA, p) / 100.0
+    expected = n_alive * k1 / 100.0
     if p.deaths_rule == "accumulate":
         expected = expected + carry
     # the 1e-9 keeps a sum that is a whole number in exact arithmetic from flooring one lower
@@ -290,8 +338,12 @@ def step_biomass(xi, n_alive, f, T, DO, UIA, params: Params | None = None, ops=N
     else:
         # numeric: the water and the ration are constant within the day, so their factors are
         # computed once, the same floating-point operations as per stage, bit for bit
-        coeffs = _day_coefficients(f, T, DO, UIA, p, ops)
-        rate = lambda x: _biomass_rate(x, n_alive, coeffs, p, ops, 0.0)  # noqa: E731
+        return _step_numeric(xi, n_alive, _day_coefficients(f, T, DO, UIA, p, ops), p, substeps, ops)
+    return ops.fmax(rk4(rate, xi, 1.0, substeps), 0.0)
+
+
+def _step_numeric(xi, n_alive, coeffs, p: Params, substeps, ops=NUMPY):
+    rate = lambda x: _biomass_rate(x, n_alive, coeffs, p, ops, 0.0)  # noqa: E731
     return ops.fmax(rk4(rate, xi, 1.0, substeps), 0.0)
 
 
@@ -314,10 +366,30 @@ def step_day(xi, n_alive, f, T, DO, UIA, params: Params | None = None, substeps=
     (66.126, 10, 0, 0.0)
     """
     p = _p(params)
+    return step_day_water(xi, n_alive, f, water_factors(T, DO, UIA, p), p, substeps, carry=carry)
+
+
+def step_day_water(xi, n_alive, f, water: WaterFactors, params: Params | None = None, substeps=SUBSTEPS, *,
+                   carry):
+    """:func:`step_day` from the day's :func:`water_factors` (numpy; each factor a scalar or an array).
+
+    The water's factors are the only transcendental functions of the water, so seasons that
+    share the water, or batches that gather each season's factors from a table computed once,
+    step bit for bit as :func:`step_day` does from T, DO and UIA.
+
+    Examples
+    --------
+    >>> p = Params.for_cases()
+    >>> a = step_day(62.4, 10, 1.0, 29.7, 8.0, 0.04, p, carry=0.0)
+    >>> b = step_day_water(62.4, 10, 1.0, water_factors(29.7, 8.0, 0.04, p), p, carry=0.0)
+    >>> a == b
+    True
+    """
+    p = _p(params)
     with np.errstate(over="ignore", invalid="ignore"):
-        xi_new = step_biomass(xi, n_alive, f, T, DO, UIA, p, NUMPY, substeps)
+        xi_new = _step_numeric(xi, n_alive, _coefficients(f, water, p), p, substeps)
     check_finite("biomass", xi_new)
-    deaths, carry = daily_deaths(n_alive, UIA, p, carry)
+    deaths, carry = _deaths(n_alive, water.k1, p, carry)
     starved = xi_new <= 0.0   # the starvation rule
     if np.any(starved):
         deaths = np.where(starved, n_alive, deaths).astype(np.asarray(deaths).dtype)
