@@ -191,3 +191,141 @@ def test_default_agent_is_no_worse_than_bang_bang_in_reward():
     q, bb = fl.simulate(sc, ql), fl.simulate(sc, fl.controllers.BangBang())
     assert mean_reward(q) >= mean_reward(bb) * (1 + 1e-3)  # rewards are negative
     assert q.summary["rmse_pct"] <= bb.summary["rmse_pct"] + 0.05
+
+
+# --- several agents in one lock-step (train_together) ------------------------------------------
+
+def _train_alone_reference(agent, scenario, episodes, seed, params=None, plant_sampler=None):
+    """The trainer as it was before agents trained together: one agent, the Gymnasium batch plant.
+
+    An independent second computation (its own loop, its own TD update on np.bincount, the
+    environment's ``advance``) that train_together must reproduce bit for bit.
+    """
+    from fishlib.controllers.qlearning import stack_params
+
+    grid = Grid(**agent.grid_config, n_days=scenario.n_days)
+    n_a = agent.levels.size
+    Q = np.zeros((grid.n_states, n_a))
+    rng, plant_rng = np.random.default_rng(seed), np.random.default_rng([seed, 1])
+    ref, n_fish, n_days = scenario.reference, float(scenario.n_fish), scenario.n_days
+    done_eps, steps, returns = 0, 0, []
+    while done_eps < episodes:
+        B = min(agent.n_envs, episodes - done_eps)
+        eps = np.full(B, agent.epsilon(done_eps, episodes))
+        eps[0] = 0.0
+        alpha = agent.alpha + (agent.alpha_end - agent.alpha) * done_eps / episodes
+        plant = rl.FishFeedingBatch(scenario, B, agent.levels, agent.lam, params)
+        if plant_sampler is not None:
+            plant.params = stack_params(plant_sampler(plant_rng, B), B)
+        ret = np.zeros(B)
+        s = grid.index((plant.weight - ref[0]) / ref[0], plant.alive / n_fish, 0)
+        running = np.ones(B, dtype=bool)
+        for i in range(n_days):
+            e = (plant.weight - ref[i]) / ref[i]
+            explore = rng.random(B) < eps
+            a = np.where(explore, rng.integers(0, n_a, size=B), Q[s].argmax(axis=1))
+            r, done = plant.advance(a)
+            ret += r
+            steps += int(running.sum())
+            if i + 1 < n_days:
+                e_next = (plant.weight - ref[i + 1]) / ref[i + 1]
+                s_next = grid.index(e_next, plant.alive / n_fish, i + 1)
+            else:
+                e_next, s_next = np.zeros(B), s
+            if agent.shaping:
+                e_next = np.where(done, 0.0, e_next)
+                r = r + (e * e - agent.gamma * e_next * e_next) * (1.0 / (1.0 - agent.gamma))
+            idx = np.flatnonzero(running)
+            td = r[idx] + agent.gamma * np.where(done[idx], 0.0, Q[s_next[idx]].max(axis=1)) - Q[s[idx], a[idx]]
+            flat = s[idx] * n_a + a[idx]
+            sums, counts = np.bincount(flat, td, Q.size), np.bincount(flat, minlength=Q.size)
+            hit = np.flatnonzero(counts)
+            Q.reshape(-1)[hit] += alpha * (sums[hit] / counts[hit])
+            running &= ~done
+            s = s_next
+            if not running.any():
+                break
+        done_eps += B
+        returns.append(ret.mean())
+    return Q, steps, np.array(returns)
+
+
+def _lockstep_jobs():
+    from fishlib import Params
+    from fishlib import robustness as rb
+    from fishlib.controllers.qlearning import Job
+
+    c1, c3 = fl.case(1).first_days(60), fl.case(3, n_fish=25).first_days(60)
+    return [
+        Job(QLearning(n_envs=16), c1, 48, 0),
+        Job(QLearning(n_envs=16, grid="uniform", gamma=0.5), c3, 40, 1),         # a smaller last round
+        Job(QLearning(n_envs=8, n_time=6, shaping=True), c1, 32, 2),
+        Job(QLearning(n_envs=8, feed_levels=rl.DEFAULT_LEVELS), c3, 24, 0),      # ten levels
+        Job(QLearning(n_envs=8, feed_levels=rl.DEFAULT_LEVELS, lam=0.01), c1, 16, 4),
+        Job(QLearning(n_envs=8), fl.case(3, level=1.5).first_days(60), 24, 0),   # every fish dies
+        Job(QLearning(n_envs=8), c1.first_days(30), 16, 0),                      # a shorter season
+        Job(QLearning(n_envs=8), c1, 16, 0, Params.for_cases(deaths_rule="accumulate")),
+        Job(QLearning(n_envs=8), c1, 16, 5, None, rb.plant_sampler("box")),      # domain randomisation
+    ]
+
+
+def test_train_together_is_each_agent_alone_bit_for_bit():
+    from fishlib.controllers.qlearning import train_together
+
+    jobs = _lockstep_jobs()
+    together = train_together(jobs, progress=False)
+    for job, agent in zip(jobs, together):
+        Q, steps, returns = _train_alone_reference(job.agent, job.scenario, job.episodes, job.seed, job.params,
+                                                   job.plant_sampler)
+        assert np.array_equal(agent.Q, Q), job
+        assert agent.env_steps == steps
+        assert np.array_equal(agent.history.mean_return.to_numpy(), returns)
+    dead = together[5]
+    assert dead.env_steps < 24 * 60          # its seasons ended early: the break path ran
+    assert together[3].Q.shape[1] == 10 and together[0].Q.shape[1] == 2
+
+
+def test_train_is_train_together_of_one():
+    from fishlib.controllers.qlearning import train_together
+
+    together = train_together(_lockstep_jobs()[:4], progress=False)
+    for job, agent in zip(_lockstep_jobs()[:4], together):
+        alone = job.agent.train(job.scenario, episodes=job.episodes, seed=job.seed, progress=False)
+        assert np.array_equal(alone.Q, agent.Q)
+        assert alone.history.equals(agent.history) and alone.env_steps == agent.env_steps
+
+
+def test_train_together_rejects_bad_jobs():
+    from fishlib.controllers.qlearning import Job, train_together
+
+    sc = fl.case(1).first_days(10)
+    with pytest.raises(ValueError, match="agent"):
+        train_together([Job("not an agent", sc)], progress=False)
+    with pytest.raises(ValueError, match="episodes"):
+        train_together([Job(QLearning(), sc, 0)], progress=False)
+    with pytest.raises(ValueError, match="plant_sampler"):
+        train_together([Job(QLearning(), sc, 4, 0, None, 3)], progress=False)
+
+
+@pytest.mark.parametrize("n_cols", [1, 2, 3, 10])
+def test_row_max_is_numpys(n_cols):
+    from fishlib.controllers.qlearning import row_max
+
+    X = np.random.default_rng(n_cols).integers(-3, 3, size=(500, n_cols)).astype(float)  # many ties
+    assert np.array_equal(row_max(X), X.max(axis=1))
+
+
+def test_td_update_per_cell_alpha_and_per_entry_gamma_match_scalars():
+    rng = np.random.default_rng(0)
+    s, a = rng.integers(0, 20, 64), rng.integers(0, 2, 64)
+    r, s_next, done = -rng.random(64), rng.integers(0, 20, 64), rng.random(64) < 0.1
+    Q1, Q2 = -rng.random((20, 2)), None
+    Q2 = Q1.copy()
+    td_update(Q1, s, a, r, s_next, done, 0.3, 0.9)
+    td_update(Q2, s, a, r, s_next, done, np.full((20, 2), 0.3), np.full(64, 0.9))
+    assert np.array_equal(Q1, Q2)
+    big = np.zeros((2000, 2))   # the np.unique branch (a large stacked table) against the bincount one
+    small_q = np.zeros((20, 2))
+    td_update(big, s, a, r, s_next, done, 0.3, 0.9)
+    td_update(small_q, s, a, r, s_next, done, 0.3, 0.9)
+    assert np.array_equal(big[:20], small_q) and not big[20:].any()

@@ -49,6 +49,7 @@ from __future__ import annotations
 
 import time
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
@@ -144,14 +145,29 @@ def stack_params(plants, n: int):
     return SimpleNamespace(**out)
 
 
-def td_update(Q: np.ndarray, s, a, r, s_next, done, alpha: float, gamma: float) -> None:
+def row_max(X: np.ndarray) -> np.ndarray:
+    """``X.max(axis=1)``, column by column: numpy reduces a short last axis slowly.
+
+    Examples
+    --------
+    >>> row_max(np.array([[1.0, 3.0], [2.0, -1.0]])).tolist()
+    [3.0, 2.0]
+    """
+    out = X[:, 0].copy()
+    for c in range(1, X.shape[1]):
+        np.maximum(out, X[:, c], out=out)
+    return out
+
+
+def td_update(Q: np.ndarray, s, a, r, s_next, done, alpha, gamma) -> None:
     """In place: Q[s,a] += alpha * (mean TD error of the batch entries at (s,a)).
 
     ``Q`` has shape (n_states, n_actions); ``s, a, r, s_next, done`` are equal-length arrays
     (one entry per season). TD error = r + gamma max_a' Q[s', a'] (0 if done) - Q[s, a], all
     read from ``Q`` before the update: one update towards the batch's mean target, so the
     result does not depend on the order of the seasons. With one entry per (s, a) it is
-    Watkins' update exactly.
+    Watkins' update exactly. ``alpha`` is a number or one per cell of ``Q`` (its shape),
+    ``gamma`` a number or one per entry: :func:`train_together` stacks several agents' tables.
 
     Examples
     --------
@@ -161,13 +177,19 @@ def td_update(Q: np.ndarray, s, a, r, s_next, done, alpha: float, gamma: float) 
     [[0.0, -0.5], [0.0, 0.0]]
     """
     n_a = Q.shape[1]
-    future = np.where(done, 0.0, Q[s_next].max(axis=1))
+    future = np.where(done, 0.0, row_max(Q[s_next]))
     td = r + gamma * future - Q[s, a]
     flat = s * n_a + a
-    sums = np.bincount(flat, weights=td, minlength=Q.size)
-    counts = np.bincount(flat, minlength=Q.size)
-    hit = np.flatnonzero(counts)
-    Q.reshape(-1)[hit] += alpha * (sums[hit] / counts[hit])
+    if Q.size <= 8 * flat.size:
+        sums = np.bincount(flat, weights=td, minlength=Q.size)
+        counts = np.bincount(flat, minlength=Q.size)
+        hit = np.flatnonzero(counts)
+        sums, counts = sums[hit], counts[hit]
+    else:  # a large (stacked) table: bin the visited cells only, the same sums in the same order
+        hit, inverse = np.unique(flat, return_inverse=True)
+        sums, counts = np.bincount(inverse, weights=td), np.bincount(inverse)
+    step = alpha if np.ndim(alpha) == 0 else np.asarray(alpha).reshape(-1)[hit]
+    Q.reshape(-1)[hit] += step * (sums / counts)
 
 
 
@@ -344,92 +366,16 @@ class QLearning(Controller):
 
         Episodes run in rounds of ``n_envs`` seasons in lock-step (the last round may be
         smaller). Everything random comes from ``np.random.default_rng(seed)``: the same
-        seed gives the same table, bit for bit.
+        seed gives the same table, bit for bit. :func:`train_together` trains several agents
+        in one lock-step, each to the table it learns here.
 
         ``plant_sampler`` (domain randomisation, issue 9): a callable ``(rng, n) -> n Params``;
         every episode then runs on its own plant, drawn with a generator of its own
         (``default_rng([seed, 1])``, so the exploration draws are those of the plain training).
         None (default) trains on ``params`` (or the scenario's) as before.
         """
-        from ..progress import tqdm
-        from ..rl import FishFeedingBatch
-        from ..scenarios import Scenario
-
-        check_instance("scenario", scenario, Scenario, "a fishlib Scenario")
-        episodes = check_int("episodes", episodes, 1)
-        seed = check_seed("seed", seed)
-        grid = Grid(**self.grid_config, n_days=scenario.n_days)
-        n_a = self.levels.size
-        Q = np.zeros((grid.n_states, n_a))
-        rng = np.random.default_rng(seed)
-        if plant_sampler is not None and not callable(plant_sampler):
-            raise ValueError(f"plant_sampler must be None or a callable (rng, n) -> n Params, got {plant_sampler!r}")
-        plant_rng = np.random.default_rng([seed, 1])
-        n_fish = float(scenario.n_fish)
-        ref = scenario.reference
-        rows = []
-        t0 = time.perf_counter()
-        steps = 0
-        done_eps = 0
-        bar = tqdm(total=episodes, desc=f"Q-learning {scenario.name}", unit="episode", disable=not progress)
-        while done_eps < episodes:
-            B = min(self.n_envs, episodes - done_eps)
-            eps = self.epsilon(done_eps, episodes)
-            # The learning rate decays linearly to alpha_end so that the greedy policy settles.
-            alpha = self.alpha + (self.alpha_end - self.alpha) * done_eps / episodes
-            eps_row = np.full(B, eps)
-            eps_row[0] = 0.0  # season 0 of the round is greedy: the learning curve
-            greedy_before = Q.argmax(axis=1)
-            plant = FishFeedingBatch(scenario, B, self.levels, self.lam, params)
-            if plant_sampler is not None:   # one plant per season of the round (vectorised Params)
-                plant.params = stack_params(plant_sampler(plant_rng, B), B)
-            ret = np.zeros(B)
-            sq = np.zeros(B)
-            s = grid.index((plant.weight - ref[0]) / ref[0], plant.alive / n_fish, 0)
-            running = np.ones(B, dtype=bool)
-            n_days = scenario.n_days
-            for i in range(n_days):
-                e = (plant.weight - ref[i]) / ref[i]
-                sq += e * e
-                explore = rng.random(B) < eps_row
-                a = np.where(explore, rng.integers(0, n_a, size=B), Q[s].argmax(axis=1))
-                r, done = plant.advance(a)
-                ret += r
-                steps += int(running.sum())
-                if i + 1 < n_days:
-                    e_next = (plant.weight - ref[i + 1]) / ref[i + 1]
-                    s_next = grid.index(e_next, plant.alive / n_fish, i + 1)
-                else:
-                    e_next = np.zeros(B)  # potential of the terminal state is 0
-                    s_next = s
-                r_learn = r
-                if self.shaping:
-                    # Potential-based shaping, Phi(e) = -e**2 / (1 - gamma) on the exact error;
-                    # Phi = 0 at a terminal state, as policy invariance needs.
-                    e_next = np.where(done, 0.0, e_next)
-                    r_learn = r + (e * e - self.gamma * e_next * e_next) * self._phi_scale
-                # Seasons whose fish died out earlier take no further part in learning.
-                idx = np.flatnonzero(running)
-                td_update(Q, s[idx], a[idx], r_learn[idx], s_next[idx], done[idx], alpha, self.gamma)
-                running &= ~done
-                s = s_next
-                if not running.any():
-                    break
-            changed = int(np.count_nonzero(Q.argmax(axis=1) != greedy_before))
-            rmse = 100.0 * np.sqrt(sq / n_days)
-            done_eps += B
-            rows.append(dict(episodes=done_eps, epsilon=eps, alpha=alpha, mean_return=float(ret.mean()),
-                             mean_rmse_pct=float(rmse.mean()), greedy_return=float(ret[0]),
-                             greedy_rmse_pct=float(rmse[0]), policy_error=changed))
-            bar.update(B)
-        bar.close()
-        import pandas as pd
-
-        self.Q, self.grid = Q, grid
-        self.history = pd.DataFrame(rows)
-        self.train_time_s = time.perf_counter() - t0
-        self.env_steps = steps
-        self.trained_on = scenario.name
+        train_together([Job(self, scenario, episodes, seed, params, plant_sampler)], progress=progress,
+                       desc=f"Q-learning {getattr(scenario, 'name', '')}")
         return self
 
     # -- the controller contract ----------------------------------------------------------
@@ -586,6 +532,223 @@ class QLearning(Controller):
                 f"alpha={self.alpha}, gamma={self.gamma}, lam={self.lam}, n_envs={self.n_envs})")
 
 
+class Job(NamedTuple):
+    """One training of :func:`train_together`: the arguments of :meth:`QLearning.train`.
+
+    Examples
+    --------
+    >>> import fishlib as fl
+    >>> job = Job(QLearning(), fl.case(1), episodes=16)
+    >>> job.seed, job.params is None
+    (0, True)
+    """
+
+    agent: "QLearning"
+    scenario: object
+    episodes: int = 4096
+    seed: int = 0
+    params: object = None
+    plant_sampler: object = None
+
+
+def train_together(jobs, progress: bool = True, desc: str = "Q-learning") -> list:
+    """Train the agents of ``jobs`` in one lock-step; each learns the table it learns alone.
+
+    A training is a loop over days whose every step is a handful of numpy calls on
+    ``n_envs`` seasons, so its cost is the calls, not the arithmetic. Agents that share the
+    plant's parameters and the season's length therefore step together: one call integrates
+    the seasons of all of them, one :func:`td_update` updates all their tables (stacked, each
+    in its own rows), and each agent keeps its own random generator, schedules, grid and
+    feeding levels. The water's factors come from per-scenario tables computed with the same
+    scalar calls as a lone training, so every agent's table, history and step count are
+    those of ``job.agent.train(...)``, bit for bit (tests check it). A job with a
+    ``plant_sampler`` trains on its own (its plants are drawn per round).
+
+    ``train_time_s`` of each agent is the wall time of the lock-step it was trained in.
+    Returns the agents, in the order of ``jobs``.
+
+    Examples
+    --------
+    >>> import fishlib as fl
+    >>> month = fl.case(1).first_days(30)
+    >>> jobs = [Job(QLearning(n_envs=8), month, 16), Job(QLearning(n_envs=8, gamma=0.5), month, 16)]
+    >>> a, b = train_together(jobs, progress=False)
+    >>> alone = QLearning(n_envs=8, gamma=0.5).train(month, episodes=16, progress=False)
+    >>> bool((b.Q == alone.Q).all())
+    True
+    """
+    from ..progress import tqdm
+    from ..scenarios import Scenario
+
+    jobs = [Job(*j) for j in jobs]
+    groups: dict = {}
+    for k, j in enumerate(jobs):
+        check_instance("agent", j.agent, QLearning, "a fishlib QLearning")
+        check_instance("scenario", j.scenario, Scenario, "a fishlib Scenario")
+        if j.plant_sampler is not None and not callable(j.plant_sampler):
+            raise ValueError(f"plant_sampler must be None or a callable (rng, n) -> n Params, "
+                             f"got {j.plant_sampler!r}")
+        p = j.scenario.params if j.params is None else j.params
+        jobs[k] = j._replace(episodes=check_int("episodes", j.episodes, 1), seed=check_seed("seed", j.seed),
+                             params=p)
+        key = ("alone", k) if j.plant_sampler is not None else (j.scenario.n_days, p)
+        groups.setdefault(key, []).append(jobs[k])
+    bar = tqdm(total=sum(j.episodes for j in jobs), desc=desc, unit="episode", disable=not progress)
+    for group in groups.values():
+        _train_lockstep(group, bar)
+    bar.close()
+    return [j.agent for j in jobs]
+
+
+def _train_lockstep(jobs, bar) -> None:
+    """The training loop of :func:`train_together`, for jobs of one plant and one season length."""
+    import pandas as pd
+
+    from ..model import WaterFactors, step_day_water, water_factors
+    from ..rl import reward
+
+    K, n_days = len(jobs), jobs[0].scenario.n_days
+    agents, scenarios = [j.agent for j in jobs], [j.scenario for j in jobs]
+    grids = [Grid(**a.grid_config, n_days=n_days) for a in agents]
+    n_a = np.array([a.levels.size for a in agents])
+    n_s = np.array([g.n_states for g in grids])
+    s_off = np.concatenate([[0], np.cumsum(n_s)[:-1]])
+    lv_off = np.concatenate([[0], np.cumsum(n_a)[:-1]])
+    levels = np.concatenate([a.levels for a in agents])
+    # the agents' tables stacked, each in its own rows; -inf pads an agent with fewer actions
+    # (never the greatest, so argmax and max see only its own actions)
+    Q = np.where(np.arange(n_a.max()) < np.repeat(n_a, n_s)[:, None], 0.0, -np.inf)
+    cell_job = np.repeat(np.arange(K), n_s * Q.shape[1])
+    rngs = [np.random.default_rng(j.seed) for j in jobs]
+    sampler, p = jobs[0].plant_sampler, jobs[0].params
+    plant_rng = np.random.default_rng([jobs[0].seed, 1])
+    T, DO, UIA = (scenarios[0].T.tolist(), scenarios[0].DO.tolist(), scenarios[0].UIA.tolist())
+    if sampler is None:
+        # each scenario's water factors by day, from Python floats as a lone season computes them
+        W = np.array([[water_factors(*x, p) for x in zip(s.T.tolist(), s.DO.tolist(), s.UIA.tolist())]
+                      for s in scenarios]).transpose(1, 2, 0)   # (day, factor, job)
+    # the reference of each morning, the last day's again for the morning after the season
+    ref = np.array([np.append(s.reference, s.reference[-1]) for s in scenarios]).T
+    time_cell = np.array([np.searchsorted(g.time_edges, np.arange(n_days), side="right") for g in grids]).T
+    err_key = [(g.kind, g.n_error, g.error_range, g.power) for g in grids]
+    pop_edges, n_pop = grids[0].pop_edges, grids[0].n_pop
+    episodes = np.array([j.episodes for j in jobs])
+    done_eps, steps = np.zeros(K, dtype=np.int64), np.zeros(K, dtype=np.int64)
+    rows = [[] for _ in range(K)]
+    t0 = time.perf_counter()
+    while (done_eps < episodes).any():
+        on = np.flatnonzero(done_eps < episodes)
+        B = np.array([min(agents[k].n_envs, episodes[k] - done_eps[k]) for k in on])
+        start = np.concatenate([[0], np.cumsum(B)[:-1]])
+        sl = [slice(a, a + b) for a, b in zip(start, B)]
+        job, N = np.repeat(on, B), int(B.sum())   # the job of each season of the round
+
+        def per_season(values):
+            return np.repeat(np.asarray(values)[on], B)
+
+        eps = [agents[k].epsilon(done_eps[k], episodes[k]) for k in on]
+        # the learning rate decays linearly to alpha_end so that the greedy policy settles
+        alpha = [agents[k].alpha + (agents[k].alpha_end - agents[k].alpha) * done_eps[k] / episodes[k] for k in on]
+        eps_env = np.repeat(eps, B)
+        eps_env[start] = 0.0   # season 0 of each round is greedy: the learning curve
+        alpha_job = np.zeros(K)
+        alpha_job[on] = alpha
+        alpha_cell = alpha_job[cell_job]
+        gamma = per_season([a.gamma for a in agents])
+        lam = per_season([a.lam for a in agents])
+        shaping = per_season([a.shaping for a in agents])
+        phi = per_season([a._phi_scale for a in agents])
+        n_fish = per_season([float(s.n_fish) for s in scenarios])
+        n_time = per_season([g.n_time for g in grids])
+        base, lv_base = per_season(s_off), per_season(lv_off)
+        by_grid: dict = {}
+        for k in on:
+            by_grid.setdefault(err_key[k], []).append(k)
+        err_sel = [(grids[m[0]].error_edges, np.isin(job, m)) for m in by_grid.values()]
+
+        def index(e, alive_frac, i):
+            if len(err_sel) == 1:
+                ie = np.searchsorted(err_sel[0][0], e, side="right")
+            else:
+                ie = np.empty(N, dtype=np.int64)
+                for edges, sel in err_sel:
+                    ie[sel] = np.searchsorted(edges, e[sel], side="right")
+            ip = np.searchsorted(pop_edges, alive_frac, side="right")
+            return base + (ie * n_pop + ip) * n_time + time_cell[i][job]
+
+        if sampler is not None:   # one plant per season of the round (vectorised Params)
+            p = stack_params(sampler(plant_rng, N), N)
+        greedy_before = Q.argmax(axis=1)
+        biomass = per_season([s.w0 * s.n_fish for s in scenarios])
+        alive = per_season([int(s.n_fish) for s in scenarios]).astype(np.int64)
+        weight, carry = per_season([s.w0 for s in scenarios]).astype(float), np.zeros(N)
+        ret, sq, ran = np.zeros(N), np.zeros(N), np.zeros(N, dtype=np.int64)
+        e = (weight - ref[0][job]) / ref[0][job]
+        s = index(e, alive / n_fish, 0)
+        running = np.ones(N, dtype=bool)
+        live, stepping = list(range(on.size)), None   # the jobs still stepping (None: all)
+        u, pick = np.empty(N), np.empty(N, dtype=np.int64)
+        for i in range(n_days):
+            for m in live:
+                k = on[m]
+                rngs[k].random(out=u[sl[m]])
+                pick[sl[m]] = rngs[k].integers(0, int(n_a[k]), size=int(B[m]))
+            sq += e * e if stepping is None else np.where(stepping, e * e, 0.0)
+            a = np.where(u < eps_env, pick, Q[s].argmax(axis=1))
+            f = levels[lv_base + a]
+            living = alive > 0
+            water = WaterFactors(*W[i][:, job]) if sampler is None else water_factors(T[i], DO[i], UIA[i], p)
+            biomass, alive, _, carry = step_day_water(biomass, alive, f, water, p, carry=carry)
+            weight = np.divide(biomass, alive, out=np.zeros_like(biomass), where=alive > 0)
+            ref_next = ref[i + 1][job]
+            r = np.where(living, reward(weight, ref_next, f, lam), 0.0)
+            last = i + 1 >= n_days
+            done = (alive == 0) | last
+            ret += r
+            ran += running
+            if not last:
+                e_next = (weight - ref_next) / ref_next
+                s_next = index(e_next, alive / n_fish, i + 1)
+            else:
+                e_next = np.zeros(N)  # potential of the terminal state is 0
+                s_next = s
+            r_learn = r
+            if shaping.any():
+                # potential-based shaping, Phi(e) = -e**2 / (1 - gamma) on the exact error;
+                # Phi = 0 at a terminal state, as policy invariance needs
+                e_end = np.where(done, 0.0, e_next)
+                r_learn = np.where(shaping, r + (e * e - gamma * e_end * e_end) * phi, r)
+            # seasons whose fish died out earlier take no further part in learning
+            if running.all():
+                td_update(Q, s, a, r_learn, s_next, done, alpha_cell, gamma)
+            else:
+                idx = np.flatnonzero(running)
+                td_update(Q, s[idx], a[idx], r_learn[idx], s_next[idx], done[idx], alpha_cell, gamma[idx])
+            running &= ~done
+            s, e = s_next, e_next
+            going = np.logical_or.reduceat(running, start)
+            if not going[live].all():   # a job whose seasons all ended stops, as a lone training breaks
+                live = [m for m in live if going[m]]
+                if not live:
+                    break
+                stepping = np.repeat(going, B)
+        greedy = Q.argmax(axis=1)
+        rmse = 100.0 * np.sqrt(sq / n_days)
+        for m, k in enumerate(on):
+            rs, es = slice(s_off[k], s_off[k] + n_s[k]), sl[m]
+            done_eps[k] += B[m]
+            steps[k] += ran[es].sum()
+            rows[k].append(dict(episodes=int(done_eps[k]), epsilon=eps[m], alpha=alpha[m],
+                                mean_return=float(ret[es].mean()), mean_rmse_pct=float(rmse[es].mean()),
+                                greedy_return=float(ret[es][0]), greedy_rmse_pct=float(rmse[es][0]),
+                                policy_error=int(np.count_nonzero(greedy[rs] != greedy_before[rs]))))
+            bar.update(int(B[m]))
+    seconds = time.perf_counter() - t0
+    for k, (a, s) in enumerate(zip(agents, scenarios)):
+        a.Q = Q[s_off[k]:s_off[k] + n_s[k], :n_a[k]].copy()
+        a.grid, a.history, a.train_time_s = grids[k], pd.DataFrame(rows[k]), seconds
+        a.env_steps, a.trained_on = int(steps[k]), s.name
+
 def bangbang_action_values(scenario, days, levels=(0.1, 0.9, 1.0), gamma: float = 0.9, lam: float | None = None,
                            params=None):
     """Q(s_d, f) under a bang-bang continuation: the value of one day's feeding level.
@@ -608,8 +771,8 @@ def bangbang_action_values(scenario, days, levels=(0.1, 0.9, 1.0), gamma: float 
     """
     import pandas as pd
 
-    from .. import model
     from ..params import Params
+    from ..plants import step_day_scalar
     from ..rl import DEFAULT_LAM, check_lam, check_levels, reward
 
     lam = check_lam(DEFAULT_LAM if lam is None else lam)
@@ -618,12 +781,14 @@ def bangbang_action_values(scenario, days, levels=(0.1, 0.9, 1.0), gamma: float 
     p = scenario.params if params is None else params
     p = Params.for_cases() if p is None else p
     ref, n_days = scenario.reference, scenario.n_days
+    T, DO, UIA = scenario.T.tolist(), scenario.DO.tolist(), scenario.UIA.tolist()
     days = [check_int("days", int(d), 1, n_days) for d in days]
 
     def step(xi, n, carry, f, i):
         # the carry of fractional deaths (Params.deaths_rule "accumulate"; always 0 under "floor")
-        xi, n, _, carry = model.step_day(xi, n, f, scenario.T[i], scenario.DO[i], scenario.UIA[i], p, carry=carry)
-        return float(xi), int(n), float(carry)
+        # step_day_scalar: model.step_day bit for bit, on Python floats
+        xi, n, _, carry = step_day_scalar(xi, n, f, T[i], DO[i], UIA[i], p, carry)
+        return xi, n, carry
 
     def value_from(xi, n, carry, i, f_first):
         total, disc = 0.0, 1.0
