@@ -279,7 +279,7 @@ def deaths_rule_tables(qlearning: bool = True, episodes: int = 4096, seed: int =
     (Table 1), suffixed ``_floor`` and ``_accumulate``.
     """
     from .progress import tqdm
-    from .results import TABLE2_RUNS, default_controllers, trained_agent
+    from .results import TABLE2_RUNS, default_controllers, trained_agents
     from .studies import sensitivity_runs
 
     rows = {}
@@ -304,11 +304,18 @@ def deaths_rule_tables(qlearning: bool = True, episodes: int = 4096, seed: int =
             starved = starved_fish(alive[:-1], alive[:-1] - alive[1:], np.broadcast_to(u["UIA"], alive[:-1].shape), p1)
             put((1, name, "open loop", 10), rule, deaths=10 - int(alive[-1]), starved=starved,
                 weight_g=float(w[-1] * alive[-1]))
-        for table, c, n, label, make in tqdm(jobs, desc=f"Tables 2-3 ({rule})", disable=not progress, leave=False):
+        p = Params.for_cases(deaths_rule=rule)
+
+        def scenario(c, n):
             spike = {} if c != 3 or rule == "floor" else {"spike_height": model.uia_for_mortality(ACCUMULATE_SPIKE_K1)}
-            p = Params.for_cases(deaths_rule=rule)
-            sc = case(c, n_fish=n, params=p, **spike)
-            ctrl = trained_agent(sc, episodes, seed, progress=False) if make is None else make()
+            return case(c, n_fish=n, params=p, **spike)
+
+        learned = [(c, n) for _, c, n, _, make in jobs if make is None]   # trained together
+        agents = dict(zip(learned, trained_agents([(scenario(c, n), episodes, seed, {}) for c, n in learned],
+                                                  progress=False)))
+        for table, c, n, label, make in tqdm(jobs, desc=f"Tables 2-3 ({rule})", disable=not progress, leave=False):
+            sc = scenario(c, n)
+            ctrl = agents[c, n] if make is None else make()
             r = simulate(sc, ctrl)
             s, t = r.summary, r.trajectory
             put((table, f"Case {c}", label, n), rule, deaths=s["deaths"],

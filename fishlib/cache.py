@@ -16,6 +16,7 @@ This module imports nothing from fishlib, so it can run as a script before fishl
 """
 from __future__ import annotations
 
+import copy
 import dataclasses
 import hashlib
 import os
@@ -114,6 +115,12 @@ def key(name: str, config: dict[str, Any]) -> str:
     return h.hexdigest()
 
 
+def _config_digest(name: str, config: dict[str, Any]) -> str:
+    h = hashlib.sha256()
+    _digest({"name": name, "config": config}, h)
+    return h.hexdigest()
+
+
 def cache_dir() -> Path | None:
     """The folder of :func:`cached` (``$FISHLIB_CACHE_DIR``), or None when caching is off.
 
@@ -159,24 +166,71 @@ def cached(name: str, config: dict[str, Any], compute: Callable[[], T]) -> T:
     >>> if saved is not None:
     ...     os.environ[CACHE_ENV] = saved
     """
+    return cached_many(name, [config], lambda missing: [compute()])[0]
+
+
+def cached_many(name: str, configs: list[dict[str, Any]], compute: Callable[[list[int]], list]) -> list:
+    """:func:`cached` for several configs, the missing ones computed in one call.
+
+    ``compute(indices)`` returns the results of ``configs[i]`` for the given indices, in their
+    order: all of them without ``$FISHLIB_CACHE_DIR``, else those not stored yet. Results that
+    are cheaper together (agents trained in one lock-step) are computed together.
+
+    Examples
+    --------
+    >>> saved = os.environ.pop(CACHE_ENV, None)
+    >>> asked = []
+    >>> def squares(indices):
+    ...     asked.append(indices)
+    ...     return [configs[i]["n"] ** 2 for i in indices]
+    >>> configs = [{"n": 2}, {"n": 3}]
+    >>> with tempfile.TemporaryDirectory() as folder:
+    ...     os.environ[CACHE_ENV] = folder
+    ...     first = cached_many("square", configs[:1], squares)
+    ...     both = cached_many("square", configs, squares)   # only n = 3 is computed
+    >>> first, both, asked
+    ([4], [4, 9], [[0], [1]])
+    >>> configs = [{"n": 5}, {"n": 5}]
+    >>> cached_many("square", configs, squares), asked[-1]  # computed once, even uncached
+    ([25, 25], [0])
+    >>> del os.environ[CACHE_ENV]
+    >>> if saved is not None:
+    ...     os.environ[CACHE_ENV] = saved
+    """
     folder = cache_dir()
+    out: list = [None] * len(configs)
+    paths = [None if folder is None else folder / name / f"{key(name, c)}.pickle" for c in configs]
+    missing = []
+    for i, path in enumerate(paths):
+        try:
+            with open(path, "rb") as f:
+                out[i] = pickle.load(f)
+        except Exception:  # off, missing, truncated or foreign: compute it (again) and overwrite
+            missing.append(i)
+    if not missing:
+        return out
+    # a config asked twice is computed once; the second gets a copy, as a second read would
+    digests = {i: _config_digest(name, configs[i]) for i in missing}
+    first: dict[str, int] = {}
+    for i in missing:
+        first.setdefault(digests[i], i)
+    unique = sorted(first.values())
+    results = dict(zip(unique, compute(unique), strict=True))
+    for i in missing:
+        j = first[digests[i]]
+        out[i] = results[j] if i == j else copy.deepcopy(results[j])
     if folder is None:
-        return compute()
-    path = folder / name / f"{key(name, config)}.pickle"
-    try:
-        with open(path, "rb") as f:
-            return pickle.load(f)
-    except Exception:  # missing, truncated or foreign: compute it (again) and overwrite
-        pass
-    result = compute()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    # Written next to its place and renamed: a reader never sees half a file, and two
-    # processes computing the same result at once both leave a whole one.
-    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp")
-    with os.fdopen(fd, "wb") as f:
-        pickle.dump(result, f, protocol=pickle.HIGHEST_PROTOCOL)
-    os.replace(tmp, path)
-    return result
+        return out
+    for i in unique:
+        result, path = results[i], paths[i]
+        path.parent.mkdir(parents=True, exist_ok=True)
+        # Written next to its place and renamed: a reader never sees half a file, and two
+        # processes computing the same result at once both leave a whole one.
+        fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp")
+        with os.fdopen(fd, "wb") as f:
+            pickle.dump(result, f, protocol=pickle.HIGHEST_PROTOCOL)
+        os.replace(tmp, path)
+    return out
 
 
 def clear_if_changed(stamp: Path, inputs: Iterable[Path], outputs: Iterable[Path]) -> bool:

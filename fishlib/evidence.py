@@ -243,12 +243,14 @@ def qlearning_with_code_settings(number: int = 1, n_fish: int = 10, episodes: in
        lam  rmse_pct    food_g  food_at_code_R_g  mean_f
     0  0.1    44.261  1731.934            519.58   0.534
     """
-    from .results import trained_agent
+    from .results import trained_agents
 
     sc = case(number, n_fish=n_fish)
     rows = []
-    for lam in lams:  # the book's lam is the Q-learning chapter's agent: trained once per build
-        r = simulate(sc, trained_agent(sc, episodes, seed, progress, lam=lam))
+    # the book's lam is the Q-learning chapter's agent (trained once per build); the others train together
+    agents = trained_agents([(sc, episodes, seed, dict(lam=lam)) for lam in lams], progress)
+    for lam, agent in zip(lams, agents):
+        r = simulate(sc, agent)
         t = r.trajectory
         rows.append({"lam": lam, "rmse_pct": r.summary["rmse_pct"], "food_g": r.summary["food_g"],
                      "food_at_code_R_g": metrics.food_g(t["f"], t["weight_g"], CODE_RL["R"]),

@@ -11,7 +11,8 @@ from typing import Callable, Iterable, NamedTuple
 import numpy as np
 import pandas as pd
 
-from .cache import cached
+from .cache import cached, cached_many
+from .checks import check_instance
 from .controllers import MPC1, PID, BangBang, Controller, QLearning
 from .data import DATA_DIR
 from .scenarios import case
@@ -108,8 +109,9 @@ def run_table(controllers: dict[str, Callable[[], Controller]], runs: Iterable[t
 def trained_agent(scenario, episodes: int = 4096, seed: int = 0, progress: bool = True, **options) -> QLearning:
     """``QLearning(**options)`` trained on ``scenario``, once per build where the book caches.
 
-    Every chapter that needs an agent asks here, so one configuration has one cache key
-    (:func:`fishlib.cache.cached`, on when ``FISHLIB_CACHE_DIR`` is set, as in the book).
+    Every chapter that needs an agent asks here or at :func:`trained_agents`, so one
+    configuration has one cache key (:func:`fishlib.cache.cached`, on when
+    ``FISHLIB_CACHE_DIR`` is set, as in the book).
 
     Examples
     --------
@@ -118,11 +120,37 @@ def trained_agent(scenario, episodes: int = 4096, seed: int = 0, progress: bool 
     >>> trained_agent(week, episodes=4, progress=False, n_envs=2).Q.shape[1]  # two feeding levels
     2
     """
-    agent = QLearning(**options)
+    return trained_agents([(scenario, episodes, seed, options)], progress)[0]
+
+
+def trained_agents(specs, progress: bool = True) -> list[QLearning]:
+    """:func:`trained_agent` for each ``(scenario, episodes, seed, options)`` of ``specs``.
+
+    Those not in the cache are trained together, in one lock-step
+    (:func:`fishlib.controllers.qlearning.train_together`), each to the table it would learn
+    alone; a list of agents in the order of ``specs``.
+
+    Examples
+    --------
+    >>> from fishlib import case
+    >>> week = case(1).first_days(7)
+    >>> a, b = trained_agents([(week, 4, 0, dict(n_envs=2)), (week, 4, 0, dict(n_envs=2, gamma=0.5))],
+    ...                       progress=False)
+    >>> a.gamma, b.gamma
+    (0.9, 0.5)
+    """
+    from .controllers.qlearning import Job, train_together
+
+    specs = [(sc, e, s, dict(opts)) for sc, e, s, opts in specs]
+    agents = [QLearning(**opts) for *_, opts in specs]
     # keyed by the untrained agent's settings, not by how they were spelled: QLearning() and
     # QLearning(lam=0.002) are one agent
-    return cached("qlearning", dict(scenario=scenario, episodes=episodes, seed=seed, agent=vars(agent)),
-                  lambda: agent.train(scenario, episodes=episodes, seed=seed, progress=progress))
+    configs = [dict(scenario=sc, episodes=e, seed=s, agent=dict(vars(a))) for (sc, e, s, _), a in zip(specs, agents)]
+
+    def train(missing):
+        return train_together([Job(agents[i], *specs[i][:3]) for i in missing], progress=progress)
+
+    return cached_many("qlearning", configs, train)
 
 
 def train_table(runs=TABLE2_RUNS, episodes: int = 4096, seed: int = 0,
@@ -132,7 +160,7 @@ def train_table(runs=TABLE2_RUNS, episodes: int = 4096, seed: int = 0,
     Returns ``(table, results, agents)`` shaped like :func:`run_table`: ``table`` has
     columns case, controller, deaths, n_fish, rmse_pct, food_g; ``results`` and ``agents``
     map (case name, label, fish) to the Result and the trained QLearning. ``options`` go to
-    :class:`fishlib.controllers.QLearning`. (Moved here from
+    :class:`fishlib.controllers.QLearning`; the runs' agents train together. (Moved here from
     ``fishlib.controllers.qlearning``, which keeps an alias.)
 
     Examples
@@ -146,15 +174,66 @@ def train_table(runs=TABLE2_RUNS, episodes: int = 4096, seed: int = 0,
     >>> list(agents)
     [RunKey(case='Case 1', controller='Q-learning', n_fish=1)]
     """
-    rows, results, agents = [], {}, {}
-    for number, n_fish in runs:
-        sc = case(number, n_fish=n_fish)
-        ql = trained_agent(sc, episodes, seed, progress, **options)
+    return train_tables({label: options}, runs, episodes, seed, progress)[label]
+
+
+def train_tables(variants: dict[str, dict], runs=TABLE2_RUNS, episodes: int = 4096, seed: int = 0,
+                 progress: bool = True) -> dict:
+    """:func:`train_table` for each variant, every agent of every variant trained together.
+
+    ``variants`` maps a label to the options of its agents (:class:`QLearning`'s), which may
+    also set the variant's own ``runs`` and ``episodes``. Returns label -> (table, results,
+    agents), each as :func:`train_table` returns them under that label.
+
+    Examples
+    --------
+    >>> out = train_tables({"gamma 0.9": {}, "gamma 0.5": dict(gamma=0.5, runs=((3, 1),))},
+    ...                    runs=((1, 1),), episodes=16, progress=False)
+    >>> {k: t.case.tolist() for k, (t, _, _) in out.items()}
+    {'gamma 0.9': ['Case 1'], 'gamma 0.5': ['Case 3']}
+    """
+    check_instance("variants", variants, dict, "a dict of label -> QLearning options")
+    plan = []   # (label, scenario, episodes, options) per agent
+    for label, opts in variants.items():
+        opts = dict(opts)
+        v_runs, v_episodes = opts.pop("runs", runs), opts.pop("episodes", episodes)
+        plan += [(label, case(number, n_fish=n_fish), v_episodes, opts) for number, n_fish in v_runs]
+    agents = trained_agents([(sc, e, seed, opts) for _, sc, e, opts in plan], progress)
+    out = {label: ([], {}, {}) for label in variants}
+    for (label, sc, _, _), ql in zip(plan, agents):
+        rows, results, by_key = out[label]
         r = simulate(sc, ql)
-        key = RunKey(sc.name, label, n_fish)
-        results[key], agents[key] = r, ql
+        key = RunKey(sc.name, label, sc.n_fish)
+        results[key], by_key[key] = r, ql
         rows.append(r.row(case=sc.name, controller=label))
-    return pd.DataFrame(rows), results, agents
+    return {label: (pd.DataFrame(rows), results, by_key) for label, (rows, results, by_key) in out.items()}
+
+
+def variants_frame(trained: dict, labels=None) -> pd.DataFrame:
+    """The runs of :func:`train_tables`' variants as one long table, for comparing them.
+
+    One row per run of each label of ``labels`` (default: all, in their order): variant,
+    case, n_fish, rmse_pct, food_g and reward (:func:`fishlib.rl.mean_reward`, the
+    criterion the agents learn).
+
+    Examples
+    --------
+    >>> out = train_tables({"gamma 0.9": {}, "gamma 0.5": dict(gamma=0.5)}, runs=((1, 1),), episodes=16,
+    ...                    progress=False)
+    >>> variants_frame(out).round(4)
+         variant    case  n_fish  rmse_pct     food_g  reward
+    0  gamma 0.9  Case 1       1    2.7142  1812.5167 -0.0013
+    1  gamma 0.5  Case 1       1    2.7142  1812.5167 -0.0013
+    """
+    from .rl import mean_reward
+
+    rows = []
+    for label in (list(trained) if labels is None else labels):
+        table, results, _ = trained[label]
+        for row, r in zip(table.itertuples(), results.values()):
+            rows.append(dict(variant=label, case=row.case, n_fish=row.n_fish, rmse_pct=row.rmse_pct,
+                             food_g=row.food_g, reward=mean_reward(r)))
+    return pd.DataFrame(rows)
 
 
 def performance_table(controllers: dict[str, Callable[[], Controller]] | None = None, qlearning: bool = True,
@@ -390,11 +469,9 @@ def calibrated_tables(params=None, water=None, qlearning: bool = True, seed: int
     water = calibrated_water(params) if water is None else water
     table2 = run_table(default_controllers(), progress=progress, water=water, params=params)[0]
     if qlearning:
-        rows = []
-        for c, n in TABLE2_RUNS:
-            sc = case(c, n_fish=n, water=water, params=params)
-            r = simulate(sc, trained_agent(sc, seed=seed, progress=progress))
-            rows.append(r.row(case=sc.name, controller="Q-learning"))
+        scenarios = [case(c, n_fish=n, water=water, params=params) for c, n in TABLE2_RUNS]
+        agents = trained_agents([(sc, 4096, seed, {}) for sc in scenarios], progress)
+        rows = [simulate(sc, ql).row(case=sc.name, controller="Q-learning") for sc, ql in zip(scenarios, agents)]
         run_index = {(f"Case {c}", n): i for i, (c, n) in enumerate(TABLE2_RUNS)}
         table2 = pd.concat([table2, pd.DataFrame(rows)], ignore_index=True)
         key = [run_index[k] for k in zip(table2["case"], table2["n_fish"])]
@@ -513,7 +590,6 @@ def book_tables(seed: int = 0, progress: bool = False) -> dict:
     ``$FISHLIB_CACHE_DIR`` set (the book build) the second reader loads the first one's
     tables from :func:`fishlib.cache.cached`, keyed by ``seed`` and fishlib's fingerprint.
     """
-    from .cache import cached
 
     def compute():
         from .controllers import MPC2

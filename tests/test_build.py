@@ -165,16 +165,15 @@ def test_train_table_trains_each_configuration_once(tmp_path, monkeypatch):
     from fishlib import results
     from fishlib.controllers import qlearning
 
-    # train_table lives in qlearning.py today, in results.py once the import circle is broken
-    train_table = getattr(results, "train_table", None) or qlearning.train_table
+    train_table = results.train_table
     trained = []
-    real_train = qlearning.QLearning.train
+    real_train = qlearning.train_together
 
-    def counting_train(self, scenario, **kw):
-        trained.append((scenario.name, kw["episodes"]))
-        return real_train(self, scenario, **kw)
+    def counting_train(jobs, **kw):
+        trained.extend((j.scenario.name, j.episodes) for j in jobs)
+        return real_train(jobs, **kw)
 
-    monkeypatch.setattr(qlearning.QLearning, "train", counting_train)
+    monkeypatch.setattr(qlearning, "train_together", counting_train)
     monkeypatch.setenv(cache.CACHE_ENV, str(tmp_path))
     first = train_table(runs=((1, 10),), episodes=16, progress=False, n_envs=16)
     second = train_table(runs=((1, 10),), episodes=16, progress=False, n_envs=16)

@@ -191,6 +191,7 @@ def test_trained_agent_is_cached_by_its_settings_not_their_spelling(tmp_path, mo
         raise AssertionError("trained again: the cache missed")
 
     monkeypatch.setattr(QLearning, "train", no_training)
+    monkeypatch.setattr(fl.controllers.qlearning, "train_together", no_training)
     again = trained_agent(week, episodes=8, progress=False, n_envs=2, lam=rl.DEFAULT_LAM)  # the same agent
     assert np.array_equal(again.Q, first.Q)
     with pytest.raises(AssertionError, match="cache missed"):
