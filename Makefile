@@ -93,11 +93,13 @@ chromium:
 # at 1400 and 400 px go to _build/screenshots/, findings to _build/site-check.json.
 # READABILITY=warn reports the readability rules (figure text, overflow, alt text, hidden
 # regression cells, empty pages) without failing on them.
-# SITE_JOBS pages are checked at once, each in a chromium of its own (2: one per core).
+# SITE_JOBS pages are checked at once, each in a chromium of its own. 3 on 2 cores: a page
+# waits on timers and readiness about a fifth of its time, which a third job fills (measured:
+# 18.4/18.0 s with 2 jobs, 17.1/16.1 s with 3).
 # The screenshots are for people to look at: `make test` checks every page at both widths
 # without saving them (a third of the check's time).
 READABILITY ?= error
-SITE_JOBS ?= 2
+SITE_JOBS ?= 3
 SITE_SHOTS ?= --screenshots _build/screenshots
 site: $(STAMP) chromium
 	$(BIN)/python tools/check_site.py _build/html --toc _toc.yml --readability $(READABILITY) \

@@ -279,7 +279,7 @@ def deaths_rule_tables(qlearning: bool = True, episodes: int = 4096, seed: int =
     (Table 1), suffixed ``_floor`` and ``_accumulate``.
     """
     from .progress import tqdm
-    from .results import TABLE2_RUNS, default_controllers, trained_agents
+    from .results import TABLE2_RUNS, default_controllers, season, trained_agents
     from .studies import sensitivity_runs
 
     rows = {}
@@ -315,8 +315,7 @@ def deaths_rule_tables(qlearning: bool = True, episodes: int = 4096, seed: int =
                                                   progress=False)))
         for table, c, n, label, make in tqdm(jobs, desc=f"Tables 2-3 ({rule})", disable=not progress, leave=False):
             sc = scenario(c, n)
-            ctrl = agents[c, n] if make is None else make()
-            r = simulate(sc, ctrl)
+            r = simulate(sc, agents[c, n]) if make is None else season(sc, make)
             s, t = r.summary, r.trajectory
             put((table, f"Case {c}", label, n), rule, deaths=s["deaths"],
                 starved=starved_fish(t["alive"], t["deaths"], t["UIA"], p), rmse_pct=s["rmse_pct"],

@@ -79,6 +79,26 @@ def summary_row(result: Result, **keys) -> dict:
     return result.row(**keys)
 
 
+def season(scenario, make: Callable[[], Controller]) -> Result:
+    """``simulate(scenario, make())``, once per build where the book caches, if ``make`` is a class.
+
+    Tables 2-3's seasons recur across chapters (the results, the MPC² chapter, the
+    assumptions' floor rule and the authors'-code readings run the same Case 3 MPC² season);
+    a controller class with its defaults is keyed by its name, the scenario by its contents,
+    both with fishlib's fingerprint (:func:`fishlib.cache.cached`). Any other factory (a
+    lambda with options) is simulated as it is.
+
+    Examples
+    --------
+    >>> season(case(3), BangBang).summary["deaths"]
+    1
+    """
+    if isinstance(make, type) and issubclass(make, Controller):
+        return cached("season", dict(scenario=scenario, controller=f"{make.__module__}.{make.__qualname__}"),
+                      lambda: simulate(scenario, make()))
+    return simulate(scenario, make())
+
+
 def run_table(controllers: dict[str, Callable[[], Controller]], runs: Iterable[tuple[int, int]] = TABLE2_RUNS,
               progress: bool = True, **case_options) -> tuple[pd.DataFrame, dict]:
     """Simulate every (case, fish) run with every controller; returns (table, results).
@@ -100,7 +120,7 @@ def run_table(controllers: dict[str, Callable[[], Controller]], runs: Iterable[t
     jobs = [(c, n, label, make) for c, n in runs for label, make in controllers.items()]
     rows, results = [], {}
     for c, n, label, make in tqdm(jobs, desc="closed loops", disable=not progress, leave=False):
-        r = simulate(case(c, n_fish=n, **case_options), make())
+        r = season(case(c, n_fish=n, **case_options), make)
         results[RunKey(f"Case {c}", label, n)] = r
         rows.append(r.row(case=f"Case {c}", controller=label))
     return pd.DataFrame(rows), results

@@ -196,3 +196,26 @@ def test_trained_agent_is_cached_by_its_settings_not_their_spelling(tmp_path, mo
     assert np.array_equal(again.Q, first.Q)
     with pytest.raises(AssertionError, match="cache missed"):
         trained_agent(week, episodes=8, progress=False, n_envs=2, gamma=0.5)  # another agent
+
+
+def test_season_is_cached_for_a_controller_class_only(tmp_path, monkeypatch):
+    from fishlib import results
+    from fishlib.controllers import BangBang
+
+    monkeypatch.setenv("FISHLIB_CACHE_DIR", str(tmp_path))
+    week = fl.case(3).first_days(7)
+    first = results.season(week, BangBang)
+    calls = []
+    real = results.simulate
+
+    def counting(*args, **kwargs):
+        calls.append(1)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(results, "simulate", counting)
+    again = results.season(week, BangBang)                      # read back: not simulated
+    pd.testing.assert_frame_equal(first.trajectory, again.trajectory)
+    assert calls == []
+    results.season(fl.case(3).first_days(8), BangBang)            # another scenario: simulated
+    results.season(week, lambda: BangBang())                      # a factory with unknown options: simulated
+    assert calls == [1, 1]

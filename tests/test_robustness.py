@@ -13,9 +13,16 @@ from fishlib.controllers.qlearning import stack_params
 from fishlib.measurement import Sampling
 from fishlib.model import step_day
 
+DAYS = 120  #: most properties hold on any season: its first 120 days keep the tests quick
+
 
 @pytest.fixture(scope="module")
 def sc():
+    return rb.study_scenario(days=DAYS)
+
+
+@pytest.fixture(scope="module")
+def season():
     return rb.study_scenario()
 
 
@@ -60,7 +67,8 @@ def test_plants_repeat_with_the_seed_and_differ_between_seeds():
 
 # --- the adaptive MPC1 ----------------------------------------------------------------------------
 
-def test_adaptive_mpc1_converges_to_the_plants_growth_factor(sc):
+def test_adaptive_mpc1_converges_to_the_plants_growth_factor(season):
+    sc = season  # converging takes the season
     p = sc.params
     for true in (0.9, 1.15):
         ctrl = AdaptiveMPC1()
@@ -195,11 +203,11 @@ def test_check_rows_recomputes_a_small_study(sc):
     sets = rb.settings("calibration")
     df = fishlib.sweep.run_study(sc, ps, {"bang-bang": BangBang(), "MPC1 adaptive": AdaptiveMPC1()}, sets,
                                  seed=rb._run_seed(0, "calibration"), progress=False).assign(distribution="calibration")
-    chk = rb.check_rows(df, [0, 7, len(df) - 1])
+    chk = rb.check_rows(df, [0, 7, len(df) - 1], days=DAYS)
     assert chk["equal"].all() and len(chk) == 3
     bad = df.copy()
     bad.loc[7, "rmse_pct"] += 1e-9
-    assert not rb.check_rows(bad, [7])["equal"].iloc[0]
+    assert not rb.check_rows(bad, [7], days=DAYS)["equal"].iloc[0]
 
 
 def test_check_rows_rebuilds_a_q_learning_row_from_its_agent(sc):
@@ -207,9 +215,9 @@ def test_check_rows_rebuilds_a_q_learning_row_from_its_agent(sc):
     ps = rb.plants("box", 2, seed=0)
     df = fishlib.sweep.run_study(sc, ps, {"Q-learning": agent}, rb.settings("box"), seed=rb._run_seed(0, "box"),
                                  progress=False).assign(distribution="box")
-    assert rb.check_rows(df, [1], agents={"nominal": agent})["equal"].all()
+    assert rb.check_rows(df, [1], agents={"nominal": agent}, days=DAYS)["equal"].all()
     with pytest.raises(ValueError, match="agents="):
-        rb.check_rows(df, [1])
+        rb.check_rows(df, [1], days=DAYS)
 
 
 def test_run_robustness_small(sc):

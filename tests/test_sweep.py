@@ -12,7 +12,8 @@ from fishlib.plants import box_plants
 from fishlib.sweep import TIMING_COLUMNS, Setting, load_study, run_study, save_study
 from fishlib.water import WaterModel
 
-SC = fishlib.case(1, n_fish=10)
+SEASON = fishlib.case(1, n_fish=10)
+SC = SEASON.first_days(120)  # the properties hold on any season; its first 120 days keep the tests quick
 SETTINGS = [Setting(), Setting("weekly, AR(1) water", measurement=Sampling(),
                                water=WaterModel.pond(around="scenario")),
             Setting("fish", individual=True, measurement=Sampling(spread="plant"))]
@@ -113,8 +114,9 @@ def test_lockstep_mpc1_matches_one_by_one_including_failures():
     plants = box_plants(2, 0.1, seed=6)
     ctrls = {"MPC1": MPC1(), "MPC1 max_iter=1": MPC1(solver_options={"max_iter": 1})}
     settings = SETTINGS[:2]
-    a = run_study(SC, plants, ctrls, settings, seed=2, lockstep=False, progress=False)
-    b = run_study(SC, plants, ctrls, settings, seed=2, progress=False)
+    # the whole season: the days that need a second SQP iteration come after day 120
+    a = run_study(SEASON, plants, ctrls, settings, seed=2, lockstep=False, progress=False)
+    b = run_study(SEASON, plants, ctrls, settings, seed=2, progress=False)
     pd.testing.assert_frame_equal(_results(a), _results(b), check_exact=True)
     assert (b.loc[b.controller == "MPC1", "failed_solves"] == 0).all()
     assert (b.loc[b.controller == "MPC1 max_iter=1", "failed_solves"] > 0).all()
