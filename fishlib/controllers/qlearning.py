@@ -14,8 +14,9 @@ Readings we chose where the paper is silent:
   floor deaths rule only the Case 3 spike kills fish) and, optionally, the time of the season
   (``n_time`` equal blocks; default 1, i.e. no time feature, see below).
 * **Actions.** By default two levels, f in {0.1, 1} (bang-bang's). The value of one day's
-  feeding is small: under a bang-bang continuation, Q(f=1) - Q(f=0.9) is 0.004-0.009
-  (gamma 0.9, Case 1, days 40-110) against 0.03-0.08 for Q(f=1) - Q(f=0.1). With ten
+  feeding is small: under a bang-bang continuation (:func:`bangbang_action_values`; gamma
+  0.9, Case 1, days 40-110) Q(f=1) - Q(f=0.9) is about a tenth of Q(f=1) - Q(f=0.1); the
+  Q-learning chapter prints both. With ten
   levels the table must resolve the small gaps, and the noise of the aggregated cells
   (many mornings of different e and water share one cell) drowns them: the greedy policy
   fed 0.1-0.9 on days the fish were 10-30 % below the reference (RMSE 19-22 % against
