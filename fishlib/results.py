@@ -720,20 +720,47 @@ def narrow(table: pd.DataFrame, digits: int | dict = 2, sources=None, extra: dic
     return style.table(out, flags=flags, formatter=fmt, na_rep="")
 
 
-def conclusions_beside(verdicts: dict[str, pd.DataFrame], digits: int = 2) -> pd.DataFrame:
-    """The :func:`conclusions` of several table sets side by side: one column per source.
+def conclusions_beside(verdicts: dict[str, pd.DataFrame]) -> pd.DataFrame:
+    """The :func:`conclusions` of several table sets side by side, numbers kept as numbers.
 
     ``verdicts`` maps a source label (e.g. ``paper``, ``repro``, ``calib``) to the output of
-    :func:`conclusions`. Each cell reads ``value ✓`` (holds) or ``value ✗``.
+    :func:`conclusions`. Columns: ``conclusion``, one value column per source, then one
+    ``"<source> holds"`` column (bool) per source. :func:`style_conclusions` displays it.
 
     Examples
     --------
     >>> paper = conclusions(paper_table(2), paper_table(3))
-    >>> conclusions_beside({"paper": paper})["paper"].tolist()[:2]
-    ['20.19 ✓', '13.28 ✓']
+    >>> out = conclusions_beside({"paper": paper})
+    >>> out["paper"].round(2).tolist()[:2], out["paper holds"].tolist()[:2]
+    ([20.19, 13.28], [True, True])
     """
     first = next(iter(verdicts.values()))
-    out = pd.DataFrame({"conclusion": first["conclusion"]})
+    out = pd.DataFrame({"conclusion": first["conclusion"].to_numpy()})
     for src, v in verdicts.items():
-        out[src] = [f"{x:.{digits}f} {'✓' if h else '✗'}" for x, h in zip(v["value"], v["holds"])]
+        out[src] = v["value"].to_numpy(float)
+    for src, v in verdicts.items():
+        out[f"{src} holds"] = v["holds"].to_numpy(bool)
     return out
+
+
+def style_conclusions(beside: pd.DataFrame, digits: int = 2):
+    """:func:`conclusions_beside` for display: each value with ✓ (holds) or ✗, the bools hidden.
+
+    Examples
+    --------
+    >>> v = pd.DataFrame({"conclusion": ["a", "b"], "value": [1.234, -2.0], "holds": [True, False]})
+    >>> html = style_conclusions(conclusions_beside({"paper": v}), digits=1).to_html()
+    >>> "1.2 ✓" in html and "-2.0 ✗" in html and "holds" not in html
+    True
+    """
+    from .style import table
+
+    holds = [c for c in beside.columns if c.endswith(" holds")]
+    styler = beside.style
+    for col in holds:
+        src = col[: -len(" holds")]
+        for i, ok in zip(beside.index, beside[col]):
+            styler = styler.format(f"{{:.{digits}f}} {'✓' if ok else '✗'}", subset=pd.IndexSlice[[i], [src]])
+    # the verdicts' cells ("12.34 ✓") do not wrap
+    return table(styler.hide(holds, axis="columns")).set_table_styles(
+        [{"selector": "td:not(:first-child)", "props": "white-space: nowrap"}], overwrite=False)

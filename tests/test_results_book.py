@@ -42,10 +42,14 @@ def test_first_cut_day_matches_bangbang_switch():
     assert results.first_cut_day(r) == expect
 
 
-def test_conclusions_beside_marks():
+def test_conclusions_beside_stays_numeric_and_the_styler_marks():
     v = pd.DataFrame({"conclusion": ["a", "b"], "value": [1.234, -2.0], "holds": [True, False]})
-    out = results.conclusions_beside({"paper": v, "calib": v}, digits=1)
-    assert out["paper"].tolist() == ["1.2 ✓", "-2.0 ✗"] and list(out.columns) == ["conclusion", "paper", "calib"]
+    out = results.conclusions_beside({"paper": v, "calib": v.assign(holds=[False, False])})
+    assert list(out.columns) == ["conclusion", "paper", "calib", "paper holds", "calib holds"]
+    assert out["paper"].tolist() == [1.234, -2.0] and out["calib holds"].tolist() == [False, False]
+    html = results.style_conclusions(out, digits=1).to_html()
+    assert html.count("1.2 ✓") == 1 and html.count("1.2 ✗") == 1 and html.count("-2.0 ✗") == 2
+    assert "holds" not in html and "nowrap" in html
 
 
 def test_controllers_bars_heights():
