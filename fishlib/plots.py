@@ -440,12 +440,33 @@ def closed_loop_grid(results, water: bool = False, uncontrolled=None, ncols: int
 
 # --- the chapters' own figures (one function per figure; the data is computed elsewhere) -------
 
+#: The water factors of the model: (input, function name in fishlib.model, range drawn,
+#: axis label, factor label, the Params that bound it), one owner for both factor figures.
+WATER_FACTORS = (
+    ("T", "tau", (20.0, 44.0), "Temperature T [°C]", r"$\tau(T)$", ("T_min", "T_opt", "T_max")),
+    ("DO", "sigma", (0.0, 2.0), "Dissolved oxygen DO [mg/L]", r"$\sigma(DO)$", ("DO_min", "DO_crit")),
+    ("UIA", "v", (0.0, 1.6), "UIA [mg/L]", r"$v(UIA)$", ("UIA_crit", "UIA_max")),
+)
+
+
+def _factor_curve(ax, which: int, params, n: int, **line):
+    """Draw one of :data:`WATER_FACTORS` (its index ``which``) with ``params`` on ``ax``."""
+    from . import model
+
+    _, fn, (lo, hi), xlabel, ylabel, _ = WATER_FACTORS[which]
+    x = np.linspace(lo, hi, n)
+    ax.plot(x, getattr(model, fn)(x, params), **line)
+    ax.set(xlabel=xlabel, ylabel=ylabel)
+    return x
+
+
 def growth_factors(params: dict, n: int = 400):
     """The model's environmental factors: τ(T), σ(DO), v(UIA) and the ammonia mortality k₁(UIA).
 
     Four panels, two a row. ``params`` maps a label to a :class:`~fishlib.params.Params`:
     each one's τ(T) is drawn (their optimal temperatures differ), the other three panels use
-    the first. The curves are :mod:`fishlib.model`'s functions on ``n`` points.
+    the first. The curves are :mod:`fishlib.model`'s functions on ``n`` points
+    (:data:`WATER_FACTORS`, as :func:`factor_limits` draws them).
 
     Parameters
     ----------
@@ -470,26 +491,26 @@ def growth_factors(params: dict, n: int = 400):
 
     if not params:
         raise ValueError("params must map at least one label to a Params")
-    T, DO, UIA = np.linspace(20, 42, n), np.linspace(0, 2, n), np.linspace(0, 1.6, n)
     first = next(iter(params.values()))
     fig, axes = plt.subplots(2, 2, figsize=(7.5, 5.2))
     ax = axes[0, 0]
     for who, p in params.items():
-        ax.plot(T, model.tau(T, p), label=f"$T_{{opt}}$ = {p.T_opt:g} °C ({who})")
-    ax.set(xlabel="Temperature T [°C]", ylabel=r"$\tau(T)$", title="Temperature factor", ylim=(-0.05, 1.6),
-           yticks=np.linspace(0, 1, 6))
+        _factor_curve(ax, 0, p, n, label=f"$T_{{opt}}$ = {p.T_opt:g} °C ({who})")
+    ax.set(title="Temperature factor", ylim=(-0.05, 1.6), yticks=np.linspace(0, 1, 6))
     ax.legend(loc="upper center")  # above the plateau, off the curves
-    axes[0, 1].plot(DO, model.sigma(DO, first))
-    axes[0, 1].set(xlabel="Dissolved oxygen DO [mg/L]", ylabel=r"$\sigma(DO)$", title="Oxygen factor")
-    axes[1, 0].plot(UIA, model.v(UIA, first))
-    axes[1, 0].set(xlabel="UIA [mg/L]", ylabel=r"$v(UIA)$", title="Ammonia factor (feeding)")
-    axes[1, 1].plot(UIA, model.mortality(UIA, first))
-    axes[1, 1].set(xlabel="UIA [mg/L]", ylabel=r"$k_1$ [% of fish per day]", title="Ammonia mortality")
+    _factor_curve(axes[0, 1], 1, first, n)
+    axes[0, 1].set(title="Oxygen factor")
+    uia = _factor_curve(axes[1, 0], 2, first, n)
+    axes[1, 0].set(title="Ammonia factor (feeding)")
+    axes[1, 1].plot(uia, model.mortality(uia, first))
+    axes[1, 1].set(xlabel=axes[1, 0].get_xlabel(), ylabel=r"$k_1$ [% of fish per day]", title="Ammonia mortality")
     return fig
 
 
 def factor_limits(params, n: int = 400):
     """τ(T), σ(DO) and v(UIA) side by side, each with its limits dashed (the sensitivity chapter).
+
+    The curves and labels of :data:`WATER_FACTORS`, as :func:`growth_factors` draws them.
 
     Parameters
     ----------
@@ -510,21 +531,12 @@ def factor_limits(params, n: int = 400):
     [4, 3, 3]
     >>> plt.close(fig)
     """
-    from . import model
-
-    T, DO, UIA = np.linspace(20, 44, n), np.linspace(0, 2, n), np.linspace(0, 1.6, n)
     fig, ax = plt.subplots(1, 3, figsize=(7.5, 2.8), sharey=True)
-    ax[0].plot(T, model.tau(T, params))
-    ax[1].plot(DO, model.sigma(DO, params))
-    ax[2].plot(UIA, model.v(UIA, params))
-    limits = ((params.T_min, params.T_opt, params.T_max), (params.DO_min, params.DO_crit),
-              (params.UIA_crit, params.UIA_max))
-    for a, marks in zip(ax, limits):
-        for x in marks:
-            a.axvline(x, color="0.5", lw=0.8, ls="--")
-    ax[0].set(xlabel="Temperature [°C]", ylabel="factor", title=r"$\tau(T)$")
-    ax[1].set(xlabel="Dissolved oxygen [mg/L]", title=r"$\sigma(DO)$")
-    ax[2].set(xlabel="UIA [mg/L]", title=r"$v(UIA)$")
+    for k, a in enumerate(ax):
+        _factor_curve(a, k, params, n)
+        for name in WATER_FACTORS[k][5]:
+            a.axvline(getattr(params, name), color="0.5", lw=0.8, ls="--")
+        a.set(title=a.get_ylabel(), ylabel="factor" if k == 0 else "")
     return fig
 
 
