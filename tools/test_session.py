@@ -20,10 +20,18 @@ and well packed:
 from __future__ import annotations
 
 import os
+import sys
 from collections import Counter
 from pathlib import Path
 
 import pytest
+
+# nbformat validates notebooks with jsonschema, which imports rfc3987-syntax when it is installed
+# (jupyter-events pulls it in) to check the "iri" format: its import builds a Lark grammar, about
+# 1 s in every process that imports nbformat (this session's controller and each worker, through
+# nbval). Notebook schemas use no such format, so the session does without it: jsonschema
+# treats it as not installed.
+sys.modules.setdefault("rfc3987_syntax", None)
 
 
 def pytest_addoption(parser):
