@@ -305,6 +305,10 @@ def test_train_together_rejects_bad_jobs():
         train_together([Job(QLearning(), sc, 0)], progress=False)
     with pytest.raises(ValueError, match="plant_sampler"):
         train_together([Job(QLearning(), sc, 4, 0, None, 3)], progress=False)
+    twice = QLearning()
+    with pytest.raises(ValueError, match="agent of their own"):
+        train_together([Job(twice, sc, 4), Job(twice, sc, 8)], progress=False)
+    assert train_together([], progress=False) == []
 
 
 @pytest.mark.parametrize("n_cols", [1, 2, 3, 10])

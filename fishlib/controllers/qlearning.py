@@ -582,6 +582,8 @@ def train_together(jobs, progress: bool = True, desc: str = "Q-learning") -> lis
     from ..scenarios import Scenario
 
     jobs = [Job(*j) for j in jobs]
+    if len({id(j.agent) for j in jobs}) < len(jobs):
+        raise ValueError("jobs must each have an agent of their own: one QLearning appears in two jobs")
     groups: dict = {}
     for k, j in enumerate(jobs):
         check_instance("agent", j.agent, QLearning, "a fishlib QLearning")
