@@ -199,18 +199,23 @@ def cached_many(name: str, configs: list[dict[str, Any]], compute: Callable[[lis
     """
     folder = cache_dir()
     out: list = [None] * len(configs)
-    paths = [None if folder is None else folder / name / f"{key(name, c)}.pickle" for c in configs]
-    missing = []
-    for i, path in enumerate(paths):
-        try:
-            with open(path, "rb") as f:
-                out[i] = pickle.load(f)
-        except Exception:  # off, missing, truncated or foreign: compute it (again) and overwrite
-            missing.append(i)
+    if folder is None:
+        paths, missing = [None] * len(configs), list(range(len(configs)))
+    else:
+        paths, missing = [folder / name / f"{key(name, c)}.pickle" for c in configs], []
+        for i, path in enumerate(paths):
+            try:
+                with open(path, "rb") as f:
+                    out[i] = pickle.load(f)
+            except Exception:  # missing, truncated or foreign: compute it (again) and overwrite
+                missing.append(i)
     if not missing:
         return out
     # a config asked twice is computed once; the second gets a copy, as a second read would
-    digests = {i: _config_digest(name, configs[i]) for i in missing}
+    try:
+        digests = {i: _config_digest(name, configs[i]) for i in missing}
+    except TypeError:  # caching off and a config that cannot be keyed: compute each
+        digests = {i: str(i) for i in missing}
     first: dict[str, int] = {}
     for i in missing:
         first.setdefault(digests[i], i)

@@ -286,3 +286,10 @@ def test_session_plugin_sets_the_kernel_env_during_a_kernel_start_only(monkeypat
             next(gen)
         assert "KERNEL_X" not in os.environ
     assert seen == ["42", None]
+
+
+def test_cached_without_the_cache_computes_even_an_unkeyable_config(monkeypatch):
+    monkeypatch.delenv(cache.CACHE_ENV, raising=False)
+    thing = object()
+    assert cache.cached("x", {"f": thing}, lambda: 7) == 7
+    assert cache.cached_many("x", [{"f": thing}, {"f": thing}], lambda idx: [len(idx)] * len(idx)) == [2, 2]
