@@ -212,15 +212,16 @@ def _explorer_page(html: Path, with_js: bool = True) -> str:
     return ex.static_explorer_html(small_grid()[1])
 
 
-def _run(html, toc, tmp_path, *extra):
+def _run(html, toc, tmp_path, *extra, screenshots=True):
     """check_site over ``html``: (exit status, JSON report, printed output)."""
     import contextlib
     import io
     import json
 
     report, out = tmp_path / "report.json", io.StringIO()
+    shots = ["--screenshots", str(tmp_path / "shots")] if screenshots else ["--no-screenshots"]
     with contextlib.redirect_stdout(out):
-        code = check_site.main([str(html), "--toc", str(toc), "--screenshots", str(tmp_path / "shots"),
+        code = check_site.main([str(html), "--toc", str(toc), *shots,
                                 "--page-timeout", "20", "--json", str(report), *extra])
     return code, json.loads(report.read_text()), out.getvalue()
 
@@ -326,7 +327,8 @@ def defects_run(tmp_path_factory):
     (html / "book" / "empty.html").write_text("<!DOCTYPE html><html><body><main><h1>Empty</h1></main></body></html>")
     (html / "book" / "unmeasured.html").write_text(page(CAPTIONED.format(png="plain.png", style="")))
     (html / "book" / "explorer.html").write_text(page(_explorer_page(html, with_js=False), EXPLORER_HEAD))
-    return _run(html, toc, tmp_path, "--explorer-timeout", str(EXPLORER_TIMEOUT_S))
+    # the clean run checks the screenshots; the defects are found without them
+    return _run(html, toc, tmp_path, "--explorer-timeout", str(EXPLORER_TIMEOUT_S), screenshots=False)
 
 
 @needs_chromium
