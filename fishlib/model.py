@@ -220,9 +220,11 @@ def _biomass_rate(xi, n_alive, coeffs, p: Params, ops, stocking):
         nz = ops.fmax(n_alive, 1e-12)
         wbar = xi / nz
         growth = n_alive * (psi_v * wbar**p.m - k * wbar**p.n)
+    if stocking is not None:   # None: no stocking term at all (the numeric day step), one call fewer
+        growth = stocking + growth
     if mort is None:
-        return stocking + growth
-    return stocking + growth - mort * xi
+        return growth
+    return growth - mort * xi
 
 
 def biomass_rate(xi, n_alive, f, T, DO, UIA, params: Params | None = None, ops=NUMPY, stocking=0.0):
@@ -343,7 +345,7 @@ def step_biomass(xi, n_alive, f, T, DO, UIA, params: Params | None = None, ops=N
 
 
 def _step_numeric(xi, n_alive, coeffs, p: Params, substeps, ops=NUMPY):
-    rate = lambda x: _biomass_rate(x, n_alive, coeffs, p, ops, 0.0)  # noqa: E731
+    rate = lambda x: _biomass_rate(x, n_alive, coeffs, p, ops, None)  # noqa: E731
     return ops.fmax(rk4(rate, xi, 1.0, substeps), 0.0)
 
 
