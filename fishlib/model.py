@@ -168,8 +168,8 @@ class WaterFactors(NamedTuple):
     k1: object
 
 
-def water_factors(T, DO, UIA, params: Params | None = None) -> WaterFactors:
-    """The factors of Eq. 1-2 that depend on the water only (numpy; scalars or arrays).
+def water_factors(T, DO, UIA, params: Params | None = None, ops=NUMPY) -> WaterFactors:
+    """The factors of Eq. 1-2 that depend on the water only (numpy scalars or arrays, or CasADi with ``ops``).
 
     They are constant within a day, so a batch of seasons that shares its water computes them
     once and :func:`step_day_water` steps it from them, bit for bit as :func:`step_day`.
@@ -181,7 +181,8 @@ def water_factors(T, DO, UIA, params: Params | None = None) -> WaterFactors:
     (1.0, 1.0, 1.0, 0.001498)
     """
     p = _p(params)
-    return WaterFactors(tau(T, p), sigma(DO, p), v(UIA, p), catabolism(T, p), mortality(UIA, p))
+    return WaterFactors(tau(T, p, ops), sigma(DO, p, ops), v(UIA, p, ops), catabolism(T, p, ops),
+                        mortality(UIA, p, ops))
 
 
 def individual_rate(w, f, T, DO, UIA, params: Params | None = None, ops=NUMPY):
@@ -199,14 +200,11 @@ def individual_rate(w, f, T, DO, UIA, params: Params | None = None, ops=NUMPY):
 
 def _day_coefficients(f, T, DO, UIA, p: Params, ops):
     """The day's constants of Eq. 2: (Psi v, k, k1/100 or None). Inputs are constant within a day."""
-    psi_v = anabolism(f, T, DO, p, ops) * v(UIA, p, ops)
-    k = catabolism(T, p, ops)
-    mort = None if p.mortality_term == "deaths" else mortality(UIA, p, ops) / 100.0
-    return psi_v, k, mort
+    return _coefficients(f, water_factors(T, DO, UIA, p, ops), p)
 
 
 def _coefficients(f, w: WaterFactors, p: Params):
-    """:func:`_day_coefficients` from the day's water factors (the same operations)."""
+    """The day's constants from its water factors (any backend); k1 is unused under "deaths"."""
     mort = None if p.mortality_term == "deaths" else w.k1 / 100.0
     return _psi(f, w.tau, w.sigma, p) * w.v, w.k, mort
 

@@ -625,16 +625,15 @@ def _train_lockstep(jobs, bar) -> None:
     rngs = [np.random.default_rng(j.seed) for j in jobs]
     sampler, p = jobs[0].plant_sampler, jobs[0].params
     plant_rng = np.random.default_rng([jobs[0].seed, 1])
-    T, DO, UIA = (scenarios[0].T.tolist(), scenarios[0].DO.tolist(), scenarios[0].UIA.tolist())
     if sampler is None:
         # each scenario's water factors by day, from Python floats as a lone season computes them
         W = np.array([[water_factors(*x, p) for x in zip(s.T.tolist(), s.DO.tolist(), s.UIA.tolist())]
                       for s in scenarios]).transpose(1, 2, 0)   # (day, factor, job)
+    else:   # a sampler's job trains alone: its factors follow the plants drawn each round
+        T, DO, UIA = (scenarios[0].T.tolist(), scenarios[0].DO.tolist(), scenarios[0].UIA.tolist())
     # the reference of each morning, the last day's again for the morning after the season
     ref = np.array([np.append(s.reference, s.reference[-1]) for s in scenarios]).T
-    time_cell = np.array([np.searchsorted(g.time_edges, np.arange(n_days), side="right") for g in grids]).T
-    err_key = [(g.kind, g.n_error, g.error_range, g.power) for g in grids]
-    pop_edges, n_pop = grids[0].pop_edges, grids[0].n_pop
+    grid_key = [(g.kind, g.n_error, g.error_range, g.power, g.n_time) for g in grids]
     episodes = np.array([j.episodes for j in jobs])
     done_eps, steps = np.zeros(K, dtype=np.int64), np.zeros(K, dtype=np.int64)
     rows = [[] for _ in range(K)]
@@ -662,22 +661,20 @@ def _train_lockstep(jobs, bar) -> None:
         shaping = per_season([a.shaping for a in agents])
         phi = per_season([a._phi_scale for a in agents])
         n_fish = per_season([float(s.n_fish) for s in scenarios])
-        n_time = per_season([g.n_time for g in grids])
         base, lv_base = per_season(s_off), per_season(lv_off)
         by_grid: dict = {}
         for k in on:
-            by_grid.setdefault(err_key[k], []).append(k)
-        err_sel = [(grids[m[0]].error_edges, np.isin(job, m)) for m in by_grid.values()]
+            by_grid.setdefault(grid_key[k], []).append(k)
+        same_grid = [(grids[m[0]], np.isin(job, m)) for m in by_grid.values()]
 
         def index(e, alive_frac, i):
-            if len(err_sel) == 1:
-                ie = np.searchsorted(err_sel[0][0], e, side="right")
-            else:
-                ie = np.empty(N, dtype=np.int64)
-                for edges, sel in err_sel:
-                    ie[sel] = np.searchsorted(edges, e[sel], side="right")
-            ip = np.searchsorted(pop_edges, alive_frac, side="right")
-            return base + (ie * n_pop + ip) * n_time + time_cell[i][job]
+            # each job's own Grid.index, offset to its rows of the stacked table
+            if len(same_grid) == 1:
+                return base + same_grid[0][0].index(e, alive_frac, i)
+            cells = np.empty(N, dtype=np.int64)
+            for g, sel in same_grid:
+                cells[sel] = g.index(e[sel], alive_frac[sel], i)
+            return base + cells
 
         if sampler is not None:   # one plant per season of the round (vectorised Params)
             p = stack_params(sampler(plant_rng, N), N)
