@@ -196,11 +196,11 @@ test-extra: $(STAMP)
 prose: $(STAMP)
 	$(BIN)/python tools/check_prose_numbers.py
 
-# The robustness study (issue 9, book/robustness.ipynb): 500 plants per distribution and setting,
+# The robustness study (issues 9 and 20, book/robustness.ipynb): 300 plants per distribution and setting,
 # every controller, on a Dask LocalCluster of 2 workers; writes data/robustness_study.parquet and
 # its timings (data/robustness_study.json). Tens of minutes on 2 shared cores (see data/README.md).
 .PHONY: study
 # --overwrite: the target rewrites the committed study on purpose (the CLI refuses without it)
-STUDY_ARGS ?= --plants 500 --dask 2 --overwrite
+STUDY_ARGS ?= --plants 300 --dask 2 --overwrite
 study: $(STAMP)
 	FISHLIB_PROGRESS=text $(BIN)/python -m fishlib.robustness $(STUDY_ARGS)

@@ -181,6 +181,8 @@ def ammonia_deaths(controllers: dict | None = None, density: float = 1.0, days: 
 
     if controllers is None:
         controllers = {"bang-bang": BangBang(), "f = 1": Constant(1.0), "f = 0.3": Constant(0.3), "MPC2": MPC2()}
+    if not isinstance(controllers, dict) or not controllers:
+        raise ValueError(f"controllers must be None or a non-empty dict of label -> controller, got {controllers!r:.80}")
     pond = Pond(density=check_real("density", density, 0.0, lo_open=True))
     sc = case(3, params=Params.for_cases() if params is None else params)
     if days is not None:

@@ -1,42 +1,59 @@
-"""The robustness study (issue 9): the controllers on plants that are not their model.
+"""The robustness study (issues 9 and 20): the controllers on plants that are not their model, in a pond none of them sets.
 
 Question: when the plant differs from the controllers' model, the weighing is a noisy
 sample and tomorrow's water is not known, which controller still tracks the reference, at
-what food and feed conversion?
+what feed and feed conversion?
 
-Setup, every choice stated:
+Setup, every choice stated (the fair fight of issue 20):
 
-* **Model.** Every controller's model is the single-dataset fit (:meth:`fishlib.Params.single_fit`:
-  h and k_min fitted to the measured tilapia, per-capita growth, deaths-only mortality
-  term), on Case 1 with 10 fish and the Case water with the swing tuned for that fish
-  (:func:`fishlib.results.calibrated_water`, ``rule="reference"``): a model that grows like the
-  measured fish in its pond. The committed study was computed before the calibrated preset
-  became the joint fit (:meth:`fishlib.Params.calibrated`, issue 18); it stays on the fish it
-  was computed for until the study's redesign (issue 20) reruns it on the preset.
+* **Model and goal.** Every controller's model is the calibrated preset
+  (:meth:`fishlib.Params.calibrated`, the joint fit), on Case 1 with 10 fish in the Case
+  water, with a goal the fish can reach with margin (:func:`study_scenario`: 0.8 of its
+  full-ration gain), so a controller must cut the ration as well as raise it: feeding fully
+  overshoots the goal by a fifth.
+* **The pond** (:class:`fishlib.pond.Pond`) in every setting: the water is the pond's answer
+  to the weather (the setting's disturbance) and to every controller's actions (feeding
+  loads oxygen demand and ammonia; MPC2's setpoints are met within the actuators' capacity
+  and rate limits, at an energy cost). No controller sets the water exactly.
 * **Plants** (what is integrated), three distributions:
 
-  - ``"calibration"``: (h, k_min) drawn from the calibration's Gauss-Newton estimate and
-    covariance (``data/calibrated_parameters.csv``: ``estimate``, ``cov_h``, ``cov_k_min``)
-    by :func:`fishlib.plants.gaussian_plants`; non-positive draws are rejected and redrawn
-    (the normal truncated to h, k_min > 0; with standard errors of 4 % of the estimates,
-    a rejection is a > 20-sigma event and never happens in practice);
+  - ``"calibration"``: the joint fit's physiology and Dampin's growth level drawn from its
+    Gauss-Newton estimate and covariance (:func:`calibration_plants`);
   - ``"box"``: h, rho, m, n, k_min, j and T_opt each uniform in +/- :data:`BOX_REL` (10 %)
-    around the calibrated values (:func:`fishlib.plants.box_plants`): structural error
-    the calibration cannot see;
+    around the preset (:func:`fishlib.plants.box_plants`): error the calibration cannot see;
   - ``"nominal"``: the model itself, one plant (the reference point).
-* **Settings** (:func:`settings`): ``"model error"`` (the true mean weight every morning, the
-  water known in advance); ``"noisy weighing"`` (a sample of 5 fish weekly, the data's
-  spread, :class:`fishlib.measurement.Sampling`); ``"forecast error"`` (AR(1) water around
-  the Case water with the pond's measured spreads, phi = 0.9, :class:`fishlib.water.WaterModel`;
-  the MPCs' forecast is the seasonal mean). The box plants meet only ``"model error"``
-  (the box is about model error; the noise settings are studied on the calibration's plants).
+* **Settings** (:func:`settings`), each run with the distribution's seeds, so a plant meets
+  the same draws in every setting: ``"model error"`` (the true mean weight every morning,
+  the Case water); ``"noisy weighing"`` (5 fish weekly, the data's spread, with the
+  finite-population correction); the variable water (AR(1), phi = 0.9, the pond's measured
+  spread as the season's total, :meth:`fishlib.water.WaterModel.pond`) with three forecasts
+  on identical water: perfect, the seasonal mean, persistence. The box plants meet
+  ``"model error"``, noisy weighing and cohorts that spread (:func:`structural_noise_settings`).
 * **Controllers** (:func:`study_controllers`): bang-bang; PID with clamping anti-windup;
-  MPC1 (nominal model); MPC1 adaptive (:class:`fishlib.controllers.AdaptiveMPC1`, growth
-  factor by RPEM); Q-learning trained on the nominal model; Q-learning trained with domain
-  randomisation (a new plant every episode from the distribution it is tested on); MPC2 on
-  the first :data:`MPC2_PLANTS` plants of each calibration setting only (seconds a season).
-* **Common random numbers.** :func:`fishlib.sweep.run_study` gives every (plant, setting)
-  pair one SeedSequence shared by all controllers, so the differences are paired.
+  MPC1 (nominal model, Newton); MPC1 adaptive (growth factor by RPEM); Q-learning trained on
+  the study's scenario; Q-learning trained with domain randomisation over the distribution
+  it is tested on; what farms do without feedback: the full ration (open loop) and the
+  feeding table; MPC2 on the first :data:`MPC2_PLANTS` plants of each setting (seconds a
+  season).
+* **Common random numbers.** Every (plant, setting) pair has one SeedSequence shared by all
+  controllers, so the differences are paired.
+
+Design audit: who sees and sets what.
+
+=============  ============================================  ==========================  =================
+controller     sees                                          sets                        water it meets
+=============  ============================================  ==========================  =================
+open loop      nothing                                       f = 1                       the pond's
+feeding table  the weight it is given, the day's water       f (the table's ration)      the pond's
+bang-bang      the weight it is given (true or sampled)      f                           the pond's
+PID            same                                          f                           the pond's
+Q-learning     same, binned as error and fish alive          f                           the pond's
+MPC1           same, the morning water and a forecast        f                           the pond's
+MPC1 adaptive  same, and its estimate of the growth factor   f                           the pond's
+MPC2           the weight, the morning water                 f and T/DO/UIA setpoints    the pond's: the
+                                                             that the pond's actuators   setpoints missed
+                                                             chase under their limits    by weather, limits
+=============  ============================================  ==========================  =================
 
 Presentation: :func:`summary_table` (medians with 5-95 % ranges), :func:`paired_differences`
 (mean paired difference against bang-bang with a seeded percentile bootstrap CI), and
@@ -45,6 +62,7 @@ still produces them.
 """
 from __future__ import annotations
 
+import functools
 import math
 import time
 from pathlib import Path
@@ -54,7 +72,7 @@ import pandas as pd
 
 from .checks import check_choice, check_int, check_real
 from .params import Params
-from .plants import box_plants, gaussian_plants
+from .plants import box_plants
 from .sweep import TIMING_COLUMNS, Setting, run_cell, run_study
 
 #: Relative tolerance of :func:`check_rows` on real result columns (counts compare exactly).
@@ -62,12 +80,14 @@ CHECK_RTOL = 1e-8
 
 #: Half-width of the box of plants around the calibrated parameters.
 BOX_REL = 0.10
+#: The joint fit's estimates the calibration distribution draws (``n`` is at its bound, not drawn).
+JOINT_DRAWN = ("h_feed", "m", "k_min", "T_min", "T_opt", "level_dampin2012")
 DISTRIBUTIONS = ("nominal", "calibration", "box")
 METRICS = ("rmse_pct", "food_g", "fcr", "deaths", "final_biomass_g")
 METRIC_LABELS = {"rmse_pct": "RMSE (%)", "food_g": "food (g/fish)", "fcr": "FCR (-)", "deaths": "deaths",
                  "final_biomass_g": "final biomass (g)"}
 #: Plants per calibration setting that MPC2 meets (its seasons cost seconds each).
-MPC2_PLANTS = 10
+MPC2_PLANTS = 24
 BASELINE = "bang-bang"
 #: Spread of the fish's growth multipliers in the cohort settings: :func:`fishlib.plants.fit_growth_cv`
 #: of a fish that grows like Dampin's (h = 1.2, k_min = 0.13, per capita, size_corr = 1; 400 fish), 0.034.
@@ -90,33 +110,71 @@ def _distribution(distribution) -> str:
     return check_choice("distribution", distribution, DISTRIBUTIONS)
 
 
-def calibration_moments(path=None) -> tuple[tuple, np.ndarray, np.ndarray]:
-    """(names, mean, covariance) of the calibrated parameters from ``data/calibrated_parameters.csv``.
+@functools.lru_cache(maxsize=4)
+def _joint_moments(path) -> tuple[tuple, np.ndarray, np.ndarray]:
+    from .data import read_joint
+    from .joint_fit import JointFit, gauss_newton
 
-    The mean is the ``estimate`` column; the covariance the Gauss-Newton ``cov_<name>``
-    columns (one row per parameter). The file is checked whole
-    (:func:`fishlib.params.read_checked_calibration`).
+    t = read_joint(path)
+    theta = t["estimate"].to_numpy(float)
+    gn = gauss_newton(JointFit(), theta)
+    idx = [list(t["parameter"]).index(n) for n in JOINT_DRAWN]
+    return JOINT_DRAWN, theta[idx], gn["cov"][np.ix_(idx, idx)]
+
+
+def calibration_moments(path=None) -> tuple[tuple, np.ndarray, np.ndarray]:
+    """(names, mean, covariance) of the preset's fitted physiology and Dampin's growth level.
+
+    The mean is the joint fit's estimate (``data/joint_parameters.csv``); the covariance its
+    Gauss-Newton covariance, s**2-scaled (:func:`fishlib.joint_fit.gauss_newton`, recomputed
+    at the stored estimate: about 2 s, once per process). ``n`` sits at its bound and is not
+    drawn (the Gauss-Newton covariance leaves bound parameters out). The estimates are
+    strongly correlated (h_feed and m: -0.87; T_min and T_opt: -0.84): drawn independently
+    they would make plants the data rule out.
 
     Examples
     --------
     >>> names, mean, cov = calibration_moments()
-    >>> names, mean.round(4).tolist(), cov.shape
-    (('h', 'k_min'), [1.2025, 0.1291], (2, 2))
+    >>> names
+    ('h_feed', 'm', 'k_min', 'T_min', 'T_opt', 'level_dampin2012')
+    >>> round(float(cov[0, 1] / np.sqrt(cov[0, 0] * cov[1, 1])), 2)
+    -0.87
     """
-    from .params import read_checked_calibration
-
-    t = read_checked_calibration(path)
-    names = tuple(str(n) for n in t["parameter"])
-    mean = t["estimate"].to_numpy(float)
-    cov = t[[f"cov_{n}" for n in names]].to_numpy(float)
-    return names, mean, cov
+    names, mean, cov = _joint_moments(None if path is None else str(path))
+    return names, mean.copy(), cov.copy()
 
 
-def calibration_plants(n: int, seed=0, path=None) -> list[Params]:
-    """``n`` plants with the calibrated parameters drawn from the calibration's estimate and covariance.
+def joint_plant(values: dict, path=None) -> Params:
+    """The preset with the joint fit's ``values`` (names of :data:`JOINT_DRAWN`) replaced: Eq. 1 as the fit reads it.
 
-    Every other parameter is :meth:`Params.calibrated`'s. Draws with a non-positive
-    parameter are rejected and redrawn (see :func:`fishlib.plants.gaussian_plants`).
+    ``h = level * CONVERSION / (b (1 - a)) * h_feed`` and ``feed_conversion = level * CONVERSION``
+    (:meth:`Params.calibrated`), so a drawn plant eats and converts feed as its own fit says.
+
+    Examples
+    --------
+    >>> names, mean, _ = calibration_moments()
+    >>> joint_plant(dict(zip(names, mean))) == Params.calibrated()
+    True
+    """
+    from .data import FEED_ENERGY_KCAL_G, FISH_ENERGY_KCAL_G
+
+    if not isinstance(values, dict) or set(values) != set(JOINT_DRAWN):
+        raise ValueError(f"values must be a dict with the keys {JOINT_DRAWN}, got {values!r:.80}")
+    v = {k: check_real(k, values[k], 0.0, lo_open=True) for k in JOINT_DRAWN}
+    paper = Params()
+    bpa = paper.b * (1.0 - paper.a)
+    conversion = v["level_dampin2012"] * bpa * FEED_ENERGY_KCAL_G / FISH_ENERGY_KCAL_G
+    return Params.calibrated(path=path, h=conversion * v["h_feed"] / bpa, m=v["m"], k_min=v["k_min"],
+                             T_min=v["T_min"], T_opt=v["T_opt"], feed_conversion=conversion)
+
+
+def calibration_plants(n: int, seed=0, path=None, max_tries: int = 100) -> list[Params]:
+    """``n`` plants drawn from the joint fit's estimate and covariance (:func:`calibration_moments`).
+
+    Every other parameter is :meth:`Params.calibrated`'s. A draw with a non-positive value,
+    ``T_min >= T_opt`` or ``T_opt >= T_max`` is rejected and drawn again (a normal truncated to
+    plants that exist; the nearest bound is more than 8 standard errors away, so a
+    rejection never happens in practice); ``max_tries`` draws per plant at most.
 
     Parameters
     ----------
@@ -125,7 +183,9 @@ def calibration_plants(n: int, seed=0, path=None) -> list[Params]:
     seed : int, SeedSequence or Generator
         Seed of the draw.
     path : path-like, optional
-        The calibration file (default ``data/calibrated_parameters.csv``).
+        The joint fit's file (default ``data/joint_parameters.csv``).
+    max_tries : int
+        Draws allowed per accepted plant before a ValueError.
 
     Returns
     -------
@@ -133,12 +193,24 @@ def calibration_plants(n: int, seed=0, path=None) -> list[Params]:
 
     Examples
     --------
-    >>> [(round(p.h, 4), round(p.k_min, 4)) for p in calibration_plants(2, seed=0)]
-    [(1.2084, 0.1298), (1.1979, 0.1282)]
+    >>> [round(p.T_opt, 2) for p in calibration_plants(3, seed=0)]
+    [31.04, 31.77, 31.14]
     """
     n, seed = check_int("n", n, 1), _seed(seed)
+    max_tries = check_int("max_tries", max_tries, 1)
     names, mean, cov = calibration_moments(path)
-    return gaussian_plants(n, names, mean, cov, base=Params.single_fit(path=path), seed=seed)
+    rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
+    t_max = Params.calibrated(path=path).T_max
+    out, tries = [], 0
+    while len(out) < n:
+        x = rng.multivariate_normal(mean, cov, method="cholesky")
+        v = dict(zip(names, (float(a) for a in x)))
+        tries += 1
+        if min(v.values()) > 0.0 and v["T_min"] < v["T_opt"] < t_max:
+            out.append(joint_plant(v, path))
+        elif tries > max_tries * n:
+            raise ValueError(f"calibration_plants: more than max_tries = {max_tries} draws per plant rejected")
+    return out
 
 
 def calibrated_box_plants(n: int, rel: float = BOX_REL, seed=0) -> list[Params]:
@@ -146,11 +218,11 @@ def calibrated_box_plants(n: int, rel: float = BOX_REL, seed=0) -> list[Params]:
 
     Examples
     --------
-    >>> [round(p.h / Params.single_fit().h, 3) for p in calibrated_box_plants(3, seed=0)]  # within 10 %
+    >>> [round(p.h / Params.calibrated().h, 3) for p in calibrated_box_plants(3, seed=0)]  # within 10 %
     [1.027, 1.046, 1.046]
     """
     n, seed = check_int("n", n, 1), _seed(seed)
-    return box_plants(n, rel, base=Params.single_fit(), seed=seed)
+    return box_plants(n, rel, base=Params.calibrated(), seed=seed)
 
 
 def plants(distribution: str, n: int, seed: int = 0) -> list[Params]:
@@ -158,16 +230,16 @@ def plants(distribution: str, n: int, seed: int = 0) -> list[Params]:
 
     Examples
     --------
-    >>> plants("nominal", 5) == [Params.single_fit()]  # the model itself, once
+    >>> plants("nominal", 5) == [Params.calibrated()]  # the model itself, once
     True
-    >>> [round(p.h, 4) for p in plants("box", 2)]
-    [1.1017, 1.1729]
+    >>> [round(p.h / Params.calibrated().h, 4) for p in plants("box", 2)]
+    [0.9162, 0.9754]
     """
     distribution = _distribution(distribution)
     n = check_int("n", n, 1)
     ss = np.random.SeedSequence([check_int("seed", seed, 0), DISTRIBUTIONS.index(distribution)])
     if distribution == "nominal":
-        return [Params.single_fit()]
+        return [Params.calibrated()]
     if distribution == "calibration":
         return calibration_plants(n, seed=ss)
     return calibrated_box_plants(n, seed=ss)
@@ -191,50 +263,67 @@ def plant_sampler(distribution: str):
 
 # --- the study ------------------------------------------------------------------------------
 
-def study_scenario(days: int | None = None, reference: str = "paper"):
-    """Case 1, 10 fish, the single-dataset fit and the Case water tuned for it (the committed study's).
+def study_scenario(days: int | None = None, reference: str = "reachable"):
+    """Case 1, 10 fish, the calibrated preset in the Case water, and a goal with room to act.
 
-    ``days`` (default: the whole season) keeps the season's first days only: a quick run of
-    the study's whole pipeline (the tests use it); the committed study is the whole season.
-    ``reference`` is :func:`fishlib.case`'s: ``"paper"`` (the committed study's) or
-    ``"reachable"`` (:func:`fishlib.scenarios.reachable_reference`, built on the whole season).
+    The fish is :meth:`Params.calibrated` (the joint fit), in the reproduction's Case 1 water
+    unchanged (:func:`fishlib.results.calibrated_water`, ``rule="case"``). ``reference``
+    (:func:`fishlib.case`'s) is ``"reachable"`` by default: the weight the fish reaches on
+    0.8 of its full-ration gain (:func:`fishlib.scenarios.reachable_reference`), so a
+    controller must cut the ration as well as raise it, and feeding fully overshoots; the
+    paper's reference (``"paper"``) hugs the fish's maximum growth, where underfeeding can
+    never be made up. ``days`` (default: the whole season) keeps the season's first days
+    only: a quick run of the study's whole pipeline (the tests use it).
 
     Examples
     --------
     >>> sc = study_scenario()
-    >>> sc.name, sc.n_fish, sc.params == Params.single_fit(), round(float(sc.T.max()) - 29.7, 2)  # swing 2.5 degC
-    ('Case 1', 10, True, 2.5)
-    >>> study_scenario(days=30).n_days
-    30
+    >>> sc.name, sc.n_fish, sc.params == Params.calibrated(), sc.n_days
+    ('Case 1', 10, True, 336)
+    >>> round(float(sc.reference[-1]), 1), study_scenario(days=30).n_days
+    (352.4, 30)
     """
     from .results import calibrated_water
     from .scenarios import case
 
-    params = Params.single_fit()
-    sc = case(1, n_fish=10, water=calibrated_water(params, rule="reference"), params=params, reference=reference)
+    params = Params.calibrated()
+    sc = case(1, n_fish=10, water=calibrated_water(params), params=params, reference=reference)
     return sc if days is None else sc.first_days(days)
 
 
-def settings(distribution: str = "calibration") -> list[Setting]:
-    """The noise settings a distribution's plants meet (see the module docstring).
+def settings(distribution: str = "calibration", pond=None) -> list[Setting]:
+    """The settings a distribution's plants meet, every one in the pond (see the module docstring).
+
+    ``pond`` default :class:`fishlib.pond.Pond()`: no controller sets the water. The
+    calibration's plants (and the nominal plant) meet ``"model error"``, ``"noisy weighing"``
+    (5 fish weekly, the data's spread, finite-population correction) and the variable water
+    (total spread, phi = 0.9) with its three forecasts (``"water, perfect forecast"``,
+    ``"water, seasonal forecast"``, ``"water, persistence forecast"``): each setting runs with
+    the same seeds (:func:`run_robustness`), so the three water settings meet identical water
+    and their difference is the forecast alone. The box plants meet ``"model error"`` and
+    :func:`structural_noise_settings` (structural error with noisy weighing, and cohorts).
 
     Examples
     --------
-    >>> [s.name for s in settings("calibration")], [s.name for s in settings("box")]
-    (['model error', 'noisy weighing', 'forecast error'], ['model error'])
+    >>> [s.name for s in settings("calibration")][:2], [s.name for s in settings("box")]
+    (['model error', 'noisy weighing'], ['model error', 'box + noisy weighing', 'box + cohort weighing'])
+    >>> all(s.pond is not None for s in settings("nominal"))
+    True
     """
-    distribution = _distribution(distribution)
+    from .fair import fair_settings, forecast_settings
     from .measurement import Sampling
-    from .water import WaterModel
+    from .pond import Pond
 
-    out = [Setting("model error")]
-    if distribution in ("calibration", "nominal"):
-        out += [Setting("noisy weighing", measurement=Sampling(k=5, every=7)),
-                Setting("forecast error", water=WaterModel.pond(around="scenario"))]
-    return out
+    distribution = _distribution(distribution)
+    pond = Pond() if pond is None else pond
+    if distribution == "box":
+        return fair_settings(pond, weighing=False, water=False) + structural_noise_settings(pond=pond)
+    weighed = Setting("noisy weighing", measurement=Sampling(k=5, every=7, fpc=True), pond=pond)
+    return fair_settings(pond, weighing=False, water=False) + [weighed] + forecast_settings(pond)
 
 
-def structural_noise_settings(growth_cv: float | None = None, k: int = 5, every: int = 7) -> list[Setting]:
+def structural_noise_settings(growth_cv: float | None = None, k: int = 5, every: int = 7,
+                              pond=None) -> list[Setting]:
     """Settings that put noisy weighing on a plant with structural error (issue 20, item 7).
 
     For the ``"box"`` plants (or any plants that are not the model), beside their ``"model
@@ -248,6 +337,9 @@ def structural_noise_settings(growth_cv: float | None = None, k: int = 5, every:
       default the :data:`COHORT_GROWTH_CV` fitted to Dampin's CVs) and ``k`` of them netted
       (``spread="plant"``: the spread is the cohort's own).
 
+    ``pond`` (a :class:`fishlib.pond.Pond` or None, the default: the paper's loop) is the
+    pond both settings run in.
+
     Examples
     --------
     >>> [(s.name, s.measurement.fpc, s.individual) for s in structural_noise_settings()]
@@ -256,9 +348,9 @@ def structural_noise_settings(growth_cv: float | None = None, k: int = 5, every:
     from .measurement import Sampling
 
     g = COHORT_GROWTH_CV if growth_cv is None else check_real("growth_cv", growth_cv, 0.0, 1.0 / 3.0, hi_open=True)
-    return [Setting("box + noisy weighing", measurement=Sampling(k=k, every=every, fpc=True)),
+    return [Setting("box + noisy weighing", measurement=Sampling(k=k, every=every, fpc=True), pond=pond),
             Setting("box + cohort weighing", measurement=Sampling(k=k, every=every, spread="plant"), individual=True,
-                    growth_cv=g)]
+                    growth_cv=g, pond=pond)]
 
 
 def train_agents(scenario, seed: int = 0, episodes: int = 4096, progress: bool = True) -> dict:
@@ -270,9 +362,7 @@ def train_agents(scenario, seed: int = 0, episodes: int = 4096, progress: bool =
     --------
     Two episodes on a month of the calibrated model (the study trains 4096 on the season):
 
-    >>> from fishlib import case
-    >>> sc = case(1, params=Params.single_fit())
-    >>> month = sc.first_days(30)
+    >>> month = study_scenario(days=30)
     >>> agents = train_agents(month, episodes=2, progress=False)
     >>> sorted(agents), agents["box"].Q.shape
     (['box', 'calibration', 'nominal'], (90, 2))
@@ -291,20 +381,26 @@ def train_agents(scenario, seed: int = 0, episodes: int = 4096, progress: bool =
 def study_controllers(distribution: str, agents: dict | None = None) -> dict:
     """Label -> controller for one distribution (MPC2 is run separately, on a subset).
 
+    The feedback controllers of the book (bang-bang, PID with clamping, MPC1 solved by the
+    projected Newton method of :mod:`fishlib.controllers.fastmpc`, which matches its SQP to
+    0.01 %, MPC1 adaptive) beside what farms do without feedback: feeding fully
+    (:class:`fishlib.controllers.OpenLoop`) and the feeding table by size and temperature
+    (:class:`fishlib.controllers.FeedingTable`), and the Q-learning agents when given.
+
     Examples
     --------
     >>> list(study_controllers("box"))  # without trained agents: no Q-learning
-    ['bang-bang', 'PID', 'MPC1', 'MPC1 adaptive']
+    ['bang-bang', 'PID', 'MPC1', 'MPC1 adaptive', 'open loop', 'feeding table']
     """
-    from .controllers import MPC1, PID, AdaptiveMPC1, BangBang, QLearning
+    from .controllers import MPC1, PID, AdaptiveMPC1, BangBang, FeedingTable, OpenLoop, QLearning
 
     distribution = _distribution(distribution)
     if agents is not None and not (isinstance(agents, dict) and set(agents) <= set(DISTRIBUTIONS)
                                    and all(isinstance(a, QLearning) for a in agents.values())):
         raise ValueError(f"agents must be None or a dict of distribution {DISTRIBUTIONS} -> trained QLearning "
                          f"(train_agents'), got {agents!r:.80}")
-    out = {"bang-bang": BangBang(), "PID": PID(anti_windup="clamping"), "MPC1": MPC1(),
-           "MPC1 adaptive": AdaptiveMPC1()}
+    out = {"bang-bang": BangBang(), "PID": PID(anti_windup="clamping"), "MPC1": MPC1(solver="newton"),
+           "MPC1 adaptive": AdaptiveMPC1(), "open loop": OpenLoop(1.0), "feeding table": FeedingTable()}
     agents = agents or {}
     if "nominal" in agents:
         out["Q-learning"] = agents["nominal"]
@@ -315,23 +411,89 @@ def study_controllers(distribution: str, agents: dict | None = None) -> dict:
     return out
 
 
-CONTROLLERS = ("bang-bang", "PID", "MPC1", "MPC1 adaptive", "Q-learning", "Q-learning DR", "MPC2")
+CONTROLLERS = ("bang-bang", "PID", "MPC1", "MPC1 adaptive", "Q-learning", "Q-learning DR", "MPC2", "open loop",
+               "feeding table")
+#: The feedback controllers: what the open loop and the feeding table are measured against.
+FEEDBACK = ("bang-bang", "PID", "MPC1", "MPC1 adaptive", "Q-learning", "Q-learning DR", "MPC2")
 
 
 def _run_seed(seed: int, distribution: str) -> int:
     return 3 * seed + DISTRIBUTIONS.index(distribution)
 
 
-def run_robustness(n_plants: int = 500, mpc2_plants: int | None = None, seed: int = 0, episodes: int = 4096,
+#: The controllers that use a water forecast: only they meet the perfect and persistence forecasts
+#: (the others see the same water whatever the forecast, so their seasons there are the seasonal one's).
+FORECASTERS = ("MPC1", "MPC1 adaptive", "MPC2")
+
+
+def setting_controllers(setting: Setting, controllers: dict) -> dict:
+    """The controllers of ``controllers`` that meet ``setting``: all, except that a forecast other than the seasonal one is met only by :data:`FORECASTERS`.
+
+    A controller without a water forecast sees the same water, weighing and plant whatever
+    the forecast, so its season under the perfect or persistence forecast is its seasonal
+    one, bit for bit (``tests/test_robustness.py`` checks it); running it again would
+    only cost time.
+
+    Examples
+    --------
+    >>> sets = settings("calibration")
+    >>> [list(setting_controllers(s, study_controllers("calibration"))) for s in sets][-1]
+    ['MPC1', 'MPC1 adaptive']
+    """
+    if not isinstance(setting, Setting):
+        raise ValueError(f"setting must be a fishlib.sweep.Setting, got {type(setting).__name__}")
+    if not isinstance(controllers, dict) or not all(
+            isinstance(k, str) and callable(getattr(c, "make_step", None)) for k, c in controllers.items()):
+        raise ValueError(f"controllers must be a dict of label (str) -> controller, got {controllers!r:.80}")
+    if setting.water is None or setting.forecast == "seasonal":
+        return dict(controllers)
+    return {k: c for k, c in controllers.items() if k in FORECASTERS}
+
+
+def run_distribution(scenario, distribution: str, plants_: list, controllers: dict, seed: int = 0,
+                     **kw) -> list[pd.DataFrame]:
+    """Every setting of ``distribution`` on ``plants_``, each its own ``run_study`` with the distribution's seed.
+
+    One table per setting (column ``distribution`` added): a plant meets the same draws in
+    every setting, so the three forecasts meet identical water. ``kw`` goes to
+    :func:`fishlib.sweep.run_study` (``client``, ``workers``, ``progress``).
+
+    Examples
+    --------
+    >>> from fishlib.controllers import BangBang
+    >>> sc = study_scenario(days=20)
+    >>> frames = run_distribution(sc, "box", plants("box", 1), {"bang-bang": BangBang()}, progress=False)
+    >>> [f["setting"].iloc[0] for f in frames]
+    ['model error', 'box + noisy weighing', 'box + cohort weighing']
+    """
+    distribution = _distribution(distribution)
+    seed = check_int("seed", seed, 0)
+    if isinstance(plants_, (str, bytes)) or not isinstance(plants_, (list, tuple)) or not plants_ \
+            or not all(isinstance(p, Params) for p in plants_):
+        raise ValueError(f"plants_ must be a non-empty list of fishlib Params, got {plants_!r:.80}")
+    out = []
+    for st in settings(distribution):
+        ctrls = setting_controllers(st, controllers)
+        if ctrls:
+            df = run_study(scenario, plants_, ctrls, [st], seed=_run_seed(seed, distribution), **kw)
+            out.append(df.assign(distribution=distribution))
+    return out
+
+
+def run_robustness(n_plants: int = 300, mpc2_plants: int | None = None, seed: int = 0, episodes: int = 4096,
                    client=None, workers=None, progress: bool = True, days: int | None = None) -> tuple[pd.DataFrame, dict]:
     """Run the whole study; returns (table, info).
 
     The table is :func:`fishlib.sweep.run_study`'s, one row per (distribution, plant,
-    setting, controller), with a first column ``distribution``. ``mpc2_plants`` (default
-    ``min(MPC2_PLANTS, n_plants)``) is how many plants of each calibration setting MPC2 meets. ``info`` holds the timings
-    (``train_s``, ``sweep_s``, ``mpc2_s``) and the configuration. ``client``/``workers`` go to
-    ``run_study`` (Dask or local processes). ``days`` shortens the season
-    (:func:`study_scenario`); :func:`check_rows` must then be given the same ``days``.
+    setting, controller), with a first column ``distribution``. Every setting of a
+    distribution runs as its own ``run_study`` with the distribution's seed, so a plant meets
+    the same draws (water, weighing, deaths) in every setting: the three forecast settings
+    meet identical water, and the settings are paired too. ``mpc2_plants`` (default
+    ``min(MPC2_PLANTS, n_plants)``) is how many plants of each setting MPC2 meets (the first
+    ones, with the same seeds as the full sweep). ``info`` holds the timings (``train_s``,
+    ``sweep_s``, ``mpc2_s``) and the configuration. ``client``/``workers`` go to ``run_study``
+    (Dask or local processes). ``days`` shortens the season (:func:`study_scenario`);
+    :func:`check_rows` must then be given the same ``days``.
     """
     n_plants = check_int("n_plants", n_plants, 1)
     mpc2_plants = min(MPC2_PLANTS, n_plants) if mpc2_plants is None else check_int("mpc2_plants", mpc2_plants, 0,
@@ -343,29 +505,28 @@ def run_robustness(n_plants: int = 500, mpc2_plants: int | None = None, seed: in
     t0 = time.perf_counter()
     agents = train_agents(sc, seed=seed, episodes=episodes, progress=progress)
     info = {"train_s": time.perf_counter() - t0, "n_plants": n_plants, "mpc2_plants": mpc2_plants, "seed": seed,
-            "episodes": episodes, "days": sc.n_days}
+            "episodes": episodes, "days": sc.n_days, "reference": "reachable", "fish": "Params.calibrated()"}
     frames = []
     t0 = time.perf_counter()
     kw = dict(client=client, workers=workers, progress=progress)
     for d in DISTRIBUTIONS:
         ps = plants(d, n_plants, seed)
-        df = run_study(sc, ps, study_controllers(d, agents), settings(d), seed=_run_seed(seed, d), **kw)
-        frames.append(df.assign(distribution=d))
+        frames += run_distribution(sc, d, ps, study_controllers(d, agents), seed, **kw)
     info["sweep_s"] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    for d in ("nominal", "calibration"):
-        m = 1 if d == "nominal" else mpc2_plants
-        if m:
-            ps = plants(d, n_plants, seed)[:m]   # the same (plant, setting) seeds as the full sweep
-            df = run_study(sc, ps, {"MPC2": MPC2()}, settings(d), seed=_run_seed(seed, d), **kw)
-            frames.append(df.assign(distribution=d))
+    for d in DISTRIBUTIONS:
+        ps = plants(d, n_plants, seed)[:mpc2_plants]   # the same (plant, setting) seeds as the full sweep
+        if ps:
+            frames += run_distribution(sc, d, ps, {"MPC2": MPC2()}, seed, **kw)
     info["mpc2_s"] = time.perf_counter() - t0
     out = pd.concat(frames, ignore_index=True)
     out = out[["distribution"] + [c for c in out.columns if c != "distribution"]]
     order = {c: i for i, c in enumerate(CONTROLLERS)}
+    set_order = {st.name: i for d in DISTRIBUTIONS for i, st in enumerate(settings(d))}
     out = out.sort_values(["distribution", "setting", "plant", "controller"],
                           key=lambda s: s.map(order) if s.name == "controller" else
-                          (s.map({d: i for i, d in enumerate(DISTRIBUTIONS)}) if s.name == "distribution" else s),
+                          (s.map({d: i for i, d in enumerate(DISTRIBUTIONS)}) if s.name == "distribution" else
+                           (s.map(set_order) if s.name == "setting" else s)),
                           kind="stable").reset_index(drop=True)
     return out, info
 
@@ -386,12 +547,12 @@ def check_rows(df: pd.DataFrame, rows, seed: int = 0, agents: dict | None = None
 
     Examples
     --------
-    The committed study's first row (bang-bang on the nominal plant, forecast error), again:
+    The committed study's first row (bang-bang on the nominal plant, model error), again:
 
     >>> study = pd.read_parquet(STUDY_PATH)
     >>> checked = check_rows(study, [0])
     >>> checked[["controller", "setting", "stored_rmse_pct", "equal"]].round(2).to_dict("records")
-    [{'controller': 'bang-bang', 'setting': 'forecast error', 'stored_rmse_pct': 38.28, 'equal': True}]
+    [{'controller': 'bang-bang', 'setting': 'model error', 'stored_rmse_pct': 1.03, 'equal': True}]
     """
     from .controllers import MPC2
     from .sweep import RESULT_KEYS
@@ -425,7 +586,8 @@ def check_rows(df: pd.DataFrame, rows, seed: int = 0, agents: dict | None = None
             raise ValueError(f"row {ix}: controller {ctrl_label!r} cannot be rebuilt (a Q-learning row needs its "
                              "trained agent in agents=)")
         ctrl = known[ctrl_label]
-        ss = np.random.SeedSequence(_run_seed(seed, d)).spawn(n_total * len(sets))[i * len(sets) + s]
+        # every setting ran as its own run_study with the distribution's seed (run_robustness)
+        ss = np.random.SeedSequence(_run_seed(seed, d)).spawn(n_total)[i]
         res = run_cell(sc, plant, sets[s], ctrl, ss)
         keys = [k for k in RESULT_KEYS if k not in TIMING_COLUMNS and k in r.index]
         legacy = "fcr_paper" not in r.index   # a study from before feed in grams: its fcr is R f w food
@@ -622,6 +784,294 @@ def paired_differences(df: pd.DataFrame, metrics=METRICS, baseline: str = BASELI
     return pd.DataFrame(rows)
 
 
+def spike_scenario(days: int | None = None):
+    """Case 3 (the UIA spike) on the study's fish, goal and number of fish: the Q-learning generalisation test's.
+
+    Examples
+    --------
+    >>> sc = spike_scenario()
+    >>> sc.name, sc.n_fish, sc.params == study_scenario().params
+    ('Case 3', 10, True)
+    """
+    from .results import calibrated_water
+    from .scenarios import case
+
+    params = Params.calibrated()
+    sc = case(3, n_fish=10, water=calibrated_water(params), params=params, reference="reachable")
+    return sc if days is None else sc.first_days(days)
+
+
+def generalisation_test(episodes: int = 4096, seed: int = 0, progress: bool = True) -> pd.DataFrame:
+    """Q-learning on Case 3: trained on Case 1 alone (a generalisation test) and on both Cases (tested where trained).
+
+    One row per agent: the :func:`fishlib.controllers.qlearning.generalisation` dict of its
+    Case 3 season (``unvisited_fraction``: the share of test days spent in states the
+    training never reached; ``rmse_pct``, ``food_g``), with column ``agent``.
+
+    Examples
+    --------
+    >>> t = generalisation_test(episodes=16, progress=False)  # doctest: +SKIP
+    """
+    from .controllers import QLearning
+    from .controllers.qlearning import generalisation
+    from .results import trained_agent
+
+    episodes, seed = check_int("episodes", episodes, 1), check_int("seed", seed, 0)
+    c1, c3 = study_scenario(), spike_scenario()
+    one = trained_agent(c1, episodes, seed, progress)
+    both = QLearning().train([c1, c3], episodes=episodes, seed=seed, progress=progress)
+    rows = [dict(agent="trained on Case 1", **generalisation(one, c3)),
+            dict(agent="trained on Cases 1 and 3", **generalisation(both, c3))]
+    return pd.DataFrame(rows)
+
+
+def setting_differences(df: pd.DataFrame, setting: str, against: str, metrics=("rmse_pct",), n_boot: int = 2000,
+                        level: float = 0.95, seed: int = 0) -> pd.DataFrame:
+    """Mean paired difference ``setting`` minus ``against`` per (distribution, controller), with a bootstrap CI.
+
+    Every setting of a distribution ran with the same seeds (:func:`run_robustness`), so a
+    plant meets the same draws in both: the pairs are the plants. Columns: distribution,
+    controller, metric, n, mean_diff, ci_lo, ci_hi, against_mean. ``df`` is checked as in
+    :func:`summary_table`.
+
+    Examples
+    --------
+    >>> df = pd.DataFrame({"distribution": "box", "plant": [0, 1, 2] * 2, "controller": "A",
+    ...                    "setting": ["exact"] * 3 + ["weighed"] * 3, "rmse_pct": [1.0, 2.0, 3.0, 2.0, 4.0, 6.0]})
+    >>> setting_differences(df, "weighed", "exact", n_boot=1000)[["controller", "n", "mean_diff", "against_mean"]]
+      controller  n  mean_diff  against_mean
+    0          A  3        2.0           2.0
+    """
+    metrics = _check_study(df, metrics, "setting_differences")
+    for name, value in (("setting", setting), ("against", against)):
+        if not isinstance(value, str) or not (df["setting"] == value).any():
+            raise ValueError(f"{name} must be one of the study's settings {sorted(df['setting'].unique())}, "
+                             f"got {value!r}")
+    keys = ["distribution", "plant", "controller"]
+    a, b = df[df["setting"] == setting], df[df["setting"] == against]
+    m = a.merge(b, on=keys, suffixes=("", "_b"))
+    rows = []
+    for (d, c), g in m.groupby(["distribution", "controller"], sort=False):
+        for metric in metrics:
+            diff = (g[metric] - g[f"{metric}_b"]).to_numpy(float)
+            if diff.size >= 2:
+                est, lo, hi = bootstrap_ci(diff, n_boot, level, seed)
+            else:
+                est, lo, hi = float(diff.mean()), np.nan, np.nan
+            rows.append({"distribution": d, "controller": c, "metric": metric, "n": int(diff.size), "mean_diff": est,
+                         "ci_lo": lo, "ci_hi": hi, "against_mean": float(g[f"{metric}_b"].mean())})
+    return pd.DataFrame(rows)
+
+
+def best_feedback(df: pd.DataFrame, distribution: str, setting: str, metric: str = "rmse_pct",
+                  exclude=("MPC2",)) -> str:
+    """The feedback controller (:data:`FEEDBACK`) with the lowest mean ``metric`` in one cell of the study.
+
+    MPC2 is left out by default: it meets only the first :data:`MPC2_PLANTS` plants, so its
+    mean is over other plants than the rest's.
+
+    Examples
+    --------
+    >>> df = pd.DataFrame({"distribution": "box", "plant": [0, 0, 0], "setting": "model error",
+    ...                    "controller": ["bang-bang", "PID", "open loop"], "rmse_pct": [2.0, 1.0, 0.5]})
+    >>> best_feedback(df, "box", "model error")
+    'PID'
+    """
+    if not isinstance(metric, str):
+        raise ValueError(f"metric must be a column name (a string), got {metric!r}")
+    if isinstance(df, pd.DataFrame) and metric not in df.columns:
+        raise ValueError(f"metric must be a column of the study, got {metric!r}; it has {list(df.columns)}")
+    if isinstance(exclude, (str, bytes)) or not isinstance(exclude, (tuple, list, set, frozenset)) \
+            or not all(isinstance(c, str) for c in exclude):
+        raise ValueError(f"exclude must be a collection of controller labels (strings), got {exclude!r}")
+    _check_study(df, (metric,), "best_feedback")
+    sub = df[(df["distribution"] == distribution) & (df["setting"] == setting)
+             & df["controller"].isin([c for c in FEEDBACK if c not in exclude])]
+    if sub.empty:
+        raise ValueError(f"no feedback controller in distribution {distribution!r}, setting {setting!r}")
+    return str(sub.groupby("controller")[metric].mean().idxmin())
+
+
+def headlines(study: pd.DataFrame, n_boot: int = 2000, seed: int = 0, goal_final_g: float | None = None) -> dict:
+    """The numbers the robustness chapter states, each a paired comparison on the committed ``study``.
+
+    Keys (all floats or strings; differences in RMSE points unless named ``_pct``):
+
+    * ``best_<cell>`` and ``open_minus_best_<cell>`` (+ ``_lo``/``_hi``): the best feedback
+      controller and the open loop's paired excess over it, for the calibration's model error
+      (``me``), noisy weighing (``nw``) and seasonal water (``vw``), and the box (``box``);
+    * ``table_minus_open``: the feeding table's mean RMSE minus the open loop's (model error);
+    * ``fb_rmse_lo_me``/``fb_rmse_hi_me``: the range of the feeding feedback controllers' mean
+      RMSE under model error; ``mpc1_vs_bb_me`` and ``mpc1_feed_vs_bb_me`` (grams of feed per
+      fish), MPC1 against bang-bang there, and ``bb_feed_me``;
+    * ``box_unreachable_pct``: the share of box plants that end below the goal's last weight
+      (``goal_final_g``, default :func:`study_scenario`'s) even at the full ration;
+    * ``weigh_<controller>``: noisy weighing minus model error, per controller (calibration);
+    * ``mpc1_vs_bb_nw``: MPC1 minus bang-bang under noisy weighing (+ CI);
+    * ``fc_perfect_<c>`` and ``fc_persist_<c>``: the perfect and persistence forecasts minus the
+      seasonal one, for MPC1 and MPC1 adaptive (+ CI);
+    * ``water_<controller>``: seasonal water minus model error;
+    * ``adaptive_vs_mpc1_box``: MPC1 adaptive minus MPC1 on the box plants (+ CI);
+    * ``cohort_minus_noisy_<controller>``: box cohort weighing minus box noisy weighing;
+    * ``mpc2_vs_bb_<cell>``, ``mpc2_energy_kwh``, ``mpc2_exchange_m3``, ``mpc2_fcr``,
+      ``bb_fcr``: MPC2 on its subset, paired with bang-bang on the same plants.
+
+    Examples
+    --------
+    >>> h = headlines(load_committed())   # doctest: +SKIP
+    """
+    out = {}
+    cal = "calibration"
+    pdiff_cache = {}
+
+    def pair(d, setting, c, base, metric="rmse_pct"):
+        key = (d, setting, base)
+        if key not in pdiff_cache:
+            sub = study[(study.distribution == d) & (study.setting == setting)]
+            pdiff_cache[key] = paired_differences(sub, metrics=("rmse_pct", "feed_g", "fcr"), baseline=base,
+                                                  n_boot=n_boot, seed=seed)
+        t = pdiff_cache[key]
+        r = t[(t.controller == c) & (t.metric == metric)].iloc[0]
+        return float(r.mean_diff), float(r.ci_lo), float(r.ci_hi)
+
+    def put(name, triple):
+        out[name], out[name + "_lo"], out[name + "_hi"] = triple
+
+    cells = {"me": (cal, "model error"), "nw": (cal, "noisy weighing"), "vw": (cal, "water, seasonal forecast"),
+             "box": ("box", "model error"), "boxnw": ("box", "box + noisy weighing")}
+    for k, (d, st) in cells.items():
+        best = best_feedback(study, d, st)
+        out[f"best_{k}"] = best
+        put(f"open_minus_best_{k}", pair(d, st, "open loop", best))
+        out[f"best_rmse_{k}"] = float(study[(study.distribution == d) & (study.setting == st)
+                                            & (study.controller == best)]["rmse_pct"].mean())
+        out[f"open_rmse_{k}"] = float(study[(study.distribution == d) & (study.setting == st)
+                                            & (study.controller == "open loop")]["rmse_pct"].mean())
+    me = study[(study.distribution == cal) & (study.setting == "model error")]
+    fb = me[me.controller.isin([c for c in FEEDBACK if c != "MPC2"])].groupby("controller")["rmse_pct"].mean()
+    out["fb_rmse_lo_me"], out["fb_rmse_hi_me"] = float(fb.min()), float(fb.max())
+    put("mpc1_vs_bb_me", pair(cal, "model error", "MPC1", "bang-bang"))
+    put("mpc1_feed_vs_bb_me", pair(cal, "model error", "MPC1", "bang-bang", "feed_g"))
+    out["bb_feed_me"] = float(me[me.controller == "bang-bang"]["feed_g"].mean())
+    goal = study_scenario().reference[-1] if goal_final_g is None else check_real("goal_final_g", goal_final_g, 0.0,
+                                                                                   lo_open=True)
+    ol = study[(study.distribution == "box") & (study.setting == "model error") & (study.controller == "open loop")]
+    out["box_unreachable_pct"] = float(100 * (ol["final_weight_g"] < goal).mean())
+    out["table_minus_open"] = float(me[me.controller == "feeding table"]["rmse_pct"].mean()
+                                    - me[me.controller == "open loop"]["rmse_pct"].mean())
+    out["open_overshoot_pct"] = float(100 * (me[me.controller == "open loop"]["final_weight_g"].mean()
+                                             / me[me.controller == "bang-bang"]["final_weight_g"].mean() - 1))
+    cal_df = study[(study.distribution == cal) & (study.controller != "MPC2")]
+    for st, tag in (("noisy weighing", "weigh"), ("water, seasonal forecast", "water")):
+        t = setting_differences(cal_df, st, "model error", n_boot=n_boot, seed=seed)
+        for _, r in t.iterrows():
+            out[f"{tag}_{r.controller}"] = float(r.mean_diff)
+    put("mpc1_vs_bb_nw", pair(cal, "noisy weighing", "MPC1", "bang-bang"))
+    put("adaptive_vs_bb_nw", pair(cal, "noisy weighing", "MPC1 adaptive", "bang-bang"))
+    fc = study[(study.distribution == cal) & study.controller.isin(["MPC1", "MPC1 adaptive"])]
+    for other, tag in (("water, perfect forecast", "fc_perfect"), ("water, persistence forecast", "fc_persist")):
+        t = setting_differences(fc, other, "water, seasonal forecast", n_boot=n_boot, seed=seed)
+        for _, r in t.iterrows():
+            put(f"{tag}_{r.controller}", (float(r.mean_diff), float(r.ci_lo), float(r.ci_hi)))
+    box = study[(study.distribution == "box") & (study.setting == "model error")]
+    put("adaptive_vs_mpc1_box", pair("box", "model error", "MPC1 adaptive", "MPC1"))
+    bx = study[(study.distribution == "box") & (study.controller != "MPC2")]
+    t = setting_differences(bx, "box + cohort weighing", "box + noisy weighing", n_boot=n_boot, seed=seed)
+    for _, r in t.iterrows():
+        out[f"cohort_minus_noisy_{r.controller}"] = float(r.mean_diff)
+    del box
+    m2 = study[study.controller == "MPC2"]
+    for k, (d, st) in cells.items():
+        if ((m2.distribution == d) & (m2.setting == st)).any():
+            put(f"mpc2_vs_bb_{k}", pair(d, st, "MPC2", "bang-bang"))
+    sub = m2[(m2.distribution == cal) & (m2.setting == "water, seasonal forecast")]
+    bb = study[(study.distribution == cal) & (study.setting == "water, seasonal forecast")
+               & (study.controller == "bang-bang") & study.plant.isin(sub.plant)]
+    out.update(mpc2_energy_kwh=float(sub["energy_kwh"].median()), mpc2_exchange_m3=float(sub["exchange_m3"].median()),
+               mpc2_fcr=float(sub["fcr"].mean()), bb_fcr=float(bb["fcr"].mean()),
+               mpc2_n=int(len(sub)), deaths_total=int(study["deaths"].sum()))
+    return out
+
+
+def headline_texts(h: dict) -> dict:
+    """:func:`headlines` as the chapter prints them: one text per number, and ``<name>_ci`` per interval.
+
+    Differences in points with a sign and 2 decimals (``"+0.12"``); intervals as
+    ``"[-0.30, +0.12]"`` (a dash when the interval is undefined, fewer than 2 pairs); energy and
+    water, and grams of feed, in thousands-separated whole units; percentages with 1 decimal;
+    FCR and mean RMSEs with 2;
+    counts as integers; names as they are. Keys are glue names: spaces and hyphens become
+    underscores (``"weigh_MPC1 adaptive"`` -> ``"weigh_MPC1_adaptive"``).
+
+    Examples
+    --------
+    >>> headline_texts({"d": 0.1234, "d_lo": -0.3, "d_hi": 0.5, "mpc2_energy_kwh": 6003.4, "mpc2_n": 24,
+    ...                 "best_me": "PID", "open_overshoot_pct": 14.72, "bb_fcr": 2.5034})
+    {'d': '+0.12', 'd_ci': '[-0.30, +0.50]', 'mpc2_energy_kwh': '6,003', 'mpc2_n': '24', 'best_me': 'PID', 'open_overshoot_pct': '14.7', 'bb_fcr': '2.50'}
+    """
+    if not isinstance(h, dict):
+        raise TypeError(f"h must be a dict (headlines'), got {type(h).__name__}")
+    out = {}
+    for k, v in h.items():
+        if k.endswith(("_lo", "_hi")) and k[:-3] in h:
+            continue
+        name = k.replace(" ", "_").replace("-", "_")
+        out[name] = _headline_text(k, v)
+        if f"{k}_lo" in h:
+            lo, hi = h[f"{k}_lo"], h[f"{k}_hi"]
+            finite = np.isfinite(lo) and np.isfinite(hi)
+            out[f"{name}_ci"] = interval_text(0.0, lo, hi).split(" ", 1)[1] if finite else "–"
+    return out
+
+
+def _is_nan(v) -> bool:
+    return isinstance(v, (float, np.floating)) and math.isnan(v)
+
+
+def interval_text(mean: float, lo: float, hi: float, digits: int = 2) -> str:
+    """``"+0.12 [-0.30, +0.50]"``: a signed difference and its interval, zero printed unsigned.
+
+    A value that rounds to zero at ``digits`` prints without a sign (its sign is noise); an
+    undefined interval (fewer than 2 pairs: ``lo`` and ``hi`` both NaN) prints as a dash.
+    ``mean`` must be a finite number; ``lo`` and ``hi`` finite numbers, or both NaN.
+
+    Examples
+    --------
+    >>> interval_text(-0.0001, -0.0002, 0.0001, 3), interval_text(1.0, float("nan"), float("nan"))
+    ('0.000 [0.000, 0.000]', '+1.00 (–)')
+    """
+    digits = check_int("digits", digits, 0, 10)
+    mean = check_real("mean", mean)
+    if _is_nan(lo) and _is_nan(hi):
+        lo = hi = math.nan
+    else:
+        lo, hi = check_real("lo", lo), check_real("hi", hi)
+
+    def one(x):
+        t = f"{x:+.{digits}f}"
+        return t[1:] if float(t) == 0.0 else t
+
+    if not (np.isfinite(lo) and np.isfinite(hi)):
+        return f"{one(mean)} (–)"
+    return f"{one(mean)} [{one(lo)}, {one(hi)}]"
+
+
+def _headline_text(k: str, v) -> str:
+    if isinstance(v, str):
+        return v
+    if isinstance(v, (int, np.integer)) and not isinstance(v, bool):
+        return f"{int(v):,}"
+    if k.endswith(("_kwh", "_m3")):
+        return f"{v:,.0f}"
+    if k.endswith("_pct"):
+        return f"{v:.1f}"
+    if k.endswith("fcr") or k.startswith(("best_rmse", "open_rmse", "fb_rmse")):
+        return f"{v:.2f}"
+    if "feed" in k:   # grams of feed per fish
+        return f"{v:+,.0f}" if "_vs_" in k else f"{v:,.0f}"
+    return f"{v:+.2f}"
+
+
 def main(argv=None) -> int:
     """``make study``: run the study and write data/robustness_study.parquet (+ .json with timings).
 
@@ -634,7 +1084,7 @@ def main(argv=None) -> int:
     from .sweep import save_study
 
     ap = argparse.ArgumentParser(prog="python -m fishlib.robustness", description=main.__doc__)
-    ap.add_argument("--plants", type=int, default=500, help="plants per distribution and setting (>= 1)")
+    ap.add_argument("--plants", type=int, default=300, help="plants per distribution and setting (>= 1)")
     ap.add_argument("--mpc2-plants", type=int, default=None,
                     help=f"plants of each calibration setting MPC2 meets, in [0, --plants] "
                          f"(default: {MPC2_PLANTS}, or --plants if fewer)")
@@ -687,7 +1137,9 @@ def main(argv=None) -> int:
 __all__ = ["BOX_REL", "DISTRIBUTIONS", "METRICS", "MPC2_PLANTS", "CONTROLLERS", "calibration_moments",
            "calibration_plants", "calibrated_box_plants", "plants", "plant_sampler", "study_scenario", "settings",
            "structural_noise_settings", "COHORT_GROWTH_CV",
-           "train_agents", "study_controllers", "run_robustness", "check_rows", "summary_table",
+           "train_agents", "study_controllers", "setting_controllers", "run_distribution", "FORECASTERS", "FEEDBACK",
+           "joint_plant", "JOINT_DRAWN", "setting_differences", "best_feedback", "headlines", "headline_texts", "interval_text", "spike_scenario",
+           "generalisation_test", "run_robustness", "check_rows", "summary_table",
            "formatted_summary", "bootstrap_ci", "paired_differences", "STUDY_PATH"]
 
 

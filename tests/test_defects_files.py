@@ -69,8 +69,17 @@ def test_calibrated_refuses_a_bad_calibration_file(tmp_path, case):
     with pytest.raises(ValueError, match=match) as err:
         Params.single_fit(path=bad)
     assert str(bad) in str(err.value)
-    with pytest.raises(ValueError, match=match):   # the study's moments read the same file
+
+
+def test_the_studys_moments_refuse_a_bad_joint_file(tmp_path):
+    from fishlib.data import JOINT_FILE
+
+    lines = JOINT_FILE.read_text().splitlines()
+    bad = tmp_path / "joint.csv"
+    bad.write_text("\n".join(ln for ln in lines if not ln.startswith("T_opt,")) + "\n")   # a row missing
+    with pytest.raises(ValueError, match="T_opt") as err:
         rb.calibration_moments(bad)
+    assert str(bad) in str(err.value)
 
 
 def test_calibrated_reads_a_copy_of_the_stored_file(tmp_path):
@@ -206,8 +215,8 @@ def test_load_study_refuses_a_json_of_another_parquet(tmp_path):
 
 def test_load_study_reads_the_committed_study():
     df = load_study(rb.STUDY_PATH)
-    assert len(df) == 12051
-    assert study_info(rb.STUDY_PATH)["rows"] == 12051
+    assert len(df) == 15825
+    assert study_info(rb.STUDY_PATH)["rows"] == 15825
 
 
 @pytest.mark.parametrize("manifest", [True, False])

@@ -44,6 +44,26 @@ def test_every_controller_meets_the_disturbance_in_the_pond(season, agent):
         assert a["rmse_pct"] != pytest.approx(b["rmse_pct"], rel=1e-6), label
 
 
+def test_every_study_controller_meets_the_disturbance_in_the_pond():
+    """The same on the robustness study's own fish, goal and controllers (farm baselines included)."""
+    from fishlib import robustness as rb
+
+    sc = rb.study_scenario(days=DAYS)
+    controllers = {**rb.study_controllers("calibration"), "MPC2": MPC2(horizon=3),
+                   "Q-learning": QLearning().train(sc, episodes=8, seed=0, progress=False)}
+    assert set(rb.CONTROLLERS) <= set(controllers) | {"Q-learning DR"}
+    water = _perturbed(sc)
+    for label, ctrl in controllers.items():
+        a = simulate(sc, ctrl, pond=Pond())
+        b = simulate(sc, ctrl, pond=Pond(), water=water)
+        # the season changes: the weights it passes through, and the feed or the tracking (a feedback
+        # controller may bring the fish back to the goal by the last day, as MPC1 does here)
+        wa, wb = a.trajectory["weight_g"].to_numpy(), b.trajectory["weight_g"].to_numpy()
+        assert np.abs(wa - wb).max() > 1e-3, label
+        assert (a.summary["feed_g"] != pytest.approx(b.summary["feed_g"], rel=1e-6)
+                or a.summary["rmse_pct"] != pytest.approx(b.summary["rmse_pct"], rel=1e-6)), label
+
+
 def test_legacy_mpc2_is_immune_by_construction(season):
     """The flaw the pond removes: in the paper's loop MPC2's season ignores the disturbed water."""
     a = simulate(season, MPC2(horizon=3)).summary

@@ -38,7 +38,7 @@ def test_plant_draws_refuse_a_bad_seed(seed):
 
 def test_plant_draws_still_take_ints_seedsequences_and_generators():
     a = rb.calibration_plants(2, seed=0)
-    assert [round(p.h, 4) for p in a] == [1.2084, 1.1979]
+    assert [round(p.h, 4) for p in a] == [0.8173, 0.8135]
     assert rb.calibrated_box_plants(2, seed=np.random.SeedSequence(1)) == \
         rb.calibrated_box_plants(2, seed=np.random.SeedSequence(1))
     assert len(rb.calibration_plants(2, seed=np.random.default_rng(0))) == 2

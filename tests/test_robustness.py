@@ -1,5 +1,4 @@
 """The robustness study's pieces: plant draws, the adaptive MPC1, domain randomisation, summaries."""
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -28,41 +27,81 @@ def season():
 
 # --- plants -----------------------------------------------------------------------------------
 
-def test_calibration_moments_are_the_files_columns():
+def test_calibration_moments_are_the_joint_fits_gauss_newton_covariance():
+    from fishlib.data import read_joint
+    from fishlib.joint_fit import JointFit, gauss_newton
+
     names, mean, cov = rb.calibration_moments()
-    t = pd.read_csv(Path(__file__).resolve().parents[1] / "data" / "calibrated_parameters.csv")
-    assert names == tuple(t["parameter"])
-    np.testing.assert_array_equal(mean, t["estimate"].to_numpy())
-    np.testing.assert_array_equal(cov, t[[f"cov_{n}" for n in names]].to_numpy())
+    t = read_joint()
+    est = dict(zip(t["parameter"], t["estimate"]))
+    se = dict(zip(t["parameter"], t["se_gn"]))
+    assert names == rb.JOINT_DRAWN and "n" not in names   # n is at its bound
+    np.testing.assert_array_equal(mean, [est[n] for n in names])
+    # the diagonal is the stored standard errors: two computations of one covariance
+    np.testing.assert_allclose(np.sqrt(np.diag(cov)), [se[n] for n in names], rtol=1e-6)
     assert np.allclose(cov, cov.T) and np.linalg.eigvalsh(cov).min() > 0
+    full = gauss_newton(JointFit(), t["estimate"].to_numpy(float))["cov"]
+    assert np.isnan(full[list(t["parameter"]).index("n")]).all()
 
 
-def test_calibration_plants_have_the_files_mean_and_covariance():
+def test_calibration_plants_have_the_fits_mean_and_covariance_and_its_feed_accounting():
     names, mean, cov = rb.calibration_moments()
-    ps = rb.calibration_plants(20000, seed=3)
-    x = np.array([[getattr(p, n) for n in names] for p in ps])
+    ps = rb.calibration_plants(4000, seed=3)
+    base = Params.calibrated()
+    bpa = base.b * (1 - base.a)
+    level = np.array([p.feed_conversion for p in ps]) / (base.feed_conversion / mean[-1])
+    h_feed = np.array([p.h for p in ps]) * bpa / np.array([p.feed_conversion for p in ps])
+    x = np.column_stack([h_feed, [p.m for p in ps], [p.k_min for p in ps], [p.T_min for p in ps],
+                         [p.T_opt for p in ps], level])
     sd = np.sqrt(np.diag(cov))
-    # sample mean within 4 standard errors, sample sd within 3 %, correlation within 0.03
     assert np.all(np.abs(x.mean(0) - mean) < 4 * sd / np.sqrt(len(ps)))
-    np.testing.assert_allclose(x.std(0, ddof=1), sd, rtol=0.03)
-    r_file = cov[0, 1] / (sd[0] * sd[1])
-    assert abs(np.corrcoef(x.T)[0, 1] - r_file) < 0.03
-    # every other parameter is the calibrated model's
-    base = Params.single_fit()
-    assert all(p.replace(**{n: getattr(base, n) for n in names}) == base for p in ps[:50])
+    np.testing.assert_allclose(x.std(0, ddof=1), sd, rtol=0.05)
+    r = cov / np.outer(sd, sd)
+    assert np.abs(np.corrcoef(x.T) - r).max() < 0.05
+    # every other parameter is the preset's
+    keep = {"h", "m", "k_min", "T_min", "T_opt", "feed_conversion"}
+    assert all(p.replace(**{n: getattr(base, n) for n in keep}) == base for p in ps[:50])
+    assert rb.joint_plant(dict(zip(names, mean))) == base
 
 
 def test_plants_repeat_with_the_seed_and_differ_between_seeds():
     for d in ("calibration", "box"):
         assert rb.plants(d, 5, seed=1) == rb.plants(d, 5, seed=1)
         assert rb.plants(d, 5, seed=1) != rb.plants(d, 5, seed=2)
-    assert rb.plants("nominal", 5) == [Params.single_fit()]
+    assert rb.plants("nominal", 5) == [Params.calibrated()]
     box = rb.plants("box", 300, seed=0)
-    base = Params.single_fit()
+    base = Params.calibrated()
     h = np.array([p.h for p in box]) / base.h
     assert h.min() >= 0.9 and h.max() <= 1.1 and h.max() - h.min() > 0.18
     with pytest.raises(ValueError, match="distribution"):
         rb.plants("uniform", 3)
+
+
+def test_study_goal_leaves_room_to_act(season):
+    """The reachable goal: full feeding overshoots it, so a controller must cut the ration too."""
+    from fishlib.controllers import OpenLoop
+
+    r = fishlib.simulate(season, OpenLoop(1.0))
+    assert r.summary["final_weight_g"] > 1.15 * season.reference[-1]
+    assert season.params == Params.calibrated()
+
+
+def test_non_forecasters_are_identical_under_every_forecast(sc):
+    """Why the perfect and persistence forecasts are run only for the forecasting controllers."""
+    from fishlib.controllers import PID, FeedingTable
+
+    ps = rb.plants("calibration", 2, seed=0)
+    ctrls = {"bang-bang": BangBang(), "PID": PID(anti_windup="clamping"), "feeding table": FeedingTable(),
+             "MPC1": MPC1(solver="newton")}
+    water = [s for s in rb.settings("calibration") if s.water is not None]
+    runs = [fishlib.sweep.run_study(sc, ps, ctrls, [s], seed=5, progress=False) for s in water]
+    keys = ["rmse_pct", "feed_g", "final_weight_g", "deaths"]
+    for c in ("bang-bang", "PID", "feeding table"):
+        vals = [r[r.controller == c][keys].to_numpy() for r in runs]
+        assert all(np.array_equal(vals[0], v) for v in vals[1:])
+    mpc = [r[r.controller == "MPC1"]["rmse_pct"].to_numpy() for r in runs]
+    assert not np.array_equal(mpc[0], mpc[1]) and not np.array_equal(mpc[1], mpc[2])
+    assert list(rb.setting_controllers(water[0], ctrls)) == ["MPC1"]
 
 
 # --- the adaptive MPC1 ----------------------------------------------------------------------------
@@ -75,16 +114,21 @@ def test_adaptive_mpc1_converges_to_the_plants_growth_factor(season):
         r = fishlib.simulate(sc, ctrl, plant=p.replace(h=p.h * true))
         th = np.array(ctrl.theta_history)
         assert th[0] == 1.0 and len(th) == sc.n_days
-        assert abs(th[-1] - true) < 0.01 * true
+        # on the preset the estimate settles 0.8 % (0.9) and 1.0 % (1.15) from the truth: within 1.5 %,
+        # and ten times closer than where it started
+        assert abs(th[-1] - true) < 0.015 * true and abs(th[-1] - true) < 0.1 * abs(1.0 - true)
         assert r.summary["failed_solves"] == 0
 
 
-def test_adaptive_mpc1_converges_from_noisy_weekly_samples(sc):
-    p = sc.params
-    ctrl = AdaptiveMPC1()
-    fishlib.simulate(sc, ctrl, plant=p.replace(h=p.h * 1.15), measurement=Sampling(k=5, every=7), seed=4)
+def test_adaptive_mpc1_converges_from_noisy_weekly_samples(season):
+    sc, p = season, season.params
+    ends = []
+    for seed in range(4, 9):   # one season's estimate scatters by about 0.04 around the truth
+        ctrl = AdaptiveMPC1()
+        fishlib.simulate(sc, ctrl, plant=p.replace(h=p.h * 1.15), measurement=Sampling(k=5, every=7), seed=seed)
+        ends.append(ctrl.theta_history[-1])
+    assert abs(np.mean(ends) - 1.15) < 0.02 and max(abs(np.array(ends) - 1.15)) < 0.1
     th = np.array(ctrl.theta_history)
-    assert abs(th[-1] - 1.15) < 0.05
     # theta only moves on weighing days (day 1, 8, 15, ...; the first has nothing to compare)
     moved = np.flatnonzero(np.diff(th) != 0) + 1
     assert set(moved) <= set(range(7, sc.n_days, 7))
@@ -200,9 +244,9 @@ def test_summary_table_medians_and_ranges():
 def test_check_rows_recomputes_a_small_study(sc):
     """A study run with run_robustness's seeds is reproduced row by row by check_rows."""
     ps = rb.plants("calibration", 3, seed=0)
-    sets = rb.settings("calibration")
-    df = fishlib.sweep.run_study(sc, ps, {"bang-bang": BangBang(), "MPC1 adaptive": AdaptiveMPC1()}, sets,
-                                 seed=rb._run_seed(0, "calibration"), progress=False).assign(distribution="calibration")
+    frames = rb.run_distribution(sc, "calibration", ps, {"bang-bang": BangBang(), "MPC1 adaptive": AdaptiveMPC1()},
+                                 progress=False)
+    df = pd.concat(frames, ignore_index=True)
     chk = rb.check_rows(df, [0, 7, len(df) - 1], days=DAYS)
     assert chk["equal"].all() and len(chk) == 3
     bad = df.copy()
@@ -213,8 +257,7 @@ def test_check_rows_recomputes_a_small_study(sc):
 def test_check_rows_rebuilds_a_q_learning_row_from_its_agent(sc):
     agent = QLearning(n_envs=16).train(sc, episodes=32, seed=0, progress=False)
     ps = rb.plants("box", 2, seed=0)
-    df = fishlib.sweep.run_study(sc, ps, {"Q-learning": agent}, rb.settings("box"), seed=rb._run_seed(0, "box"),
-                                 progress=False).assign(distribution="box")
+    df = pd.concat(rb.run_distribution(sc, "box", ps, {"Q-learning": agent}, progress=False), ignore_index=True)
     assert rb.check_rows(df, [1], agents={"nominal": agent}, days=DAYS)["equal"].all()
     with pytest.raises(ValueError, match="agents="):
         rb.check_rows(df, [1], days=DAYS)
@@ -226,9 +269,10 @@ def test_run_robustness_small(sc):
     assert info["days"] == 60
     assert list(df.columns[:4]) == ["distribution", "plant", "setting", "controller"]
     n = df.groupby(["distribution", "controller"]).size()
-    assert n[("nominal", "bang-bang")] == 3 and n[("calibration", "MPC1 adaptive")] == 6
-    assert n[("box", "Q-learning DR")] == 2 and ("box", "MPC2") not in n.index
-    assert n[("calibration", "MPC2")] == 3 and n[("nominal", "MPC2")] == 3
+    # bang-bang meets 3 of the nominal plant's 5 settings (not the perfect and persistence forecasts)
+    assert n[("nominal", "bang-bang")] == 3 and n[("calibration", "MPC1 adaptive")] == 10
+    assert n[("box", "Q-learning DR")] == 6 and n[("box", "MPC2")] == 3
+    assert n[("calibration", "MPC2")] == 5 and n[("nominal", "MPC2")] == 5
     assert set(info) >= {"train_s", "sweep_s", "mpc2_s"}
     # the MPC2 subset met the same plants and noise as the full sweep: its rows recompute from the sweep's seeds
     rows = df.index[(df.controller.isin(["MPC2", "MPC1 adaptive"])) & (df.distribution == "calibration")

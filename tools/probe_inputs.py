@@ -344,6 +344,7 @@ def reach_overrides(g):
                           "controller": ["bang-bang"] * 3 + ["PID"] * 3,
                           "rmse_pct": [10.0, 12.0, 14.0, 11.0, 15.0, 16.0]})
     committed = pd.read_parquet(STUDY_PATH).head(3)
+    study2 = pd.concat([study, study.assign(setting="weighed", rmse_pct=study.rmse_pct + 1.0)], ignore_index=True)
     study_path = save_study(study, tmp / "study.parquet", info={"seed": 0})
     fit = GrowthFit(data=growth_data().upto(84))
     theta = np.array([0.7585, 0.0574])
@@ -394,6 +395,21 @@ def reach_overrides(g):
         "fishlib.robustness.paired_differences": {"df": study, "metrics": ("rmse_pct",), "n_boot": 50},
         "fishlib.robustness.formatted_summary": {"summary": summary_table(study, metrics=("rmse_pct",)),
                                                  "metrics": ("rmse_pct",)},
+        "fishlib.robustness.setting_differences": {"df": study2, "setting": "weighed", "against": "model error",
+                                                   "n_boot": 50},
+        "fishlib.robustness.best_feedback": {"df": study, "distribution": "box", "setting": "model error"},
+        "fishlib.robustness.headline_texts": {"h": {"d": 0.1, "d_lo": -0.2, "d_hi": 0.3, "best_me": "PID"}},
+        "fishlib.robustness.interval_text": {"mean": 0.1, "lo": -0.2, "hi": 0.3, "digits": 2},
+        "fishlib.robustness.joint_plant": {"values": dict(zip(*__import__("fishlib.robustness", fromlist=["x"])
+                                                              .calibration_moments()[:2]))},
+        "fishlib.robustness.setting_controllers": {"setting": Setting(), "controllers": {"bang-bang": BangBang()}},
+        "fishlib.robustness.run_distribution": {"scenario": month, "distribution": "nominal", "plants_": [month.params],
+                                                "controllers": {"bang-bang": BangBang()}, "progress": False},
+        "fishlib.chapters.conclusions.at": {"t": pd.DataFrame({"case": ["Case 1"], "controller": ["PID"],
+                                                               "n_fish": [10], "rmse_pct": [2.5]}),
+                                            "case": "Case 1", "controller": "PID", "n_fish": 10, "metric": "rmse_pct"},
+        "fishlib.chapters.conclusions.weighing_sentences": {"h": {"mpc1_vs_bb_nw": -0.8, "mpc1_vs_bb_nw_lo": -1.0,
+                                                                  "mpc1_vs_bb_nw_hi": -0.5}},
         # sweep, studies
         "fishlib.sweep.run_cell": {"scenario": month, "plant": month.params, "setting": Setting(),
                                    "controller": BangBang(), "seed": np.random.SeedSequence(0)},
@@ -505,6 +521,7 @@ CHECKERS.update({f"fishlib.checks.{fn}": ("name", (arg,)) for fn, arg in (
     ("check_instance", "value"), ("check_seed", "value"), ("check_pair", "pair"), ("check_reals", "values"),
     ("check_keys", "given"), ("check_increasing", "values"), ("check_profile", "values"), ("check_each", "values"))})
 DOCUMENTED.update({
+    ("fishlib.robustness.headline_texts", "h", "unknown key"): "one text per number",
     **{(f"fishlib.checks.{fn}", "hi", "inf"): "A bound may be infinite"
        for fn in ("check_real", "check_int", "check_pair", "check_reals", "check_increasing")},
     ("fishlib.checks.check_instance", "what", "string for optional object"): "``what`` is any text",
