@@ -7,4 +7,4 @@ from .simulate import Result, simulate
 
 __all__ = ["Params", "Scenario", "Result", "case", "simulate", "load_reference", "model", "scenarios",
            "controllers", "metrics", "rl"]
-__version__ = "0.1.0"
+__version__ = "0.2.0"

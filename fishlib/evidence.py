@@ -327,7 +327,7 @@ def spike_scenario(width: int, height: float, n_fish: int = 10, centre: int = SP
     uia[(sc.days >= centre - half) & (sc.days <= centre + half)] = height
     if keep_peak:
         uia[sc.days == centre] = max(float(height), float(uia_for_mortality(SPIKE_K1)))
-    return sc.with_(UIA=uia)
+    return sc.replace(UIA=uia)
 
 
 def spike_table(widths=(1, 3, 5, 9, 17), heights=(0.48, 0.55, 0.62, 0.70), n_fish=(10, 25),

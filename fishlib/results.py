@@ -74,20 +74,6 @@ class RunKey(NamedTuple):
     n_fish: int
 
 
-def summary_row(result: Result, **keys) -> dict:
-    """``result.row(**keys)``: the labels, then deaths, n_fish, rmse_pct, food_g (:meth:`Result.row`).
-
-    Every keyword is a label of the row (any name and value): it becomes a column before the metrics.
-
-    Examples
-    --------
-    >>> import fishlib as fl
-    >>> summary_row(fl.simulate(fl.case(3), BangBang()), case="Case 3", controller="Bang-bang")["deaths"]
-    1
-    """
-    return check_instance("result", result, Result, "a fishlib Result").row(**keys)
-
-
 def season(scenario, make: Callable[[], Controller]) -> Result:
     """``simulate(scenario, make())``, once per build where the book caches, if ``make`` is a class.
 

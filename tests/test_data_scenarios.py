@@ -70,13 +70,13 @@ def test_scenario_validation():
     with pytest.raises(ValueError, match="number"):
         fl.case(4)
     with pytest.raises(ValueError, match="T must have one value per day"):
-        sc.with_(T=np.ones(10))
+        sc.replace(T=np.ones(10))
     bad = sc.T.copy()
     bad[3] = np.nan
     with pytest.raises(ValueError, match="T must be finite"):
-        sc.with_(T=bad)
+        sc.replace(T=bad)
     with pytest.raises(ValueError, match="w0"):
-        sc.with_(w0=-1.0)
+        sc.replace(w0=-1.0)
     with pytest.raises(ValueError, match=r"f must be a finite number in \[0.0, 1.0\]"):
         Constant(1.2)
 
@@ -97,7 +97,7 @@ def test_simulate_constant_matches_open_loop_and_metrics():
 
 
 def test_extinct_population_ends_cleanly():
-    sc = fl.case(1, n_fish=3).with_(UIA=np.full(336, 3.0))
+    sc = fl.case(1, n_fish=3).replace(UIA=np.full(336, 3.0))
     r = fl.simulate(sc, Constant(1.0))
     assert np.isfinite(r.trajectory["weight_g"]).all()
     assert (r.trajectory["weight_g"] >= 0).all()
@@ -110,7 +110,7 @@ def test_extinct_population_ends_cleanly():
     assert last > 1 and t["deaths"].iloc[last] == 1 and t["biomass_g"].iloc[last] > 0
     assert (t["status"].iloc[last + 1:] == "no fish").all()
     # the accumulate alternative: the last fish dies of its carried fraction on day 2
-    acc = fl.simulate(sc.with_(params=fl.Params.for_cases(deaths_rule="accumulate")), Constant(1.0))
+    acc = fl.simulate(sc.replace(params=fl.Params.for_cases(deaths_rule="accumulate")), Constant(1.0))
     assert acc.trajectory["deaths"].tolist()[:3] == [2, 1, 0] and acc.summary["final_weight_g"] == 0.0
 
 

@@ -13,9 +13,9 @@ Checked: (1) the module-level graph has no cycle, so no import order can fail ha
 into a module that imports it ("no module imports a module that sits above it").
 Importing ``fishlib.a.b`` also runs ``fishlib/__init__`` and ``fishlib/a/__init__``; those
 implicit parent-package edges are not counted (every submodule would otherwise sit in a
-cycle with the package ``__init__`` that imports it), nor are imports inside a module-level
-``__getattr__`` (PEP 562): those only serve the aliases kept for one release at a moved name's
-old home, and each such alias is tested below to resolve to the new owner.
+cycle with the package ``__init__`` that imports it). Imports inside a module-level
+``__getattr__`` (PEP 562, a lazy attribute) count as function-level edges like any other:
+no body is exempt.
 """
 from __future__ import annotations
 
@@ -78,8 +78,6 @@ def import_graph() -> tuple[dict[str, set[str]], dict[str, set[str]]]:
             for child in ast.iter_child_nodes(node):
                 if isinstance(child, (ast.Import, ast.ImportFrom)):
                     (lazy if in_function else top)[name] |= _resolve(name, is_pkg, child, modules) - {name}
-                if isinstance(child, ast.FunctionDef) and child.name == "__getattr__" and node is tree:
-                    continue  # alias shim of a moved name (see the module docstring)
                 visit(child, in_function or isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef, ast.Lambda)))
 
         tree = ast.parse(path.read_text(), str(path))
@@ -144,13 +142,17 @@ def test_edges_name_existing_modules(kind):
     assert all(v in top for vs in g.values() for v in vs)
 
 
-def test_moved_names_keep_their_old_home():
+def test_lazy_attribute_imports_are_counted():
+    # fishlib.explorer's PEP 562 __getattr__ imports .live lazily: that edge must be in the graph
+    _, lazy = import_graph()
+    assert "fishlib.explorer.live" in lazy["fishlib.explorer"]
+
+
+def test_moved_names_have_one_home():
+    # no alias of a moved name is left at its old home (the 0.1 shim went in 0.2.0)
     import fishlib.controllers.qlearning as q
-    from fishlib import results, rl
 
-    assert q.mean_reward is rl.mean_reward and q.train_table is results.train_table
-    from fishlib import estimation
-
-    assert estimation.read_calibration is __import__("fishlib.data").data.read_calibration
-    with pytest.raises(AttributeError, match="no attribute 'nope'"):
-        q.nope
+    for name in ("mean_reward", "train_table"):
+        assert not hasattr(q, name)
+    with pytest.raises(AttributeError, match="has no attribute 'train_table'"):
+        q.train_table

@@ -84,10 +84,10 @@ def test_population_plant_carries_the_deaths_and_starves_like_step_day():
     from fishlib.model import step_day
     from fishlib.plants import PopulationPlant
 
-    toxic = fishlib.case(1, n_fish=10).with_(UIA=np.full(336, 1.4))
+    toxic = fishlib.case(1, n_fish=10).replace(UIA=np.full(336, 1.4))
     for rule in ("floor", "accumulate"):
         p = Params.for_cases(deaths_rule=rule)
-        for sc in (fishlib.case(1, n_fish=25, params=p), toxic.with_(params=p)):
+        for sc in (fishlib.case(1, n_fish=25, params=p), toxic.replace(params=p)):
             plant = PopulationPlant(p)
             plant.reset(sc)
             xi, n, carry = sc.w0 * sc.n_fish, sc.n_fish, 0.0
@@ -104,7 +104,7 @@ def test_individual_fish_starve_at_zero_weight():
     # under UIA = 1.4 the floor rule kills 9 of 10 on day 1 and never the last fish; the
     # continuous mortality term eats it away to 0 g, and then it dies (population model too)
     p = _per_capita()
-    sc = fishlib.case(1, n_fish=10, params=p).with_(UIA=np.full(336, 1.4))
+    sc = fishlib.case(1, n_fish=10, params=p).replace(UIA=np.full(336, 1.4))
     pop = fishlib.simulate(sc, BangBang()).trajectory
     ind = fishlib.simulate(sc, BangBang(), plant=IndividualFish(p, cv0=0.0), seed=1).trajectory
     for t in (pop, ind):
@@ -265,7 +265,7 @@ def test_mpc1_reused_solver_gives_the_same_season():
 
 def test_mpc1_persistence_forecast():
     sc = fishlib.case(1, n_fish=10)
-    flat = sc.with_(T=np.full(sc.n_days, 29.7), DO=np.full(sc.n_days, 2.0))
+    flat = sc.replace(T=np.full(sc.n_days, 29.7), DO=np.full(sc.n_days, 2.0))
     a = fishlib.simulate(flat, MPC1()).trajectory["f"]
     b = fishlib.simulate(flat, MPC1(forecast="persistence")).trajectory["f"]
     assert a.equals(b)                                    # constant water: the forecasts agree

@@ -198,7 +198,7 @@ def test_results_check_results_factories_and_runs():
 
     r = fl.simulate(fl.case(1).first_days(5), BangBang())
     for call, arg in ((lambda: res.first_cut_day("x"), "result"), (lambda: res.first_cut_day(r, True), "below"),
-                      (lambda: res.first_cut_day(r, "3"), "below"), (lambda: res.summary_row(3), "result"),
+                      (lambda: res.first_cut_day(r, "3"), "below"),
                       (lambda: res.paper_table(True), "table"), (lambda: res.season(fl.case(1), "x"), "make"),
                       (lambda: res.season("x", BangBang), "scenario"), (lambda: res.mpc2_table(make="x"), "make"),
                       (lambda: res.run_table("x"), "controllers"),

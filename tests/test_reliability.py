@@ -121,7 +121,7 @@ def _death_days(t):
 @pytest.mark.parametrize("n_fish", [1, 10, 25])
 def test_population_dies_out_under_lethal_ammonia(n_fish, rule):
     p = Params.for_cases(deaths_rule=rule)
-    r = simulate(toxic_scenario(n_fish).with_(params=p), BangBang())
+    r = simulate(toxic_scenario(n_fish).replace(params=p), BangBang())
     t = r.trajectory
     assert r.summary["deaths"] == n_fish
     assert r.summary["final_weight_g"] == 0.0 and r.summary["final_biomass_g"] == 0.0
@@ -160,7 +160,7 @@ def test_case3_spike_day_kills_1_of_10_and_4_of_25():
 def test_environment_terminates_when_the_fish_die(rule):
     from fishlib.rl import FishFeedingBatch, FishFeedingEnv
 
-    sc = toxic_scenario(10).with_(params=Params.for_cases(deaths_rule=rule))
+    sc = toxic_scenario(10).replace(params=Params.for_cases(deaths_rule=rule))
     last = _death_days(simulate(sc, BangBang()).trajectory)[-1]   # v(1.4) = 0: feeding does not matter
     env = FishFeedingEnv(scenario=sc)
     env.reset(seed=0)
@@ -215,7 +215,7 @@ def test_params_rejects_booleans_and_text(kw):
     (lambda: case(True), "number"),
     (lambda: case(np.bool_(True)), "number"),
     (lambda: case(1, n_fish=True), "n_fish"),
-    (lambda: case(1).with_(w0=True), "w0"),
+    (lambda: case(1).replace(w0=True), "w0"),
     (lambda: case(3, spike_day=75.5), "spike_day"),
     (lambda: case(3, spike_day=True), "spike_day"),
     (lambda: case(3, spike_day=400), "spike_day"),
@@ -229,15 +229,15 @@ def test_bad_case_arguments_name_the_argument(call, name):
 
 def test_case_accepts_numpy_integers():
     assert case(np.int64(3), n_fish=np.int64(25), spike_day=np.int64(80)).n_fish == 25
-    assert case(1).with_(w0=np.float32(6.5)).w0 == pytest.approx(6.5)
+    assert case(1).replace(w0=np.float32(6.5)).w0 == pytest.approx(6.5)
 
 
 # -- errors that came late ------------------------------------------------------------------
 def test_scenario_params_none_fails_at_construction():
     with pytest.raises(ValueError, match="params"):
-        case(1).with_(params=None)
+        case(1).replace(params=None)
     with pytest.raises(ValueError, match="params"):
-        case(1).with_(params={"h": 0.8})
+        case(1).replace(params={"h": 0.8})
 
 
 @pytest.mark.parametrize("n_time", [400, 337])
@@ -247,7 +247,7 @@ def test_qlearning_n_time_longer_than_a_season_fails_at_construction(n_time):
 
 
 def test_qlearning_n_time_checked_against_the_scenario_at_train():
-    sc = case(1).with_(**{k: getattr(case(1), k)[:20] for k in ("T", "DO", "UIA", "reference")})
+    sc = case(1).replace(**{k: getattr(case(1), k)[:20] for k in ("T", "DO", "UIA", "reference")})
     with pytest.raises(ValueError, match="n_time"):
         QLearning(n_time=30).train(sc, episodes=2, progress=False)
 
@@ -401,7 +401,7 @@ def test_starved_fish_counts_only_the_starvation_rule():
     from fishlib import assumptions
 
     for p in (P, PA):
-        t = simulate(toxic_scenario(10).with_(params=p), BangBang()).trajectory
+        t = simulate(toxic_scenario(10).replace(params=p), BangBang()).trajectory
         assert assumptions.starved_fish(t["alive"], t["deaths"], t["UIA"], p) == (1 if p is P else 0)
         t = simulate(case(3, n_fish=25, params=p), BangBang()).trajectory
         assert assumptions.starved_fish(t["alive"], t["deaths"], t["UIA"], p) == 0

@@ -111,7 +111,6 @@ def test_rows_have_one_builder_and_a_typed_key(classic):
     s = r.summary
     assert r.row(case="x") == {"case": "x", "deaths": s["deaths"], "n_fish": 10, "rmse_pct": s["rmse_pct"],
                                "food_g": s["food_g"]}
-    assert results.summary_row(r, case="x") == r.row(case="x")
     assert r.row(("fcr",), a=1) == {"a": 1, "fcr": s["fcr"]}
     assert list(table.columns) == ["case", "controller", "deaths", "n_fish", "rmse_pct", "food_g"]
     got = table.set_index(["case", "controller", "n_fish"]).loc[key]

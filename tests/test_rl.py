@@ -19,7 +19,7 @@ def best_water(n_fish, params=None, uia=None):
     sc = fl.case(1, n_fish=n_fish, params=params)
     p = sc.params
     nd = sc.n_days
-    return sc.with_(name="best water", T=np.full(nd, p.T_opt), DO=np.full(nd, 8.0),
+    return sc.replace(name="best water", T=np.full(nd, p.T_opt), DO=np.full(nd, 8.0),
                     UIA=np.zeros(nd) if uia is None else uia)
 
 

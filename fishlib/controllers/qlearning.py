@@ -1136,13 +1136,3 @@ def bangbang_action_values(scenario, days, levels=(0.1, 0.9, 1.0), gamma: float 
         xi, n, carry = step(xi, n, carry, 1.0 if ref[i] - w > 0 else 0.1, i)
     return pd.DataFrame(rows).set_index("day")
 
-
-def __getattr__(name):
-    # moved in 0.2 (issue 12, import cycle): kept here as aliases for one release
-    if name == "mean_reward":
-        from ..rl import mean_reward
-        return mean_reward
-    if name == "train_table":
-        from ..results import train_table
-        return train_table
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
