@@ -25,7 +25,8 @@ where most days lead back into the same cell, Q-learning then barely sees what f
 Two implementations share this definition and are tested to agree:
 
 * :class:`FishFeedingEnv`, a plain ``gymnasium.Env`` (one season, scalar plant), registered
-  as ``"fishlib/FishFeeding-v0"`` on ``import fishlib``, so ``gym.make(ENV_ID)`` works;
+  as ``"fishlib/FishFeeding-v0"`` on ``import fishlib.rl``, so ``gym.make(ENV_ID)`` works (with
+  gymnasium alone: ``gym.make("fishlib.rl:" + ENV_ID)``, which imports this module);
 * :class:`FishFeedingBatch`, ``num_envs`` seasons as numpy arrays, a
   ``gymnasium.vector.VectorEnv`` registered as the id's ``vector_entry_point``, so
   ``gym.make_vec(ENV_ID, num_envs=...)`` returns it. One ``step_day`` call steps every

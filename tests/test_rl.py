@@ -33,11 +33,19 @@ def rollout(env, policy, seed=0):
     return np.array(seen), ret
 
 
-def test_make_works_right_after_import_fishlib():
-    code = ("import fishlib, gymnasium as gym; e = gym.make('fishlib/FishFeeding-v0', case=2); e.reset(seed=0);"
-            "v = gym.make_vec('fishlib/FishFeeding-v0', num_envs=2); print(type(e.unwrapped).__name__, type(v).__name__)")
+def test_import_fishlib_does_not_import_gymnasium():
+    code = "import sys, fishlib; print('gymnasium' in sys.modules); fishlib.rl; print('gymnasium' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert out.stdout.split() == ["FishFeedingEnv", "FishFeedingBatch"]
+    assert out.stdout.split() == ["False", "True"]
+
+
+def test_make_works_after_import_gymnasium_alone():
+    # Gymnasium's module:id form imports fishlib.rl, which registers the id (and its vector entry point)
+    code = ("import sys, gymnasium as gym; e = gym.make('fishlib.rl:fishlib/FishFeeding-v0', case=2); e.reset(seed=0);"
+            "v = gym.make_vec('fishlib/FishFeeding-v0', num_envs=2);"
+            "print(type(e.unwrapped).__name__, type(v).__name__, e.spec.id)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["FishFeedingEnv", "FishFeedingBatch", "fishlib/FishFeeding-v0"]
 
 
 @pytest.mark.parametrize("action", [True, False, np.bool_(True), 1.0, -1, 10, "1"])
