@@ -16,6 +16,7 @@ from . import metrics, model
 from .calibration import first_reduced_feeding_day
 from .checks import check_bool, check_each, check_instance, check_int, check_real
 from .controllers import PID, BangBang
+from .data import STOCKING_WEIGHT_G
 from .params import Params
 from .scenarios import CASE_WATER, WaterProfile, case, sensitivity_inputs
 from .simulate import simulate
@@ -146,34 +147,51 @@ def death_rules(n_fish=(10, 25)) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def rho_for_maximum_case(target_g: float = 7922.9, n_fish: int = 10) -> float:
-    """The photoperiod factor rho that would give the paper's Table 1 maximum case (bisection).
+def rho_for_maximum_case(target_g: float = 7922.9, n_fish: int = 10, xtol: float = 1e-9) -> float:
+    """The photoperiod factor rho that would give the paper's Table 1 maximum case (Brent's method).
+
+    The one ρ solver of the book (:func:`fishlib.evidence.rho_for_table1_maximum` calls it with
+    the target read from data/paper_tables.csv).
+
+    Parameters
+    ----------
+    target_g : float
+        Total weight (g) the maximum case should end at; the paper's Table 1 prints 7922.9 g.
+    n_fish : int
+        Fish stocked (the paper's 10).
+    xtol : float
+        Absolute tolerance on rho, in (0, 1].
+
+    Returns
+    -------
+    float
+        The rho in [0.05, 1] at which the maximum case ends at ``target_g``.
 
     Examples
     --------
-    The bisection runs only for a target that rho in [0.05, 1] can reach (the default
-    target, 7922.9 g, gives rho = 0.628; 60 halvings take a few seconds):
+    The root is searched only for a target that rho in [0.05, 1] can reach (the default
+    target, 7922.9 g, gives rho = 0.628):
 
     >>> rho_for_maximum_case(target_g=1.0)
     Traceback (most recent call last):
     ...
     ValueError: target_g must be between 114.1 and 26379.4 g
     """
+    from scipy.optimize import brentq
+
     target_g = check_real("target_g", target_g, 0.0, lo_open=True)
     n_fish = check_int("n_fish", n_fish, 1)
+    xtol = check_real("xtol", xtol, 0.0, 1.0, lo_open=True)
     u = sensitivity_inputs()["Maximum case"]
 
-    def final(rho):
-        w, alive = model.simulate_open_loop(6.24, **u, n_fish=n_fish, params=Params(rho=rho))
-        return w[-1] * alive[-1]
+    def gap(rho):
+        w, alive = model.simulate_open_loop(STOCKING_WEIGHT_G, **u, n_fish=n_fish, params=Params(rho=rho))
+        return w[-1] * alive[-1] - target_g
 
     lo, hi = 0.05, 1.0
-    if not (final(lo) < target_g < final(hi)):
-        raise ValueError(f"target_g must be between {final(lo):.1f} and {final(hi):.1f} g")
-    for _ in range(60):
-        mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if final(mid) < target_g else (lo, mid)
-    return 0.5 * (lo + hi)
+    if not (gap(lo) < 0 < gap(hi)):
+        raise ValueError(f"target_g must be between {gap(lo) + target_g:.1f} and {gap(hi) + target_g:.1f} g")
+    return float(brentq(gap, lo, hi, xtol=xtol))
 
 
 def metric_readings() -> pd.DataFrame:

@@ -13,6 +13,9 @@ DATA_DIR = Path(__file__).resolve().parent.parent / "data"
 GROWTH_FILE = "tilapia_growth_dampin2012.csv"
 POND_FILE = "tilapia_pond_conditions_dampin2012.csv"
 SEASON_DAYS = 336
+#: Stocking weight, g per fish: the paper's initial weight (Sec. 4.1, the validation: "The initial
+#: weight ... is selected to be 6.24 g/fish"), used for every case; the reference starts at 6.245 g.
+STOCKING_WEIGHT_G = 6.24
 #: The stored calibration (written by ``make calibrate``, see :mod:`fishlib.estimation`).
 CALIBRATED_FILE = DATA_DIR / "calibrated_parameters.csv"
 #: The joint fit (fishlib.joint_fit), the book's calibrated preset (Params.calibrated).

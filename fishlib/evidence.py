@@ -37,6 +37,7 @@ from . import metrics
 from .calibration import calibrate_case_water, first_reduced_feeding_day
 from .checks import check_bool, check_each, check_instance, check_int, check_real
 from .controllers import PID, BangBang
+from .data import STOCKING_WEIGHT_G
 from .model import simulate_open_loop, uia_for_mortality
 from .params import Params
 from .results import TABLE2_RUNS, run_table
@@ -130,7 +131,7 @@ def sensitivity_table_under(plant: Params, inputs: Params | None = None, n_fish:
     n_fish = check_int("n_fish", n_fish, 1)
     rows = []
     for name, u in sensitivity_inputs(params=plant if inputs is None else inputs).items():
-        w, alive = simulate_open_loop(6.24, **u, n_fish=n_fish, params=plant)
+        w, alive = simulate_open_loop(STOCKING_WEIGHT_G, **u, n_fish=n_fish, params=plant)
         rows.append({"case": name, "n_fish": n_fish, "weight_g": float(w[-1] * alive[-1]),
                      "deaths": n_fish - int(alive[-1])})
     return pd.DataFrame(rows)
@@ -416,43 +417,34 @@ def profile_range(periods=(28.0, 42.0, 56.0, 84.0, 112.0, 168.0), target_day: in
 
 
 def rho_for_table1_maximum(target_g: float | None = None, n_fish: int = 10, xtol: float = 1e-9) -> float:
-    """The rho whose Table 1 maximum case ends at the paper's total weight (Brent's method).
+    """The rho whose Table 1 maximum case ends at the paper's total weight.
 
-    Same question as :func:`fishlib.assumptions.rho_for_maximum_case` (60 bisection steps),
-    answered with about a tenth of the model runs; ``target_g`` defaults to the paper's
-    maximum case (data/paper_tables.csv).
+    :func:`fishlib.assumptions.rho_for_maximum_case` with ``target_g`` defaulting to the
+    paper's maximum case as data/paper_tables.csv holds it.
+
+    Parameters
+    ----------
+    target_g : float, optional
+        Total weight (g); None reads Table 1's maximum case (7922.9 g).
+    n_fish : int
+        Fish stocked.
+    xtol : float
+        Absolute tolerance on rho, in (0, 1].
 
     Examples
     --------
-    The root is searched only where rho in [0.05, 1] can reach the target (the paper's
-    7922.9 g gives rho = 0.628, as :func:`fishlib.assumptions.rho_for_maximum_case`):
-
     >>> rho_for_table1_maximum(target_g=1.0)
     Traceback (most recent call last):
     ...
     ValueError: target_g must be between 114.1 and 26379.4 g
     """
-    from scipy.optimize import brentq
-
+    from .assumptions import rho_for_maximum_case
     from .results import paper_table
 
-    if target_g is not None:
-        target_g = check_real("target_g", target_g, 0.0, lo_open=True)
-    n_fish = check_int("n_fish", n_fish, 1)
-    xtol = check_real("xtol", xtol, 0.0, 1.0, lo_open=True)
     if target_g is None:
         t1 = paper_table(1)
         target_g = float(t1.loc[t1["case"] == "Maximum case", "weight_g"].iloc[0])
-    u = sensitivity_inputs()["Maximum case"]
-
-    def gap(rho):
-        w, alive = simulate_open_loop(6.24, **u, n_fish=n_fish, params=Params(rho=rho))
-        return w[-1] * alive[-1] - target_g
-
-    lo, hi = 0.05, 1.0
-    if not (gap(lo) < 0 < gap(hi)):
-        raise ValueError(f"target_g must be between {gap(lo) + target_g:.1f} and {gap(hi) + target_g:.1f} g")
-    return float(brentq(gap, lo, hi, xtol=xtol))
+    return rho_for_maximum_case(target_g, n_fish, xtol)
 
 
 def readings_table(readings: dict, mpc2: bool = True, progress: bool = False) -> tuple[pd.DataFrame, dict]:

@@ -32,7 +32,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .checks import check_choice, check_int, check_real
-from .data import SEASON_DAYS, load_reference
+from .data import SEASON_DAYS, STOCKING_WEIGHT_G, load_reference
 from .model import uia_for_mortality
 from .params import Params
 
@@ -118,7 +118,7 @@ class Scenario:
     UIA: np.ndarray
     reference: np.ndarray
     n_fish: int = 10
-    w0: float = 6.24
+    w0: float = STOCKING_WEIGHT_G
     params: Params = field(default_factory=Params.for_cases)
 
     def __post_init__(self) -> None:
@@ -251,7 +251,7 @@ def case(number: int, n_fish: int = 10, water: WaterProfile = CASE_WATER, params
         UIA=case_uia(number, days, **uia_options),
         reference=ref["weight_g"].to_numpy(),
         n_fish=n_fish,
-        w0=6.24,
+        w0=STOCKING_WEIGHT_G,
         params=Params.for_cases() if params is None else params,
     )
     if reference == "reachable":

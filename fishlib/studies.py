@@ -5,7 +5,7 @@ import numpy as np
 import pandas as pd
 
 from .checks import check_int
-from .data import SEASON_DAYS
+from .data import SEASON_DAYS, STOCKING_WEIGHT_G
 from .model import simulate_open_loop
 from .params import Params
 from .scenarios import sensitivity_inputs
@@ -38,7 +38,7 @@ def validation_inputs(n_days: int = SEASON_DAYS) -> dict:
                 DO=2.5 + np.sin(2 * np.pi * d / 30), UIA=0.025 + 0.025 * np.sin(2 * np.pi * d / 45))
 
 
-def validation_runs(populations=POPULATIONS, params: Params | None = None, w0: float = 6.24) -> pd.DataFrame:
+def validation_runs(populations=POPULATIONS, params: Params | None = None, w0: float = STOCKING_WEIGHT_G) -> pd.DataFrame:
     """Tidy runs of the population model for each population, plus the individual model.
 
     Columns: day (0 = stocking), model ("population" or "individual"), population,
@@ -93,7 +93,7 @@ def validation_agreement(params: Params | None = None) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def sensitivity_runs(n_fish: int = 10, params: Params | None = None, w0: float = 6.24) -> dict:
+def sensitivity_runs(n_fish: int = 10, params: Params | None = None, w0: float = STOCKING_WEIGHT_G) -> dict:
     """Open-loop seasons of the five sensitivity cases: name -> (inputs, mean weight, alive).
 
     Examples

@@ -75,13 +75,18 @@ def test_qlearning_penalty_and_decisions():
             ev.decisions_per_season(bad)
 
 
-def test_rho_for_table1_maximum_agrees_with_bisection():
+def test_rho_for_table1_maximum_hits_the_paper_and_brackets_it():
     from fishlib.assumptions import rho_for_maximum_case
 
     rho = ev.rho_for_table1_maximum()
-    assert rho == pytest.approx(rho_for_maximum_case(), abs=1e-7)
+    assert rho == rho_for_maximum_case(7922.9)   # the one solver, the paper's target
     t = ev.sensitivity_table_under(Params(rho=rho)).set_index("case")
     assert t.loc["Maximum case", "weight_g"] == pytest.approx(7922.9, rel=1e-7)
+    # the root is bracketed: the final weight rises with rho through the target
+    below, above = (ev.sensitivity_table_under(Params(rho=rho + d)).set_index("case").loc["Maximum case", "weight_g"]
+                    for d in (-1e-4, 1e-4))
+    assert below < 7922.9 < above
+    assert round(rho, 3) == 0.628
 
 
 def test_spike_scenario_shapes():
