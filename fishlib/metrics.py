@@ -118,6 +118,11 @@ def stage_cost(weight, reference, f, lam: float):
     _num("reference", reference, 0.0, above=True)
     _num("f", f, 0.0)
     _num("lam", lam, 0.0)
+    return _stage_cost(weight, reference, f, lam)
+
+
+def _stage_cost(weight, reference, f, lam):
+    # the unchecked kernel: numbers, numpy arrays or CasADi symbols (MPC1's horizon cost)
     e = (weight - reference) / reference
     return e * e + lam * f * f
 

@@ -100,22 +100,11 @@ class AdaptiveMPC1(MPC1):
         self.theta_bounds = (lo, hi)
 
     # --- the NLP: MPC1's, with theta as its last parameter --------------------------------
-    def _build(self):
-        import casadi as ca
+    _EXTRA_PARAMETERS = 1
 
-        from .. import model
-
-        N, p = self.horizon, self.params
-        F = ca.SX.sym("f", N)
-        P = ca.SX.sym("p", 3 + 4 * N)        # xi0, n, T(N), DO(N), UIA(N), ref(N), theta
-        xi, n = P[0], P[1]
-        T, DO, UIA, ref = (P[2 + i * N: 2 + (i + 1) * N] for i in range(4))
-        q = _scaled(p, P[2 + 4 * N])
-        J = self.lam * ca.sumsqr(F)
-        for k in range(N):
-            xi = model.step_biomass(xi, n, F[k], T[k], DO[k], UIA[k], q, ops=model.CASADI)
-            J += ((xi / n - ref[k]) / ref[k]) ** 2
-        return F, P, J, None, np.full(N, self.f_min), np.full(N, self.f_max), np.zeros(0), np.zeros(0)
+    def _prediction_params(self, extra=None):
+        """MPC1's model with ``h`` scaled by theta: the NLP's last parameter, or the current estimate."""
+        return _scaled(self.params, self.theta if extra is None else extra[0])
 
     def _cache_key(self, params):
         return ("adaptive",) + super()._cache_key(params)
@@ -163,15 +152,6 @@ class AdaptiveMPC1(MPC1):
     # --- MPC1 with the adapted model -----------------------------------------------------------
     def parameters(self, obs: Observation, biomass_g: float | None = None) -> np.ndarray:
         return np.append(super().parameters(obs, biomass_g), self.theta)
-
-    def state_estimate(self, obs: Observation) -> float:
-        if obs.sampled or self._estimate is None or self._applied is None:
-            return obs.biomass_g
-        xi, n, carry = self._estimate
-        xi_new, n_new, _, _ = step_day_scalar(float(xi), int(n), *self._applied, _scaled(self.params, self.theta),
-                                              carry)
-        w = float(xi_new) / n_new if n_new > 0 else obs.weight_g
-        return w * obs.alive
 
     def make_step(self, obs: Observation):
         self.observe(obs)

@@ -11,6 +11,30 @@ def _check_f(name: str, f: float) -> float:
     return check_real(name, f, 0.0, 1.0)
 
 
+def _bangbang_f(weight_g: float, reference_g: float, f_on: float = F_MAX, f_off: float = F_MIN) -> float:
+    """The bang-bang rule (paper Eq. 4): ``f_on`` while the fish are below the reference, else ``f_off``.
+
+    The one definition: :class:`BangBang` and the Q-learning chapter's continuation
+    (:func:`fishlib.controllers.qlearning.bangbang_action_values`) call it. A kernel, hence
+    private: the arguments are not checked (``BangBang`` checks its levels once).
+
+    Parameters
+    ----------
+    weight_g : float
+        The mean weight the controller sees (g).
+    reference_g : float
+        The day's reference weight (g).
+    f_on, f_off : float
+        Feeding levels below and at/above the reference (the paper's 1 and 0.1).
+
+    Examples
+    --------
+    >>> _bangbang_f(6.0, 6.24), _bangbang_f(6.24, 6.24)
+    (1.0, 0.1)
+    """
+    return f_on if reference_g - weight_g > 0 else f_off
+
+
 class Constant(Controller):
     """Feed a constant relative ration ``f`` in [0, 1] every day.
 
@@ -53,7 +77,7 @@ class BangBang(Controller):
         self.f_off = _check_f("f_off", f_off)
 
     def make_step(self, obs: Observation) -> Decision:
-        return Decision(f=self.f_on if obs.reference_g - obs.weight_g > 0 else self.f_off)
+        return Decision(f=_bangbang_f(obs.weight_g, obs.reference_g, self.f_on, self.f_off))
 
 
 ANTI_WINDUP = (None, "clamping")

@@ -69,7 +69,9 @@ from ..checks import (
     check_real,
     check_reals,
 )
+from ..metrics import _stage_cost
 from ..params import Params
+from ..plants import _step_day_scalar
 from .base import Controller, Decision, Observation
 
 #: Solver options; both solvers silenced through their options (never through output capture).
@@ -440,18 +442,26 @@ class MPC1(_MPC):
         self.forecast = check_choice("forecast", forecast, FORECASTS)
         self.compiled = check_bool("compiled", compiled)
 
+    #: NLP parameters after the state, the water forecast and the reference (AdaptiveMPC1: theta).
+    _EXTRA_PARAMETERS = 0
+
+    def _prediction_params(self, extra=None):
+        """The model MPC1 predicts with: its ``params`` (AdaptiveMPC1 scales them by theta)."""
+        return self.params
+
     def _build(self):
         import casadi as ca
 
-        N, p = self.horizon, self.params
+        N = self.horizon
         F = ca.SX.sym("f", N)
-        P = ca.SX.sym("p", 2 + 4 * N)        # xi0, n, T(N), DO(N), UIA(N), ref(N)
+        P = ca.SX.sym("p", 2 + 4 * N + self._EXTRA_PARAMETERS)   # xi0, n, T(N), DO(N), UIA(N), ref(N), extra
         xi, n = P[0], P[1]
         T, DO, UIA, ref = (P[2 + i * N: 2 + (i + 1) * N] for i in range(4))
-        J = self.lam * ca.sumsqr(F)
-        for k in range(N):
+        p = self._prediction_params(P[2 + 4 * N:])
+        J = 0
+        for k in range(N):   # paper Eq. 8: the stage cost of each predicted morning (metrics.stage_cost)
             xi = model.step_biomass(xi, n, F[k], T[k], DO[k], UIA[k], p, ops=model.CASADI)
-            J += ((xi / n - ref[k]) / ref[k]) ** 2
+            J += _stage_cost(xi / n, ref[k], F[k], self.lam)
         return F, P, J, None, np.full(N, self.f_min), np.full(N, self.f_max), np.zeros(0), np.zeros(0)
 
     def _cache_key(self, params):
@@ -558,13 +568,22 @@ class MPC1(_MPC):
         return np.concatenate([[xi, obs.alive], T, DO, UIA, pad["reference"][i + 1:i + 1 + N]])
 
     def state_estimate(self, obs: Observation) -> float:
-        """This morning's biomass as MPC1 sees it: the sample's, or its model's between weighings."""
+        """This morning's biomass as MPC1 sees it: the sample's, or its model's between weighings.
+
+        Between weighings the prediction model (:meth:`_prediction_params`, AdaptiveMPC1's
+        adapted one) steps yesterday's estimate with yesterday's feeding and water; the mean
+        weight it predicts times the fish counted this morning is the estimate.
+
+        Parameters
+        ----------
+        obs : Observation
+            This morning's observation of the season set up by ``setup``.
+        """
         if obs.sampled or self._estimate is None or self._applied is None:
             return obs.biomass_g
         xi, n, carry = self._estimate
-        xi_new, n_new, _, _ = model.step_day(xi, n, *self._applied, self.params, carry=carry)
-        n_new = int(n_new)
-        w = float(xi_new) / n_new if n_new > 0 else obs.weight_g
+        xi_new, n_new, _, _ = _step_day_scalar(float(xi), int(n), *self._applied, self._prediction_params(), carry)
+        w = xi_new / n_new if n_new > 0 else obs.weight_g
         return w * obs.alive
 
     def _fallback_plan(self, obs):

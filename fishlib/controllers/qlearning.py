@@ -1093,6 +1093,7 @@ def bangbang_action_values(scenario, days, levels=(0.1, 0.9, 1.0), gamma: float 
     from ..plants import _step_day_scalar
     from ..rl import DEFAULT_LAM, check_lam, reward
     from ..scenarios import Scenario
+    from .classic import _bangbang_f
 
     lam = check_lam(DEFAULT_LAM if lam is None else lam)
     levels = _levels("levels", levels)
@@ -1118,7 +1119,7 @@ def bangbang_action_values(scenario, days, levels=(0.1, 0.9, 1.0), gamma: float 
         total, disc = 0.0, 1.0
         for k in range(i, n_days):
             w = xi / n
-            f = f_first if k == i else (1.0 if ref[k] - w > 0 else 0.1)
+            f = f_first if k == i else _bangbang_f(w, ref[k])
             xi, n, carry = step(xi, n, carry, f, k)
             ref_next = ref[k + 1] if k + 1 < n_days else ref[-1]
             total += disc * float(reward(xi / max(n, 1), ref_next, f, lam))
@@ -1133,6 +1134,6 @@ def bangbang_action_values(scenario, days, levels=(0.1, 0.9, 1.0), gamma: float 
         if i in want:
             rows.append({"day": i + 1, **{f"Q(f={f:g})": value_from(xi, n, carry, i, float(f)) for f in levels}})
         w = xi / n
-        xi, n, carry = step(xi, n, carry, 1.0 if ref[i] - w > 0 else 0.1, i)
+        xi, n, carry = step(xi, n, carry, _bangbang_f(w, ref[i]), i)
     return pd.DataFrame(rows).set_index("day")
 
