@@ -40,7 +40,10 @@ from .checks import check_bool, check_int, check_profile, check_real
 from .params import Params
 
 # np.maximum/np.minimum propagate NaN (np.fmax(nan, 0) would be 0: a NaN fish "alive at 0 g").
-NUMPY = SimpleNamespace(exp=np.exp, fmin=np.minimum, fmax=np.maximum, where=np.where, floor=np.floor)
+# ``select`` is the deaths rule's choice (:func:`_deaths`, :func:`_day_end`): np.where here, a
+# Python conditional in the scalar backend (fishlib.plants), where ``where`` must stay numpy's.
+NUMPY = SimpleNamespace(exp=np.exp, fmin=np.minimum, fmax=np.maximum, where=np.where, floor=np.floor,
+                        select=np.where)
 
 
 def _casadi_ops():
@@ -451,7 +454,7 @@ def daily_deaths(n_alive, UIA, params: Params | None = None, carry=0.0):
     _num("UIA", UIA, 0.0)
     _carry(carry)
     p = _p(params)
-    return _deaths(n_alive, _mortality(UIA, p, NUMPY), p, carry)
+    return _deaths_numpy(n_alive, _mortality(UIA, p, NUMPY), p, carry)
 
 
 def _carry(carry) -> None:
@@ -460,21 +463,54 @@ def _carry(carry) -> None:
         raise ValueError(f"carry must lie in [0, 1] (the fraction of a fish carried), got {carry!r:.80}")
 
 
-def _deaths(n_alive, k1, p: Params, carry):
-    n_alive = np.asarray(n_alive)
+def _deaths(n_alive, k1, p: Params, carry, ops=NUMPY):
+    """The deaths rule (``Params.deaths_rule``): ``(deaths, carry)``, the one definition.
+
+    Written with ``ops`` so that numpy arrays (:data:`NUMPY`) and Python scalars (the plant's
+    backend, :func:`fishlib.plants.step_day_scalar`) run the same lines; numpy callers go
+    through :func:`_deaths_numpy`, which gives the counts an integer dtype.
+    """
     expected = n_alive * k1 / 100.0
     if p.deaths_rule == "accumulate":
         expected = expected + carry
     # the 1e-9 keeps a sum that is a whole number in exact arithmetic from flooring one lower
-    deaths = np.minimum(np.floor(expected + 1e-9), n_alive)
+    deaths = ops.fmin(ops.floor(expected + 1e-9), n_alive)
     if p.deaths_rule == "accumulate":
-        carry = np.where(n_alive - deaths > 0, np.clip(expected - deaths, 0.0, 1.0), 0.0)
+        carry = ops.select(n_alive - deaths > 0, ops.fmin(ops.fmax(expected - deaths, 0.0), 1.0), 0.0)
     else:
-        carry = np.zeros_like(expected)
-    deaths = deaths.astype(n_alive.dtype if n_alive.dtype.kind in "iu" else np.int64, copy=False)
+        carry = 0.0 * expected
+    return deaths, carry
+
+
+def _day_end(xi_new, n_alive, deaths, carry, p: Params, ops=NUMPY):
+    """After the day's growth ``xi_new``: the starvation rule, then the dead leave.
+
+    ``(biomass, alive, deaths, carry)``. A population whose mean weight after the day's
+    growth is :data:`MIN_WEIGHT_G` or less has starved: every fish dies and nothing is
+    carried. Under ``mortality_term="deaths"`` the dead take their share of the biomass; a
+    population without fish has no biomass. One definition for both backends, as :func:`_deaths`.
+    """
+    starved = xi_new <= MIN_WEIGHT_G * n_alive
+    deaths = ops.select(starved, n_alive, deaths)
+    carry = ops.select(starved, 0.0, carry)
+    alive = n_alive - deaths
+    if p.mortality_term == "deaths":
+        xi_new = xi_new * alive / ops.fmax(n_alive, 1)
+    return ops.select(alive > 0, xi_new, 0.0), alive, deaths, carry
+
+
+def _count_dtype(n_alive):
+    return n_alive.dtype if n_alive.dtype.kind in "iu" else np.int64
+
+
+def _deaths_numpy(n_alive, k1, p: Params, carry):
+    """:func:`_deaths` on numpy: integer counts; numpy scalars and a float carry for scalar input."""
+    n_alive = np.asarray(n_alive)
+    deaths, carry = _deaths(n_alive, k1, p, carry, NUMPY)
+    deaths = deaths.astype(_count_dtype(n_alive), copy=False)
     if deaths.ndim == 0:
         return deaths[()], float(carry)
-    return deaths, carry
+    return deaths, np.asarray(carry, float)
 
 
 def check_finite(name: str, value) -> None:
@@ -634,16 +670,13 @@ def _step_day_water(xi, n_alive, f, water: WaterFactors, p: Params, substeps, ca
     with np.errstate(over="ignore", invalid="ignore"):
         xi_new = _step_numeric(xi, n_alive, _coefficients(f, water, p), p, substeps)
     check_finite("biomass", xi_new)
-    deaths, carry = _deaths(n_alive, water.k1, p, carry)
-    starved = xi_new <= MIN_WEIGHT_G * n_alive   # the starvation rule (mean weight <= 1 ng)
-    if np.any(starved):
-        deaths = np.where(starved, n_alive, deaths).astype(np.asarray(deaths).dtype)
-        carry = np.where(starved, 0.0, carry)
-        deaths, carry = (deaths[()], float(carry)) if deaths.ndim == 0 else (deaths, carry)
-    alive = n_alive - deaths
-    if p.mortality_term == "deaths":  # the dead take their share of the biomass with them
-        xi_new = xi_new * alive / np.maximum(n_alive, 1)
-    xi_new = np.where(alive > 0, xi_new, 0.0)
+    n_alive = np.asarray(n_alive)
+    deaths, carry = _deaths(n_alive, water.k1, p, carry, NUMPY)
+    xi_new, alive, deaths, carry = _day_end(xi_new, n_alive, deaths, carry, p, NUMPY)
+    dtype = _count_dtype(n_alive)
+    deaths, alive = deaths.astype(dtype, copy=False), alive.astype(dtype, copy=False)
+    if deaths.ndim == 0:
+        return xi_new, alive[()], deaths[()], float(carry)
     return xi_new, alive, deaths, carry
 
 

@@ -256,7 +256,8 @@ class Plant:
 #: power too; the result is bit-identical to :func:`fishlib.model.step_day` (tests check it
 #: on random inputs under every reading) at ~2x its speed.
 _SCALAR = SimpleNamespace(exp=lambda x: float(np.exp(x)), fmin=min, fmax=max,
-                          where=lambda c, a, b: np.asarray(a if c else b), floor=math.floor)
+                          where=lambda c, a, b: np.asarray(a if c else b), floor=math.floor,
+                          select=lambda c, a, b: a if c else b)
 
 
 def step_day_scalar(xi: float, n_alive: int, f, T, DO, UIA, params: Params, carry: float = 0.0):
@@ -293,20 +294,8 @@ def _step_day_scalar(xi, n_alive, f, T, DO, UIA, params, carry=0.0):
         xi_new = math.inf
     model.check_finite("biomass", xi_new)
     k1 = float(model.mortality(UIA, params, ops=_SCALAR))
-    expected = n_alive * k1 / 100.0        # as model.daily_deaths
-    if params.deaths_rule == "accumulate":
-        expected = expected + carry
-    deaths = min(int(math.floor(expected + 1e-9)), n_alive)
-    if params.deaths_rule == "accumulate" and n_alive - deaths > 0:
-        carry = min(max(expected - deaths, 0.0), 1.0)
-    else:
-        carry = 0.0
-    if xi_new <= model.MIN_WEIGHT_G * n_alive:  # the starvation rule (model.MIN_WEIGHT_G)
-        deaths, carry = n_alive, 0.0
-    alive = n_alive - deaths
-    if params.mortality_term == "deaths":
-        xi_new = xi_new * alive / max(n_alive, 1)
-    return (xi_new if alive > 0 else 0.0), alive, deaths, carry
+    deaths, carry = model._deaths(n_alive, k1, params, carry, _SCALAR)   # the one deaths rule
+    return model._day_end(xi_new, n_alive, deaths, carry, params, _SCALAR)
 
 
 class PopulationPlant(Plant):
