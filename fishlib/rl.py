@@ -47,7 +47,7 @@ from gymnasium.vector.utils import batch_space
 
 from .checks import check_choice, check_increasing, check_instance, check_int, check_real
 from .metrics import stage_cost
-from .model import psi_max, step_day
+from .model import psi_max, step_day_water, water_factors
 from .params import Params
 from .scenarios import Scenario
 from .scenarios import case as make_case
@@ -102,6 +102,50 @@ def mean_reward(result, lam: float | None = None) -> float:
     ref = np.append(sc.reference[1:], sc.reference[-1])
     f = t["f"].to_numpy()
     return float(np.mean(reward(w, ref, f, lam)))
+
+
+def season_day(biomass, alive, f, water, params: Params, carry, reference_next, lam):
+    """One day of a season as the environment runs it: the plant's day, then the day's reward.
+
+    The one day step of :class:`FishFeedingEnv`, :class:`FishFeedingBatch` (``step`` and
+    ``advance``) and the lock-step Q-learning trainer: the plant's day from the day's water
+    factors (:func:`fishlib.model.step_day_water`, which checks its inputs), the next
+    morning's mean weight (0 g once no fish are left) and the reward against the next
+    morning's reference (:func:`reward`; 0 for a season that had no fish that morning).
+
+    Parameters
+    ----------
+    biomass, alive : float or ndarray
+        This morning's biomass (g) and fish alive, one entry per season.
+    f : float or ndarray
+        The day's feeding level of each season.
+    water : fishlib.model.WaterFactors
+        The day's water factors (:func:`fishlib.model.water_factors`).
+    params : Params
+        The plant's parameters.
+    carry : float or ndarray
+        The deaths rule's carry (``Params.deaths_rule="accumulate"``; 0 under ``"floor"``).
+    reference_next : float or ndarray
+        The next morning's reference weight (g); after the last day, the last day's.
+    lam : float or ndarray
+        The feed penalty of the reward.
+
+    Returns
+    -------
+    tuple
+        ``(biomass, alive, deaths, carry, weight, reward)`` of the next morning.
+
+    Examples
+    --------
+    >>> p = Params.for_cases()
+    >>> out = season_day(62.4, 10, 1.0, water_factors(29.7, 8.0, 0.04, p), p, 0.0, 6.9, DEFAULT_LAM)
+    >>> round(float(out[4]), 4), round(float(out[5]), 6)   # weight (g), reward
+    (6.6126, -0.003735)
+    """
+    xi, n, deaths, carry = step_day_water(biomass, alive, f, water, params, carry=carry)
+    weight = np.divide(xi, n, out=np.zeros_like(xi, dtype=float), where=n > 0)
+    r = np.where(np.asarray(alive) > 0, reward(weight, reference_next, f, lam), 0.0)
+    return xi, n, deaths, carry, weight, r
 
 
 def check_levels(levels) -> np.ndarray:
@@ -308,12 +352,12 @@ class FishFeedingEnv(gym.Env):
             raise RuntimeError("step() called on a finished season; call reset()")
         f = float(self.levels[int(action)])
         w = self._xi / self._alive
-        xi, alive, deaths, self._carry = step_day(self._xi, self._alive, f, s.T[i], s.DO[i], s.UIA[i], self.params,
-                                                  carry=self._carry)
+        xi, alive, deaths, self._carry, w_next, r = season_day(
+            self._xi, self._alive, f, water_factors(s.T[i], s.DO[i], s.UIA[i], self.params), self.params,
+            self._carry, s.reference[min(i + 1, s.n_days - 1)], self.lam)
         self._xi, self._alive, self._i = float(xi), int(alive), i + 1
-        w_next = self._xi / self._alive if self._alive > 0 else 0.0
-        self._weights.append(w_next)
-        r = float(reward(w_next, s.reference[min(i + 1, s.n_days - 1)], f, self.lam))
+        self._weights.append(float(w_next))
+        r = float(r)
         terminated = self._i >= s.n_days or self._alive == 0
         info = {"f": f, "food_g": self.params.R * f * w, "deaths": int(deaths)}
         return self._obs(), r, bool(terminated), False, info
@@ -452,16 +496,13 @@ class FishFeedingBatch(VectorEnv):
         if i >= self.scenario.n_days:
             raise RuntimeError("advance() called after the season's last day; call reset()")
         f = self.levels[a]
-        living = self.alive > 0
-        xi, alive, _, self.carry = step_day(self.biomass, self.alive, f, self._T[i], self._DO[i], self._UIA[i],
-                                            self.params, carry=self.carry)
-        self.biomass, self.alive = xi, alive
-        self.weight = np.divide(xi, alive, out=np.zeros_like(xi), where=alive > 0)
+        water = water_factors(self._T[i], self._DO[i], self._UIA[i], self.params)
+        self.biomass, self.alive, _, self.carry, self.weight, r = season_day(
+            self.biomass, self.alive, f, water, self.params, self.carry, self._ref[min(i + 1, len(self._ref) - 1)],
+            self.lam)
         self.index = i + 1
         self.day[:] = self.index
-        r = reward(self.weight, self._ref[min(i + 1, len(self._ref) - 1)], f, self.lam)
-        r = np.where(living, r, 0.0)
-        done = (alive == 0) | (self.index >= self.scenario.n_days)
+        done = (self.alive == 0) | (self.index >= self.scenario.n_days)
         return r, done
 
     def step(self, actions):
@@ -475,15 +516,17 @@ class FishFeedingBatch(VectorEnv):
         i = self.day
         f = self.levels[a]
         w = self.weight.copy()
-        xi, alive, deaths, carry = step_day(self.biomass, self.alive, f, s.T[np.minimum(i, s.n_days - 1)],
-                                            s.DO[np.minimum(i, s.n_days - 1)], s.UIA[np.minimum(i, s.n_days - 1)],
-                                            self.params, carry=self.carry)
+        d = np.minimum(i, s.n_days - 1)
+        # a season that ended last step restarts instead (its row of the day is discarded);
+        # a season that acts had fish this morning (it would have ended otherwise)
+        xi, alive, deaths, carry, weight, r = season_day(
+            self.biomass, self.alive, f, water_factors(s.T[d], s.DO[d], s.UIA[d], self.params), self.params,
+            self.carry, self._ref_arr[np.minimum(i + 1, s.n_days - 1)], self.lam)
         self.biomass = np.where(act, xi, self.biomass)
         self.alive = np.where(act, alive, self.alive)
         self.carry = np.where(act, carry, self.carry)
-        self.weight = np.divide(self.biomass, self.alive, out=np.zeros(n), where=self.alive > 0)
+        self.weight = np.where(act, weight, self.weight)
         self.day = np.where(act, i + 1, i)
-        r = reward(self.weight, self._ref_arr[np.minimum(self.day, s.n_days - 1)], f, self.lam)
         r = np.where(act, r, 0.0)
         terminated = act & ((self.day >= s.n_days) | (self.alive == 0))
         self._autoreset = terminated.copy()

@@ -193,3 +193,26 @@ def test_policy_adapter_runs_under_simulate_like_the_env():
         PolicyController(42)
     with pytest.raises(ValueError, match="action index"):
         fl.simulate(sc, PolicyController(lambda o: 10))
+
+
+def test_autoreset_morning_is_the_reset_morning_and_day_steps_agree():
+    # the step after a season ends restarts it: its observation is reset()'s, bit for bit
+    b = rl.FishFeedingBatch(num_envs=2, scenario=fl.case(1).first_days(3))
+    first, _ = b.reset(seed=0)
+    for _ in range(3):
+        obs, r, term, _, _ = b.step(np.array([9, 0]))
+    assert term.all()
+    obs, r, term, _, _ = b.step(np.array([9, 0]))
+    assert np.array_equal(obs, first) and (r == 0).all() and not term.any()
+    # one day step (rl.season_day) for the env, the batch's step and its advance
+    env = rl.FishFeedingEnv(scenario=fl.case(3).first_days(40))
+    env.reset(seed=0)
+    adv = rl.FishFeedingBatch(num_envs=1, scenario=env.scenario)
+    stp = rl.FishFeedingBatch(num_envs=1, scenario=env.scenario)
+    stp.reset(seed=0)
+    for day in range(40):
+        a = day % 10
+        o, r1, *_ = env.step(a)
+        r2, _ = adv.advance(np.array([a]))
+        o3, r3, *_ = stp.step(np.array([a]))
+        assert r1 == r2[0] == r3[0] and np.array_equal(o, o3[0]) and adv.weight[0] == o[0]

@@ -917,8 +917,8 @@ def _train_lockstep(jobs, bar) -> None:
     """
     import pandas as pd
 
-    from ..model import WaterFactors, step_day_water, water_factors
-    from ..rl import reward
+    from ..model import WaterFactors, water_factors
+    from ..rl import season_day
 
     K, n_days = len(jobs), jobs[0].scenario[0].n_days
     agents = [j.agent for j in jobs]
@@ -1014,12 +1014,9 @@ def _train_lockstep(jobs, bar) -> None:
             sq += e * e if stepping is None else np.where(stepping, e * e, 0.0)
             a = np.where(u < eps_env, pick, Q[s].argmax(axis=1))
             f = levels[lv_base + a]
-            living = alive > 0
             water = WaterFactors(*W[i][:, src]) if sampler is None else water_factors(T[i], DO[i], UIA[i], p)
-            biomass, alive, _, carry = step_day_water(biomass, alive, f, water, p, carry=carry)
-            weight = np.divide(biomass, alive, out=np.zeros_like(biomass), where=alive > 0)
             ref_next = ref[i + 1][src]
-            r = np.where(living, reward(weight, ref_next, f, lam), 0.0)
+            biomass, alive, _, carry, weight, r = season_day(biomass, alive, f, water, p, carry, ref_next, lam)
             last = i + 1 >= n_days
             done = (alive == 0) | last
             ret += r
