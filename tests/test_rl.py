@@ -197,7 +197,7 @@ def test_policy_adapter_runs_under_simulate_like_the_env():
 
 def test_autoreset_morning_is_the_reset_morning_and_day_steps_agree():
     # the step after a season ends restarts it: its observation is reset()'s, bit for bit
-    b = rl.FishFeedingBatch(num_envs=2, scenario=fl.case(1).first_days(3))
+    b = rl.FishFeedingBatch(num_envs=2, scenario=fl.case(1, n_fish=3).first_days(3))   # 6.24 * 3 / 3 != 6.24
     first, _ = b.reset(seed=0)
     for _ in range(3):
         obs, r, term, _, _ = b.step(np.array([9, 0]))
