@@ -195,11 +195,31 @@ def _runs(name: str, runs) -> tuple:
 
 
 def trained_agents(specs, progress: bool = True) -> list[QLearning]:
-    """:func:`trained_agent` for each ``(scenario, episodes, seed, options)`` of ``specs``.
+    """The trained Q-learning agents of ``specs``, once per build where the book caches.
 
-    Those not in the cache are trained together, in one lock-step
-    (:func:`fishlib.controllers.qlearning.train_together`), each to the table it would learn
-    alone; a list of agents in the order of ``specs``.
+    The one way to train and cache Q-learning agents: :func:`trained_agent`,
+    :func:`train_table` and :func:`train_tables` call it, and so do the chapters' modules.
+    Those not in the cache (:func:`fishlib.cache.cached_many`, on when ``FISHLIB_CACHE_DIR``
+    is set, as in the book) are trained together, in one lock-step
+    (:func:`fishlib.controllers.qlearning.train_together`, the engine that
+    :meth:`QLearning.train` runs uncached), each to the table it would learn alone.
+
+    Parameters
+    ----------
+    specs : sequence of tuple
+        One ``(scenario, episodes, seed, options)`` per agent: the :class:`fishlib.Scenario`
+        it trains on, the episodes, the seed and a dict of :class:`QLearning` options; or
+        ``(scenario, episodes, seed, options, (name, plant_sampler))`` for domain
+        randomisation, ``plant_sampler`` a callable ``(rng, n) -> n Params`` (see
+        :meth:`QLearning.train`) and ``name`` the string that stands for it in the cache key
+        (the same name must mean the same draw).
+    progress : bool
+        Show the training's progress bar.
+
+    Returns
+    -------
+    list of QLearning
+        The agents, in the order of ``specs``.
 
     Examples
     --------
@@ -215,19 +235,30 @@ def trained_agents(specs, progress: bool = True) -> list[QLearning]:
     if isinstance(specs, (str, bytes, dict)) or not hasattr(specs, "__iter__"):
         raise ValueError(f"specs must be a sequence of (scenario, episodes, seed, options), got {specs!r:.80}")
     specs = list(specs)
+    samplers = []
     for i, spec in enumerate(specs):
-        if isinstance(spec, (str, bytes)) or not hasattr(spec, "__len__") or len(spec) != 4:
+        if isinstance(spec, (str, bytes)) or not hasattr(spec, "__len__") or len(spec) not in (4, 5):
             raise ValueError(f"specs[{i}] must be a (scenario, episodes, seed, options) tuple, got {spec!r:.80}")
         check_instance(f"specs[{i}] scenario", spec[0], Scenario, "a fishlib Scenario")
         check_instance(f"specs[{i}] options", spec[3], dict, "a dict of QLearning options")
-    specs = [(sc, e, s, dict(opts)) for sc, e, s, opts in specs]
+        named = spec[4] if len(spec) == 5 else None
+        if named is not None and not (isinstance(named, tuple) and len(named) == 2 and isinstance(named[0], str)
+                                      and named[0] and callable(named[1])):
+            raise ValueError(f"specs[{i}] plant sampler must be a (name, callable (rng, n) -> n Params) pair, "
+                             f"got {named!r:.80}")
+        samplers.append(named)
+    specs = [(sc, e, s, dict(opts)) for sc, e, s, opts, *_ in specs]
     agents = [QLearning(**opts) for *_, opts in specs]
     # keyed by the untrained agent's settings, not by how they were spelled: QLearning() and
     # QLearning(lam=0.002) are one agent
     configs = [dict(scenario=sc, episodes=e, seed=s, agent=dict(vars(a))) for (sc, e, s, _), a in zip(specs, agents)]
+    for c, named in zip(configs, samplers):
+        if named is not None:
+            c["plant_sampler"] = named[0]
 
     def train(missing):
-        return train_together([Job(agents[i], *specs[i][:3]) for i in missing], progress=progress)
+        return train_together([Job(agents[i], *specs[i][:3], plant_sampler=None if samplers[i] is None
+                                   else samplers[i][1]) for i in missing], progress=progress)
 
     return cached_many("qlearning", configs, train)
 
@@ -239,8 +270,7 @@ def train_table(runs=TABLE2_RUNS, episodes: int = 4096, seed: int = 0,
     Returns ``(table, results, agents)`` shaped like :func:`run_table`: ``table`` has
     columns case, controller, deaths, n_fish, rmse_pct, food_g; ``results`` and ``agents``
     map (case name, label, fish) to the Result and the trained QLearning. ``options`` go to
-    :class:`fishlib.controllers.QLearning`; the runs' agents train together. (Moved here from
-    ``fishlib.controllers.qlearning``, which keeps an alias.)
+    :class:`fishlib.controllers.QLearning`; the runs' agents train together (:func:`trained_agents`).
 
     Examples
     --------

@@ -85,7 +85,6 @@ def mean_reward(result, lam: float | None = None) -> float:
     r_d = -[e_{d+1}**2 + lam f_d**2] with e of the next morning (after the last day: the
     final weight against the last day's reference); ``lam`` defaults to ``DEFAULT_LAM``.
     This is the criterion Q-learning optimises, so any two controllers can be compared on it.
-    (Moved here from ``fishlib.controllers.qlearning``, which keeps an alias.)
 
     Examples
     --------

@@ -333,3 +333,28 @@ def test_td_update_per_cell_alpha_and_per_entry_gamma_match_scalars():
     td_update(big, s, a, r, s_next, done, 0.3, 0.9)
     td_update(small_q, s, a, r, s_next, done, 0.3, 0.9)
     assert np.array_equal(big[:20], small_q) and not big[20:].any()
+
+
+def test_trained_agents_is_the_one_cached_entry_point(tmp_path, monkeypatch):
+    # a named plant sampler trains as QLearning.train does, and is cached under its name
+    from fishlib import cache, results
+    from fishlib.plants import box_plants
+
+    month = fl.case(1).first_days(20)
+
+    def draw(rng, n):
+        return box_plants(n, seed=rng)
+
+    alone = QLearning(n_envs=4).train(month, episodes=8, seed=3, progress=False, plant_sampler=draw)
+    monkeypatch.setenv(cache.CACHE_ENV, str(tmp_path))
+    spec = (month, 8, 3, dict(n_envs=4), ("box", draw))
+    first = results.trained_agents([spec], progress=False)[0]
+    assert np.array_equal(first.Q, alone.Q)
+    calls = []
+    second = results.trained_agents([(month, 8, 3, dict(n_envs=4), ("box", lambda rng, n: calls.append(n)))],
+                                    progress=False)[0]
+    assert calls == [] and np.array_equal(second.Q, alone.Q)   # read back by the name, not drawn again
+    plain = results.trained_agents([(month, 8, 3, dict(n_envs=4))], progress=False)[0]
+    assert not np.array_equal(plain.Q, alone.Q)                # without the sampler: another agent
+    with pytest.raises(ValueError, match="plant sampler"):
+        results.trained_agents([(month, 8, 3, {}, draw)], progress=False)

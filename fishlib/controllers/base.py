@@ -89,6 +89,21 @@ class Controller:
 
     name = "controller"
 
+    @property
+    def runs_in_lockstep(self) -> bool:
+        """Whether a sweep runs this controller's seasons together, one solver call a day for all.
+
+        The capability the sweep asks (:func:`fishlib.batching.run_lockstep`), not the
+        controller's type: False here (seasons one after the other); MPC1 says True when its
+        solver gains from batching.
+
+        Examples
+        --------
+        >>> Controller().runs_in_lockstep
+        False
+        """
+        return False
+
     def setup(self, scenario: "Scenario", params: "Params") -> None:
         self.scenario = scenario
         self.params = params

@@ -528,6 +528,20 @@ class MPC1(_MPC):
 
             self._newton = NewtonSolver(self.horizon, self.lam, params)
 
+    @property
+    def runs_in_lockstep(self) -> bool:
+        """True but for ``solver="newton"``, whose solve is cheaper than the lockstep threads' handoffs.
+
+        Measured (issue 21, benchmarks/bench_sweep.py): 23-28 Newton seasons per CPU second one
+        by one against 14 in lockstep. AdaptiveMPC1 inherits it.
+
+        Examples
+        --------
+        >>> MPC1().runs_in_lockstep, MPC1(solver="newton").runs_in_lockstep
+        (True, False)
+        """
+        return not self.newton
+
     def lockstep_batcher(self, params, n):
         """The lockstep batch of ``solver="newton"`` (:class:`fastmpc.NewtonLockstep`); None otherwise.
 
