@@ -191,7 +191,7 @@ _KNOWN = {
     "fishlib.params.Params": ("fishlib.params", "Params"),
     "fishlib.scenarios.Scenario": ("fishlib.scenarios", "Scenario"),
     "fishlib.simulate.Result": ("fishlib.simulate", "Result"),
-    "fishlib.controllers.qlearning.QLearning": ("fishlib.controllers.qlearning", "QLearning"),
+    "fishlib.controllers.qlearning.agent.QLearning": ("fishlib.controllers.qlearning.agent", "QLearning"),
 }
 
 

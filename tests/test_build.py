@@ -56,7 +56,7 @@ def test_fingerprint_ignores_bytecode_and_mtime(tmp_path):
 
 def test_default_fingerprint_covers_the_package_and_data():
     names = {name for name, _ in cache._files(cache.SOURCES)}
-    assert "fishlib/model.py" in names and "fishlib/controllers/qlearning.py" in names
+    assert "fishlib/model.py" in names and "fishlib/controllers/qlearning/agent.py" in names
     assert any(n.startswith("data/") and n.endswith(".csv") for n in names)
 
 

@@ -98,7 +98,7 @@ NOT_PROBED = {
 #: (e.g. simulate checks a controller's Decision); and the argument checkers themselves.
 RECORDS = {"fishlib.controllers.base.Observation", "fishlib.controllers.base.Decision",
            "fishlib.controllers.mpc.SolveRecord", "fishlib.model.WaterFactors", "fishlib.results.RunKey",
-           "fishlib.controllers.qlearning.Job", "fishlib.explorer.grid.GridRuns", "fishlib.simulate.Result"}
+           "fishlib.controllers.qlearning.agent.Job", "fishlib.explorer.grid.GridRuns", "fishlib.simulate.Result"}
 
 #: Names of parameters whose value must be positive (a negative one is invalid).
 POSITIVE = {"n", "n_fish", "n_days", "days", "horizon", "episodes", "k", "every", "w0", "w", "xi", "n_alive",
@@ -133,7 +133,7 @@ DOCUMENTED = {
     ("fishlib.studies.controller_sweep", "key", "unknown string"): "``key`` names the table's label column",
     ("fishlib.sweep.save_study", "path", "garbage file"): "A file already at ``path`` is replaced",
     ("fishlib.sweep.save_study", "info", "unknown key"): "``info`` is free metadata: any keys",
-    ("fishlib.controllers.qlearning.Grid", "pop_edges", "empty"): "Empty ``pop_edges`` give one population cell",
+    ("fishlib.controllers.qlearning.grid.Grid", "pop_edges", "empty"): "Empty ``pop_edges`` give one population cell",
     ("fishlib.plots.closed_loop_grid", "title", "string for optional object"): "The figure's title: any text",
     ("fishlib.plots.tracking_and_feeding", "title", "string for optional object"): "The figure's title: any text",
     ("fishlib.plots.paired_intervals", "label", "string for optional object"): "``label`` is the x label: any text",
@@ -247,8 +247,8 @@ def overrides(g):
         "fishlib.plants.as_plant": {"plant": None, "default": Params.for_cases()},
         "fishlib.scenarios.spike_k1_window": {},
         "fishlib.scenarios.case": {"number": 1},
-        "fishlib.controllers.qlearning.QLearning": {"n_envs": 4},
-        "fishlib.controllers.qlearning.row_max": {"X": np.ones((3, 2))},
+        "fishlib.controllers.qlearning.agent.QLearning": {"n_envs": 4},
+        "fishlib.controllers.qlearning.training.row_max": {"X": np.ones((3, 2))},
         "fishlib.intuition.receding_horizon": {"scenario": case(1).first_days(10), "day": 3},
         "fishlib.intuition.p_only_pi_pid": {"scenario": g["scenario"]},
         "fishlib.intuition.pid_terms": {"result": g["result"]},
@@ -466,13 +466,13 @@ def reach_overrides(g):
             fit, theta, gn, np.array([[0.700, 0.047], [0.706, 0.049]]),
             holdout={"in_rmse_pct": 0.0, "out_rmse_pct": 7.6})},   # to_frame stores the hold-out errors
         # qlearning
-        "fishlib.controllers.qlearning.q_table_frame": {"agent": agent},
-        "fishlib.controllers.qlearning.stack_params": {"plants": [Params(), Params(h=0.4)], "n": 2},
-        "fishlib.controllers.qlearning.td_example": {"agent": agent, "result": simulate(month, agent), "day": 5},
-        "fishlib.controllers.qlearning.td_update": dict(Q=np.zeros((2, 2)), s=np.array([0]), a=np.array([1]),
+        "fishlib.controllers.qlearning.inspection.q_table_frame": {"agent": agent},
+        "fishlib.controllers.qlearning.training.stack_params": {"plants": [Params(), Params(h=0.4)], "n": 2},
+        "fishlib.controllers.qlearning.inspection.td_example": {"agent": agent, "result": simulate(month, agent), "day": 5},
+        "fishlib.controllers.qlearning.training.td_update": dict(Q=np.zeros((2, 2)), s=np.array([0]), a=np.array([1]),
                                                         r=np.array([-1.0]), s_next=np.array([1]),
                                                         done=np.array([True]), alpha=0.5, gamma=0.9),
-        "fishlib.controllers.qlearning.train_together": {
+        "fishlib.controllers.qlearning.agent.train_together": {
             "jobs": [__import__("fishlib.controllers.qlearning", fromlist=["x"]).Job(QLearning(n_envs=2), month, 2)]},
         # cache, atomic, data
         "fishlib.cache.atomic_write": {"path": tmp / "entry.bin", "data": b"x"},
@@ -1009,15 +1009,15 @@ def _trained_qlearning(_cache={}):
     return copy.deepcopy(_cache["agent"])
 
 
-INSTANCE_FACTORIES["fishlib.controllers.qlearning.QLearning"] = _trained_qlearning
+INSTANCE_FACTORIES["fishlib.controllers.qlearning.agent.QLearning"] = _trained_qlearning
 METHOD_ARGS.update({
-    ("fishlib.controllers.qlearning.QLearning", "greedy_policy"): {},
-    ("fishlib.controllers.qlearning.QLearning", "save"): {"path": Path(tempfile.mkdtemp(prefix="probe_ql_"))
+    ("fishlib.controllers.qlearning.agent.QLearning", "greedy_policy"): {},
+    ("fishlib.controllers.qlearning.agent.QLearning", "save"): {"path": Path(tempfile.mkdtemp(prefix="probe_ql_"))
                                                           / "agent.npz"},
-    ("fishlib.controllers.qlearning.QLearning", "epsilon"): {"episode": 0, "episodes": 4},
-    ("fishlib.controllers.qlearning.QLearning", "state"): {"obs": fishlib.controllers.Observation(
+    ("fishlib.controllers.qlearning.agent.QLearning", "epsilon"): {"episode": 0, "episodes": 4},
+    ("fishlib.controllers.qlearning.agent.QLearning", "state"): {"obs": fishlib.controllers.Observation(
         day=1, index=0, weight_g=6.24, biomass_g=62.4, alive=10, T=29.7, DO=5.0, UIA=0.04, reference_g=6.24)},
-    ("fishlib.controllers.qlearning.Grid", "index"): {"error": 0.0, "alive_fraction": 1.0, "day_index": 0},
+    ("fishlib.controllers.qlearning.grid.Grid", "index"): {"error": 0.0, "alive_fraction": 1.0, "day_index": 0},
 })
 DOCUMENTED.update({
     # a bare name is a relative path (a file of the current folder); a cleaner of a folder that
@@ -1040,7 +1040,7 @@ DOCUMENTED.update({
         "fishlib.explorer.static.static_explorer_html")},
     ("fishlib.explorer.grid.spike_axis", "spike_heights", "one short"): "The two axes are independent: any lengths",
     ("fishlib.explorer.grid.spike_axis", "spike_days", "one short"): "The two axes are independent: any lengths",
-    ("fishlib.controllers.qlearning.QLearning.save", "path", "garbage file"): "``.npz`` is appended to a path",
+    ("fishlib.controllers.qlearning.agent.QLearning.save", "path", "garbage file"): "``.npz`` is appended to a path",
 })
 # end qlearning, cache, atomic, explorer
 
