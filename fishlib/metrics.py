@@ -42,6 +42,13 @@ def _series(name: str, x, lo: float = -math.inf, n: int | None = None, pos: bool
 def rmse_pct(weight, reference) -> float:
     """Relative RMSE of the weight against the reference, in percent: 100 sqrt(mean(((w - w_ref)/w_ref)**2)).
 
+    Parameters
+    ----------
+    weight : array_like
+        Mean weight of the fish, g, one value a day (finite, >= 0).
+    reference : array_like
+        Reference weight, g, one value a day like ``weight`` (finite, > 0).
+
     Examples
     --------
     >>> round(rmse_pct([1.1, 0.9], [1.0, 1.0]), 6)
@@ -55,6 +62,15 @@ def rmse_pct(weight, reference) -> float:
 def food_g(f, weight, R: float) -> float:
     """Food fed to one average fish over the season, g: R sum(f w).
 
+    Parameters
+    ----------
+    f : array_like
+        Daily feeding rate (finite, >= 0).
+    weight : array_like
+        Mean weight each day, g, one per ``f``.
+    R : float
+        Ration, g of food per g of fish a day at f = 1 (``Params.R``; finite, >= 0).
+
     Examples
     --------
     >>> food_g([1.0, 0.5], [10.0, 20.0], R=0.1)
@@ -67,6 +83,21 @@ def food_g(f, weight, R: float) -> float:
 
 def fcr(f, weight, alive, R: float, biomass_start: float, biomass_end: float) -> float:
     """Feed conversion ratio: R sum(f w alive) / (biomass_end - biomass_start); inf if no gain.
+
+    Parameters
+    ----------
+    f : array_like
+        Daily feeding rate (finite, >= 0).
+    weight : array_like
+        Mean weight each day, g, one per ``f``.
+    alive : array_like
+        Fish alive each day (whole numbers), one per ``f``.
+    R : float
+        Ration, g of food per g of fish a day at f = 1 (``Params.R``; finite, >= 0).
+    biomass_start : float
+        Biomass at stocking, g (> 0).
+    biomass_end : float
+        Biomass at the end of the season, g (>= 0).
 
     Examples
     --------
@@ -91,6 +122,11 @@ def loss_from_peak(weight) -> float:
     max over days of 1 - w_d / max(w_1..w_d), among the days with fish (w > 0): the quantity a
     "dies when it has lost a fraction of its peak weight" rule would test.
 
+    Parameters
+    ----------
+    weight : array_like
+        Mean weight each day, g (>= 0; days without fish are 0).
+
     Examples
     --------
     >>> loss_from_peak([10.0, 20.0, 15.0, 30.0, 0.0])  # 20 g down to 15 g; the empty pond is not a loss
@@ -108,6 +144,17 @@ def stage_cost(weight, reference, f, lam: float):
 
     Numbers or numpy arrays (a cheap check: ``weight`` finite and >= 0, ``reference`` finite
     and > 0, ``f`` and ``lam`` finite and >= 0; ValueError otherwise).
+
+    Parameters
+    ----------
+    weight : float or array
+        Mean weight, g (finite, >= 0).
+    reference : float or array
+        Reference weight, g (finite, > 0).
+    f : float or array
+        Feeding rate (finite, >= 0).
+    lam : float
+        Weight of the feeding term (MPC1's 0.002; finite, >= 0).
 
     Examples
     --------
@@ -130,6 +177,17 @@ def _stage_cost(weight, reference, f, lam):
 def tracking_cost(weight, reference, f, lam: float) -> float:
     """The MPC1 stage cost summed over the season.
 
+    Parameters
+    ----------
+    weight : array_like
+        Mean weight of the fish, g, one value a day (finite, >= 0).
+    reference : array_like
+        Reference weight, g, one value a day like ``weight`` (finite, > 0).
+    f : array_like
+        Daily feeding rate, one per ``weight`` (finite, >= 0).
+    lam : float
+        Weight of the feeding term (MPC1's 0.002; finite, >= 0).
+
     Examples
     --------
     >>> round(tracking_cost([1.1, 1.0], [1.0, 1.0], [0.5, 0.0], lam=0.002), 6)
@@ -143,6 +201,13 @@ def tracking_cost(weight, reference, f, lam: float) -> float:
 
 def full_ration_runs(f, days=None) -> list[tuple[int, int]]:
     """Stretches of consecutive days at the full ration f = 1, as (first day, last day).
+
+    Parameters
+    ----------
+    f : array_like
+        Daily feeding rate (finite, >= 0).
+    days : array of int, optional
+        The day number of each entry of ``f``; None: 1, 2, ...
 
     Examples
     --------
@@ -163,6 +228,13 @@ def full_ration_runs(f, days=None) -> list[tuple[int, int]]:
 
 def longest_full_ration_run(f, days=None) -> tuple[int, int]:
     """The longest stretch at f = 1 as (first day, last day); (0, -1) if there is none.
+
+    Parameters
+    ----------
+    f : array_like
+        Daily feeding rate (finite, >= 0).
+    days : array of int, optional
+        The day number of each entry of ``f``; None: 1, 2, ...
 
     Examples
     --------

@@ -185,6 +185,16 @@ def tau(T, params: Params | None = None, ops=NUMPY):
     With the numpy backend ``T`` must be finite (ValueError otherwise); other backends
     (CasADi symbols, fishlib.plants' scalar backend) are unchecked, as in every kernel here.
 
+    Parameters
+    ----------
+    T : float or array
+        Water temperature, degC (finite).
+    params : Params, optional
+        The model's parameters; None: ``Params()``, the paper's printed values.
+    ops : namespace
+        The backend: :data:`NUMPY` (default; inputs checked), :data:`CASADI` (symbols,
+        unchecked) or fishlib.plants' scalar backend.
+
     Examples
     --------
     >>> float(tau(Params().T_opt))  # best at the optimum
@@ -207,6 +217,16 @@ def sigma(DO, params: Params | None = None, ops=NUMPY):
 
     With the numpy backend ``DO`` must be finite and >= 0 mg/L (ValueError otherwise).
 
+    Parameters
+    ----------
+    DO : float or array
+        Dissolved oxygen, mg/L (finite, >= 0).
+    params : Params, optional
+        The model's parameters; None: ``Params()``, the paper's printed values.
+    ops : namespace
+        The backend: :data:`NUMPY` (default; inputs checked), :data:`CASADI` (symbols,
+        unchecked) or fishlib.plants' scalar backend.
+
     Examples
     --------
     >>> float(sigma(8.0)), float(sigma(0.0))
@@ -225,6 +245,16 @@ def v(UIA, params: Params | None = None, ops=NUMPY):
     """Unionized-ammonia factor in [0, 1]: 1 below UIA_crit, linear, 0 above UIA_max.
 
     With the numpy backend ``UIA`` must be finite and >= 0 mg/L (ValueError otherwise).
+
+    Parameters
+    ----------
+    UIA : float or array
+        Unionized ammonia, mg/L (finite, >= 0).
+    params : Params, optional
+        The model's parameters; None: ``Params()``, the paper's printed values.
+    ops : namespace
+        The backend: :data:`NUMPY` (default; inputs checked), :data:`CASADI` (symbols,
+        unchecked) or fishlib.plants' scalar backend.
 
     Examples
     --------
@@ -245,6 +275,16 @@ def catabolism(T, params: Params | None = None, ops=NUMPY):
 
     With the numpy backend ``T`` must be finite (ValueError otherwise).
 
+    Parameters
+    ----------
+    T : float or array
+        Water temperature, degC (finite).
+    params : Params, optional
+        The model's parameters; None: ``Params()``, the paper's printed values.
+    ops : namespace
+        The backend: :data:`NUMPY` (default; inputs checked), :data:`CASADI` (symbols,
+        unchecked) or fishlib.plants' scalar backend.
+
     Examples
     --------
     >>> round(float(catabolism(33.0)), 6)
@@ -264,6 +304,16 @@ def mortality(UIA, params: Params | None = None, ops=NUMPY):
 
     With the numpy backend ``UIA`` must be finite and >= 0 mg/L (ValueError otherwise).
 
+    Parameters
+    ----------
+    UIA : float or array
+        Unionized ammonia, mg/L (finite, >= 0).
+    params : Params, optional
+        The model's parameters; None: ``Params()``, the paper's printed values.
+    ops : namespace
+        The backend: :data:`NUMPY` (default; inputs checked), :data:`CASADI` (symbols,
+        unchecked) or fishlib.plants' scalar backend.
+
     Examples
     --------
     >>> round(float(mortality(0.0)), 6)  # k_min, percent a day
@@ -282,6 +332,20 @@ def anabolism(f, T, DO, params: Params | None = None, ops=NUMPY):
     """Anabolism coefficient Psi = h rho f b (1-a) tau(T) sigma(DO), g^(1-m)/day.
 
     With the numpy backend ``f`` must be finite and >= 0, ``T`` finite and ``DO`` finite and >= 0.
+
+    Parameters
+    ----------
+    f : float or array
+        Relative feeding rate (finite, >= 0; the controllers keep it in [0.1, 1]).
+    T : float or array
+        Water temperature, degC (finite).
+    DO : float or array
+        Dissolved oxygen, mg/L (finite, >= 0).
+    params : Params, optional
+        The model's parameters; None: ``Params()``, the paper's printed values.
+    ops : namespace
+        The backend: :data:`NUMPY` (default; inputs checked), :data:`CASADI` (symbols,
+        unchecked) or fishlib.plants' scalar backend.
 
     Examples
     --------
@@ -307,6 +371,15 @@ class WaterFactors(NamedTuple):
     A plain record, built by fishlib (:func:`water_factors`, which checks its inputs);
     checked where consumed: :func:`step_day_water` requires this type.
 
+    Parameters
+    ----------
+    tau, sigma, v : float or array
+        The temperature, oxygen and ammonia factors, each in [0, 1].
+    k : float or array
+        The catabolism coefficient k(T), g^(1-n)/day.
+    k1 : float or array
+        The mortality k1(UIA), percent of the population a day.
+
     Examples
     --------
     >>> round(float(water_factors(29.7, 8.0, 0.04, Params.for_cases()).k1), 4)  # percent a day
@@ -326,6 +399,20 @@ def water_factors(T, DO, UIA, params: Params | None = None, ops=NUMPY) -> WaterF
     They are constant within a day, so a batch of seasons that shares its water computes them
     once and :func:`step_day_water` steps it from them, bit for bit as :func:`step_day`. With
     the numpy backend ``T`` must be finite and ``DO``, ``UIA`` finite and >= 0.
+
+    Parameters
+    ----------
+    T : float or array
+        Water temperature, degC (finite).
+    DO : float or array
+        Dissolved oxygen, mg/L (finite, >= 0).
+    UIA : float or array
+        Unionized ammonia, mg/L (finite, >= 0).
+    params : Params, optional
+        The model's parameters; None: ``Params()``, the paper's printed values.
+    ops : namespace
+        The backend: :data:`NUMPY` (default; inputs checked), :data:`CASADI` (symbols,
+        unchecked) or fishlib.plants' scalar backend.
 
     Examples
     --------
@@ -349,6 +436,24 @@ def individual_rate(w, f, T, DO, UIA, params: Params | None = None, ops=NUMPY):
     weight counts as 0 g and a NaN or inf weight gives NaN (IEEE propagation, never a number).
     With the numpy backend ``f`` must be finite and >= 0, ``T`` finite, ``DO`` and ``UIA``
     finite and >= 0 (ValueError otherwise).
+
+    Parameters
+    ----------
+    w : float or array
+        Weight of one fish, g (a state inside RK4 stages: unchecked but for its type).
+    f : float or array
+        Relative feeding rate (finite, >= 0; the controllers keep it in [0.1, 1]).
+    T : float or array
+        Water temperature, degC (finite).
+    DO : float or array
+        Dissolved oxygen, mg/L (finite, >= 0).
+    UIA : float or array
+        Unionized ammonia, mg/L (finite, >= 0).
+    params : Params, optional
+        The model's parameters; None: ``Params()``, the paper's printed values.
+    ops : namespace
+        The backend: :data:`NUMPY` (default; inputs checked), :data:`CASADI` (symbols,
+        unchecked) or fishlib.plants' scalar backend.
 
     Examples
     --------
@@ -410,6 +515,28 @@ def biomass_rate(xi, n_alive, f, T, DO, UIA, params: Params | None = None, ops=N
     must be an integer >= 0, ``f`` and ``stocking`` finite and >= 0, ``T`` finite, ``DO`` and
     ``UIA`` finite and >= 0 (ValueError otherwise).
 
+    Parameters
+    ----------
+    xi : float or array
+        Biomass, g (a state inside RK4 stages: unchecked but for its type).
+    n_alive : int or array of int
+        Fish alive (>= 0), held constant within the day.
+    f : float or array
+        Relative feeding rate (finite, >= 0; the controllers keep it in [0.1, 1]).
+    T : float or array
+        Water temperature, degC (finite).
+    DO : float or array
+        Dissolved oxygen, mg/L (finite, >= 0).
+    UIA : float or array
+        Unionized ammonia, mg/L (finite, >= 0).
+    params : Params, optional
+        The model's parameters; None: ``Params()``, the paper's printed values.
+    ops : namespace
+        The backend: :data:`NUMPY` (default; inputs checked), :data:`CASADI` (symbols,
+        unchecked) or fishlib.plants' scalar backend.
+    stocking : float
+        Stocking inflow p_s xi_i, g/day (finite, >= 0).
+
     Examples
     --------
     >>> round(float(biomass_rate(100.0, 10, 1.0, 33.0, 8.0, 0.0)), 4)  # g/day, ten 10 g fish
@@ -444,6 +571,17 @@ def daily_deaths(n_alive, UIA, params: Params | None = None, carry=0.0):
     The starvation rule is not applied here (it needs the biomass): see :func:`step_day`.
     ``n_alive`` must be an integer >= 0, ``UIA`` finite and >= 0 and ``carry`` in [0, 1]
     (ValueError otherwise).
+
+    Parameters
+    ----------
+    n_alive : int or array of int
+        Fish alive this morning (>= 0).
+    UIA : float or array
+        Unionized ammonia, mg/L (finite, >= 0).
+    params : Params, optional
+        The model's parameters; None: ``Params()``, the paper's printed values.
+    carry : float or array
+        Fractional deaths carried from the day before, in [0, 1] (``deaths_rule="accumulate"``).
 
     Examples
     --------
@@ -516,6 +654,13 @@ def _deaths_numpy(n_alive, k1, p: Params, carry):
 def check_finite(name: str, value) -> None:
     """ValueError if ``value`` (a state of the plant) holds NaN or inf.
 
+    Parameters
+    ----------
+    name : str
+        What the value is, for the message (e.g. ``"biomass"``).
+    value : float or array
+        The state to check.
+
     Examples
     --------
     >>> check_finite("biomass", [62.4, 66.1])  # finite: nothing happens
@@ -544,6 +689,17 @@ def rk4(rate, x, dt=1.0, substeps=SUBSTEPS):
     ``rate`` must be callable, ``dt`` a finite number > 0 and ``substeps`` an integer >= 1.
     The state ``x`` is unchecked but for its type (a number, a numeric array or a CasADi
     expression): a NaN or inf in it gives NaN or inf (IEEE propagation, never a number).
+
+    Parameters
+    ----------
+    rate : callable
+        ``rate(x)``, the right-hand side.
+    x : float, array or CasADi expression
+        The initial state (unchecked but for its type).
+    dt : float
+        The time to integrate over (finite, > 0).
+    substeps : int
+        RK4 sub-steps per day (>= 1; default :data:`SUBSTEPS`).
 
     Examples
     --------
@@ -582,6 +738,28 @@ def step_biomass(xi, n_alive, f, T, DO, UIA, params: Params | None = None, ops=N
     ``n_alive`` an integer >= 0, ``f`` finite and >= 0, ``T`` finite, ``DO`` and ``UIA``
     finite and >= 0 and ``substeps`` an integer >= 1 (ValueError otherwise); other backends
     (CasADi symbols, fishlib.plants' scalar backend) are unchecked.
+
+    Parameters
+    ----------
+    xi : float or array
+        Biomass of the population, g (>= 0).
+    n_alive : int or array of int
+        Fish alive (>= 0), held constant within the day.
+    f : float or array
+        Relative feeding rate (finite, >= 0; the controllers keep it in [0.1, 1]).
+    T : float or array
+        Water temperature, degC (finite).
+    DO : float or array
+        Dissolved oxygen, mg/L (finite, >= 0).
+    UIA : float or array
+        Unionized ammonia, mg/L (finite, >= 0).
+    params : Params, optional
+        The model's parameters; None: ``Params()``, the paper's printed values.
+    ops : namespace
+        The backend: :data:`NUMPY` (default; inputs checked), :data:`CASADI` (symbols,
+        unchecked) or fishlib.plants' scalar backend.
+    substeps : int
+        RK4 sub-steps per day (>= 1; default :data:`SUBSTEPS`).
 
     Examples
     --------
@@ -626,6 +804,29 @@ def step_day(xi, n_alive, f, T, DO, UIA, params: Params | None = None, substeps=
     since Z < 100, and a wasting fish would "live" at 1e-19 g). A population that reaches
     zero fish has zero biomass and carries 0. A non-finite biomass raises ValueError.
 
+    Parameters
+    ----------
+    xi : float or array
+        Biomass of the population, g (>= 0).
+    n_alive : int or array of int
+        Fish alive (>= 0), held constant within the day.
+    f : float or array
+        Relative feeding rate (finite, >= 0; the controllers keep it in [0.1, 1]).
+    T : float or array
+        Water temperature, degC (finite).
+    DO : float or array
+        Dissolved oxygen, mg/L (finite, >= 0).
+    UIA : float or array
+        Unionized ammonia, mg/L (finite, >= 0).
+    params : Params, optional
+        The model's parameters; None: ``Params()``, the paper's printed values.
+    substeps : int
+        RK4 sub-steps per day (>= 1; default :data:`SUBSTEPS`).
+    carry : float or array
+        Fractional deaths carried from the day before, in [0, 1] (``deaths_rule="accumulate"``;
+        0 on the first day and always under ``"floor"``); keyword-only where the day steps take
+        it.
+
     Examples
     --------
     >>> xi, n, dead, carry = step_day(62.4, 10, 1.0, 29.7, 8.0, 0.04, Params.for_cases(), carry=0.0)
@@ -649,6 +850,25 @@ def step_day_water(xi, n_alive, f, water: WaterFactors, params: Params | None = 
     The water's factors are the only transcendental functions of the water, so seasons that
     share the water, or batches that gather each season's factors from a table computed once,
     step bit for bit as :func:`step_day` does from T, DO and UIA.
+
+    Parameters
+    ----------
+    xi : float or array
+        Biomass of the population, g (>= 0).
+    n_alive : int or array of int
+        Fish alive (>= 0), held constant within the day.
+    f : float or array
+        Relative feeding rate (finite, >= 0; the controllers keep it in [0.1, 1]).
+    water : WaterFactors
+        The day's water factors (:func:`water_factors`).
+    params : Params, optional
+        The model's parameters; None: ``Params()``, the paper's printed values.
+    substeps : int
+        RK4 sub-steps per day (>= 1; default :data:`SUBSTEPS`).
+    carry : float or array
+        Fractional deaths carried from the day before, in [0, 1] (``deaths_rule="accumulate"``;
+        0 on the first day and always under ``"floor"``); keyword-only where the day steps take
+        it.
 
     Examples
     --------
@@ -683,6 +903,23 @@ def _step_day_water(xi, n_alive, f, water: WaterFactors, p: Params, substeps, ca
 def step_individual(w, f, T, DO, UIA, params: Params | None = None, substeps=SUBSTEPS):
     """One day of the individual model (Eq. 1), RK4, never negative; non-finite raises ValueError.
 
+    Parameters
+    ----------
+    w : float
+        Weight of the fish this morning, g (finite, >= 0).
+    f : float or array
+        Relative feeding rate (finite, >= 0; the controllers keep it in [0.1, 1]).
+    T : float or array
+        Water temperature, degC (finite).
+    DO : float or array
+        Dissolved oxygen, mg/L (finite, >= 0).
+    UIA : float or array
+        Unionized ammonia, mg/L (finite, >= 0).
+    params : Params, optional
+        The model's parameters; None: ``Params()``, the paper's printed values.
+    substeps : int
+        RK4 sub-steps per day (>= 1; default :data:`SUBSTEPS`).
+
     Examples
     --------
     >>> round(float(step_individual(6.24, 1.0, 29.7, 8.0, 0.04, Params.for_cases())), 3)
@@ -705,6 +942,19 @@ def simulate_open_loop(w0, f, T, DO, UIA, n_fish=1, params: Params | None = None
     Arrays of length ``n_days`` give the inputs; the outputs have ``n_days + 1`` entries
     (the initial state and the state after each day). ``individual=True`` runs Eq. 1. A
     state that becomes non-finite raises ValueError naming the day.
+
+    Parameters
+    ----------
+    w0 : float
+        Initial mean weight, g (> 0).
+    f, T, DO, UIA : array or float
+        The daily inputs: arrays of one value per day (or one number for every day).
+    n_fish : int
+        Fish stocked (>= 1).
+    params : Params, optional
+        The model's parameters; None: ``Params()``, the paper's printed values.
+    individual : bool
+        Run one fish's Eq. 1 instead of the population's Eq. 2.
 
     Examples
     --------
@@ -755,6 +1005,11 @@ def simulate_open_loop(w0, f, T, DO, UIA, n_fish=1, params: Params | None = None
 def psi_max(params: Params | None = None) -> float:
     """Psi at f = 1 and optimal water (tau = sigma = 1).
 
+    Parameters
+    ----------
+    params : Params, optional
+        The model's parameters; None: ``Params()``, the paper's printed values.
+
     Examples
     --------
     >>> psi_max()
@@ -766,6 +1021,13 @@ def psi_max(params: Params | None = None) -> float:
 
 def uia_for_mortality(k1_percent: float, params: Params | None = None) -> float:
     """Inverse of :func:`mortality`: the UIA (mg/L) at which k1 equals ``k1_percent``.
+
+    Parameters
+    ----------
+    k1_percent : float
+        The daily mortality, percent, in (0, Z).
+    params : Params, optional
+        The model's parameters; None: ``Params()``, the paper's printed values.
 
     Examples
     --------

@@ -71,6 +71,17 @@ BOUND_MARGIN = 0.01
 def reward(weight, reference, f, lam):
     """r = -[((w - w_ref)/w_ref)**2 + lam f**2]; numpy-vectorised. Weights in g.
 
+    Parameters
+    ----------
+    weight : float or array
+        Next morning's mean weight, g.
+    reference : float or array
+        Next morning's reference weight, g (> 0).
+    f : float or array
+        The day's feeding level.
+    lam : float or array
+        Feed penalty (>= 0).
+
     Examples
     --------
     >>> round(float(reward(1.1, 1.0, 0.5, lam=0.002)), 6)
@@ -85,6 +96,13 @@ def mean_reward(result, lam: float | None = None) -> float:
     r_d = -[e_{d+1}**2 + lam f_d**2] with e of the next morning (after the last day: the
     final weight against the last day's reference); ``lam`` defaults to ``DEFAULT_LAM``.
     This is the criterion Q-learning optimises, so any two controllers can be compared on it.
+
+    Parameters
+    ----------
+    result : Result
+        A season of :func:`fishlib.simulate`.
+    lam : float, optional
+        Feed penalty; None: :data:`DEFAULT_LAM`.
 
     Examples
     --------
@@ -150,6 +168,11 @@ def season_day(biomass, alive, f, water, params: Params, carry, reference_next, 
 def check_levels(levels) -> np.ndarray:
     """Feeding levels as a sorted float array in [0.1, 1] (ValueError otherwise).
 
+    Parameters
+    ----------
+    levels : sequence of float
+        Feeding levels, strictly increasing in [0.1, 1], at least two.
+
     Examples
     --------
     >>> check_levels([0.5, 1.0]).tolist()
@@ -166,6 +189,11 @@ def check_levels(levels) -> np.ndarray:
 
 def check_lam(lam) -> float:
     """The cost weight lam of the feeding term, a finite number >= 0 (ValueError otherwise).
+
+    Parameters
+    ----------
+    lam : float
+        The feed penalty to check (finite, >= 0).
 
     Examples
     --------
@@ -190,6 +218,15 @@ def weight_bound(scenario: Scenario, params: Params | None = None, f_max: float 
     printed continuous mortality removes less biomass, so the bound is the biomass bound
     with one fish left, plus :data:`BOUND_MARGIN`. One fish at full ration in Case 1 reaches
     about 21.3 kg; this bound is 23.4 kg (x 1.01).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The season (stock, length).
+    params : Params, optional
+        The model; None: the scenario's.
+    f_max : float
+        The largest feeding level, in [0, 1].
 
     Examples
     --------
@@ -220,6 +257,15 @@ def weight_bound(scenario: Scenario, params: Params | None = None, f_max: float 
 
 def observation_space(scenario: Scenario, params: Params, levels: np.ndarray) -> spaces.Box:
     """The Box of ``[mean weight g, fish alive, day (1-based), reference weight g]``.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The season.
+    params : Params
+        The plant's parameters (for the weight bound).
+    levels : array_like
+        The feeding levels (the largest bounds the growth).
 
     Examples
     --------
@@ -296,6 +342,26 @@ class FishFeedingEnv(gym.Env):
     ``params`` as a dict, the kwargs are JSON, so ``env.spec.to_json()`` works. A
     ``Scenario`` or ``Params`` object is not JSON: ``spec.to_json()`` then raises a TypeError.
 
+    Parameters
+    ----------
+    scenario : Scenario, optional
+        The season; None: the paper's Case ``case`` with ``n_fish`` fish.
+    case : int
+        The paper's case, 1-3 (used when ``scenario`` is None).
+    n_fish : int
+        Fish stocked in that case (>= 1).
+    feed_levels : sequence of float
+        The actions' feeding levels, strictly increasing in [0.1, 1] (default ten: 0.1, ..., 1).
+    lam : float
+        Feed penalty of the reward (default :data:`DEFAULT_LAM`, MPC1's 0.002; >= 0).
+    params : Params or dict, optional
+        The plant's parameters, or a dict of overrides of ``Params.for_cases()``; None: the
+        scenario's.
+    case_options : dict, optional
+        Options of :func:`fishlib.case` (``spike_day``, ``spike_height``, ``level``).
+    render_mode : str, optional
+        None or ``"rgb_array"`` (the season so far as an RGB array).
+
     Examples
     --------
     >>> import gymnasium as gym
@@ -335,6 +401,15 @@ class FishFeedingEnv(gym.Env):
         return np.array([w, float(self._alive), float(self._i + 1), ref], dtype=np.float64)
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
+        """The morning of day 1; returns ``(obs, {})`` (Gymnasium's ``Env.reset``).
+
+        Parameters
+        ----------
+        seed : int, optional
+            Seeds ``np_random`` (the plant itself is deterministic).
+        options : dict, optional
+            Gymnasium's reset options (unused).
+        """
         super().reset(seed=seed)
         self._i = 0
         self._alive = int(self.scenario.n_fish)
@@ -344,6 +419,13 @@ class FishFeedingEnv(gym.Env):
         return self._obs(), {}
 
     def step(self, action):
+        """One day: ``(obs, reward, terminated, truncated, info)`` (Gymnasium's ``Env.step``; see the class).
+
+        Parameters
+        ----------
+        action : int
+            The index of the day's feeding level, in [0, len(feed_levels) - 1] (not a bool).
+        """
         if isinstance(action, (bool, np.bool_)) or not self.action_space.contains(action):
             raise ValueError(f"action must be an integer in [0, {self.levels.size - 1}], got {action!r}")
         s, i = self.scenario, self._i
@@ -399,6 +481,28 @@ class FishFeedingBatch(VectorEnv):
 
     The state is read from the arrays ``biomass``, ``alive`` and ``weight``.
 
+    Parameters
+    ----------
+    scenario : Scenario, optional
+        The season; None: the paper's Case ``case`` with ``n_fish`` fish.
+    num_envs : int
+        Seasons stepped together (>= 1).
+    feed_levels : sequence of float
+        The actions' feeding levels, strictly increasing in [0.1, 1] (default ten: 0.1, ..., 1).
+    lam : float
+        Feed penalty of the reward (default :data:`DEFAULT_LAM`, MPC1's 0.002; >= 0).
+    params : Params or dict, optional
+        The plant's parameters, or a dict of overrides of ``Params.for_cases()``; None: the
+        scenario's.
+    case : int
+        The paper's case, 1-3 (used when ``scenario`` is None).
+    n_fish : int
+        Fish stocked in that case (>= 1).
+    case_options : dict, optional
+        Options of :func:`fishlib.case` (``spike_day``, ``spike_height``, ``level``).
+    render_mode : None
+        Only None: the batch does not render.
+
     Examples
     --------
     Three seasons of Case 1 in lock step: full ration, the lowest level, full ration.
@@ -449,7 +553,15 @@ class FishFeedingBatch(VectorEnv):
         self._autoreset[mask] = False
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
-        """Every season on the morning of day 1; returns ``(obs, {})``."""
+        """Every season on the morning of day 1; returns ``(obs, {})``.
+
+        Parameters
+        ----------
+        seed : int, optional
+            Seeds ``np_random`` (the plant itself is deterministic).
+        options : dict, optional
+            Gymnasium's reset options (unused).
+        """
         if seed is not None:
             self._np_random, self._np_random_seed = gym.utils.seeding.np_random(seed)
         n = self.num_envs
@@ -487,6 +599,11 @@ class FishFeedingBatch(VectorEnv):
         not floats) in ``[0, len(feed_levels) - 1]``, one per season (no broadcasting, no
         negative index), else ValueError. The check is one vectorised pass, ~1 % of the
         day's step (3-5 us of 0.4-1 ms for 1-1024 seasons).
+
+        Parameters
+        ----------
+        actions : ndarray of int
+            One action index per season, in [0, len(feed_levels) - 1].
         """
         a = self._check_actions(actions)
         if not self._lockstep:
@@ -505,7 +622,13 @@ class FishFeedingBatch(VectorEnv):
         return r, done
 
     def step(self, actions):
-        """Gymnasium's vector step with next-step autoreset (see the class)."""
+        """Gymnasium's vector step with next-step autoreset (see the class).
+
+        Parameters
+        ----------
+        actions : ndarray of int
+            One action index per season, in [0, len(feed_levels) - 1].
+        """
         a = self._check_actions(actions)
         self._lockstep = False
         s, n = self.scenario, self.num_envs

@@ -35,6 +35,17 @@ class Result:
     ``trajectory`` has one row per day (morning state, the day's decision and water, deaths
     at the day's end, solver status and time); ``summary`` the season's metrics.
 
+    Parameters
+    ----------
+    scenario : Scenario
+        The season run.
+    controller : str
+        The controller's name.
+    trajectory : pandas.DataFrame
+        One row per day (see above).
+    summary : dict
+        The season's metrics (:data:`SUMMARY_KEYS`).
+
     Examples
     --------
     >>> from fishlib import case, simulate
@@ -53,6 +64,13 @@ class Result:
 
         ``keys`` defaults to :data:`ROW_KEYS` (deaths, n_fish, rmse_pct, food_g, the columns
         of the paper's Tables 2-3); the one place tables pick summary keys.
+
+        Parameters
+        ----------
+        keys : sequence of str, optional
+            Summary keys to keep; None: :data:`ROW_KEYS`.
+        **labels
+            Label columns (any name and value), placed before the metrics.
 
         Examples
         --------
@@ -129,6 +147,25 @@ def simulate(scenario: Scenario, controller: Controller, params: Params | None =
       ``heat_kwh``, ``aeration_kwh`` and ``exchange_m3`` (season totals).
 
     The trajectory's ``observed_g`` column is the weight the controller saw.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The season: stock, water profiles, reference.
+    controller : Controller
+        Any controller under the contract (:mod:`fishlib.controllers.base`).
+    params : Params, optional
+        The controller's model; None: the scenario's parameters.
+    plant : None, Params or Plant
+        What is integrated (see above); None: a population plant of ``params``.
+    measurement : Sampling, optional
+        How the fish are weighed; None: the true mean weight every morning.
+    water : dict, optional
+        Daily ``T``, ``DO``, ``UIA`` arrays the plant meets; None: the scenario's.
+    seed : int or numpy.random.SeedSequence
+        Seeds the plant's and the measurement's draws.
+    pond : Pond, optional
+        Water actuation (see above); None: the paper's loop.
 
     Examples
     --------
@@ -272,6 +309,13 @@ def _pond_row(pcols, energy, i, day, setpoints) -> None:
 
 def children(ss: np.random.SeedSequence, n: int) -> list:
     """The first ``n`` children of ``ss``, the same on every call (``ss.spawn`` would move on).
+
+    Parameters
+    ----------
+    ss : numpy.random.SeedSequence
+        The parent sequence.
+    n : int
+        How many children (>= 0).
 
     Examples
     --------

@@ -141,7 +141,13 @@ class AdaptiveMPC1(MPC1):
         self.P = (self.P - K * phi * self.P) / self.forget
 
     def observe(self, obs: Observation) -> None:
-        """Advance the predictor to this morning and, on a weighing day, update theta."""
+        """Advance the predictor to this morning and, on a weighing day, update theta.
+
+        Parameters
+        ----------
+        obs : Observation
+            This morning's observation.
+        """
         if self._applied is not None:
             f, T, DO, UIA = self._applied
             self._predict_day(f, T, DO, UIA, max(int(self._estimate[1]), 1))

@@ -22,6 +22,27 @@ class Observation:
     A plain record, built by fishlib (:func:`fishlib.simulate`, every morning) from the
     scenario and plant state it has already checked; not checked again here (for speed).
 
+    Parameters
+    ----------
+    day : int
+        Day of the season, 1-based.
+    index : int
+        0-based index into the scenario's daily arrays.
+    weight_g : float
+        Mean weight of the fish alive, g (the last sample's on days nobody weighs).
+    biomass_g : float
+        Total biomass, g.
+    alive : int
+        Fish alive.
+    T, DO, UIA : float
+        Today's water: temperature (degC), dissolved oxygen and unionized ammonia (mg/L).
+    reference_g : float
+        Today's reference weight, g.
+    sampled : bool
+        Whether the fish were weighed today (always True without a measurement model).
+    sample_age_days : int
+        Days since ``weight_g`` was measured.
+
     Examples
     --------
     >>> obs = Observation(day=1, index=0, weight_g=6.24, biomass_g=62.4, alive=10, T=29.7, DO=2.0,
@@ -54,6 +75,17 @@ class Decision:
     A plain record, built by fishlib's controllers; checked where consumed:
     :func:`fishlib.simulate` rejects a non-finite, boolean or out-of-range value, naming
     the controller.
+
+    Parameters
+    ----------
+    f : float
+        The day's feeding rate, in [0, 1].
+    T, DO, UIA : float, optional
+        The water MPC2 sets (None: the controller leaves the water alone).
+    status : str
+        Solver status ("ok" for controllers without a solver).
+    solve_time_s : float
+        Wall time of the decision's solve, s.
 
     Examples
     --------
@@ -105,10 +137,31 @@ class Controller:
         return False
 
     def setup(self, scenario: "Scenario", params: "Params") -> None:
+        """Prepare for a season (``fishlib.simulate`` calls it once, before day 1).
+
+        Parameters
+        ----------
+        scenario : Scenario
+            The season: its water profiles and reference are what the controller knows ahead.
+        params : Params
+            The controller's model of the plant.
+        """
         self.scenario = scenario
         self.params = params
 
     def make_step(self, obs: Observation) -> Decision:  # pragma: no cover - abstract
+        """The day's decision from the morning's observation.
+
+        Parameters
+        ----------
+        obs : Observation
+            This morning's measurements of the season set up by :meth:`setup`.
+
+        Returns
+        -------
+        Decision
+            The day's feeding rate (and, for MPC2, the water it sets).
+        """
         raise NotImplementedError
 
     def __repr__(self) -> str:

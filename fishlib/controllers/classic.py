@@ -38,6 +38,11 @@ def _bangbang_f(weight_g: float, reference_g: float, f_on: float = F_MAX, f_off:
 class Constant(Controller):
     """Feed a constant relative ration ``f`` in [0, 1] every day.
 
+    Parameters
+    ----------
+    f : float
+        The feeding rate of every day, in [0, 1].
+
     Examples
     --------
     >>> import fishlib as fl
@@ -62,6 +67,13 @@ class BangBang(Controller):
 
     With weighing by sampling (:mod:`fishlib.measurement`) ``w`` is the last sample's mean,
     held between weighings: bang-bang has no model to predict with.
+
+    Parameters
+    ----------
+    f_on : float
+        Feeding while the fish are below the reference, in [0, 1] (the paper's 1).
+    f_off : float
+        Feeding at or above the reference, in [0, 1] (the paper's 0.1).
 
     Examples
     --------
@@ -96,6 +108,16 @@ class PID(Controller):
 
     With weighing by sampling (:mod:`fishlib.measurement`) the error uses the last sample,
     held between weighings; the integral keeps adding that held error every day.
+
+    Parameters
+    ----------
+    kp, ki, kd : float
+        Proportional (1/g), integral (1/(g day)) and derivative (day/g) gains, >= 0 (the paper's
+        0.1, 12, 0.01).
+    anti_windup : str, optional
+        None (the paper's loop) or ``"clamping"``.
+    f_min, f_max : float
+        The saturation of the output, 0 <= f_min < f_max <= 1 (the paper's 0.1 and 1).
 
     Examples
     --------

@@ -152,6 +152,11 @@ def smooth_ops(eps: float):
     ``eps / 2`` (at ``a = b``) and is infinitely differentiable; ``if_else`` (tau) is kept,
     since tau is already C^3 at T_opt. Used inside the MPC prediction only, never the plant.
 
+    Parameters
+    ----------
+    eps : float
+        The smoothing, > 0: the approximations are off by at most eps/2.
+
     Examples
     --------
     >>> ops = smooth_ops(0.1)
@@ -179,6 +184,19 @@ class SolveRecord:
 
     A plain record, built by fishlib (the MPC controllers' solve log) from the solver's
     answer; it is only read (``solve_stats``, tables), never given by a user, so not checked.
+
+    Parameters
+    ----------
+    day : int
+        Day of the season, 1-based.
+    status : str
+        "ok" or "fallback:<reason>".
+    return_status : str
+        The solver's return status (or the exception's name).
+    iterations : int
+        Solver iterations (-1 when the solver raised).
+    solve_time_s : float
+        Wall time of the solve, s.
 
     Examples
     --------
@@ -405,6 +423,23 @@ class MPC1(_MPC):
       seasons; we promise only agreement within the solver's tolerance. Without a C compiler
       it raises a ValueError saying so.
 
+    Parameters
+    ----------
+    horizon : int
+        Days predicted, N in [1, 60] (the paper's 6).
+    lam : float
+        Weight of the feeding term (the paper's 0.002; >= 0).
+    f_min, f_max : float
+        Bounds of the feeding rate, 0 <= f_min < f_max <= 1.
+    solver : str
+        ``"sqpmethod"`` (default), ``"ipopt"`` or ``"newton"`` (see above).
+    solver_options : dict, optional
+        Options merged into ``SOLVER_OPTIONS[solver]``.
+    forecast : str
+        ``"profile"`` or ``"persistence"``: the water of later horizon days (see above).
+    compiled : bool
+        Evaluate the NLP from generated C code (see above).
+
     Examples
     --------
     >>> MPC1()
@@ -490,7 +525,13 @@ class MPC1(_MPC):
         return entry
 
     def lockstep_functions(self, params):
-        """(solver, KKT residual function, tol_du, tol_pr) for :mod:`fishlib.batching`."""
+        """(solver, KKT residual function, tol_du, tol_pr) for :mod:`fishlib.batching`.
+
+        Parameters
+        ----------
+        params : Params
+            The controller's model of the plant.
+        """
         import casadi as ca
 
         entry = self._cached(params)
@@ -547,6 +588,13 @@ class MPC1(_MPC):
 
         ``params`` (a :class:`fishlib.Params`) and ``n`` (seasons, an integer >= 1) are checked
         whichever the solver.
+
+        Parameters
+        ----------
+        params : Params
+            The controller's model of the plant.
+        n : int
+            Seasons in the batch (>= 1).
         """
         check_instance("params", params, Params, "a fishlib Params")
         check_int("n", n, 1)
@@ -571,7 +619,15 @@ class MPC1(_MPC):
         return self._plan, "ok", dt
 
     def parameters(self, obs: Observation, biomass_g: float | None = None) -> np.ndarray:
-        """The NLP parameter vector of a morning: state, water forecast, reference."""
+        """The NLP parameter vector of a morning: state, water forecast, reference.
+
+        Parameters
+        ----------
+        obs : Observation
+            This morning's observation.
+        biomass_g : float, optional
+            The biomass to solve from (:meth:`state_estimate`); None: the observation's.
+        """
         N, i, pad = self.horizon, obs.index, self._padded
         if self.forecast == "persistence":
             T, DO, UIA = np.full(N, obs.T), np.full(N, obs.DO), np.full(N, obs.UIA)
@@ -694,6 +750,28 @@ class MPC2(_MPC):
     ``smooth=eps`` replaces fmin/fmax in the *prediction* model by smooth approximations
     (error <= eps/2 in sigma and v, see :func:`smooth_ops`); ``None`` uses the exact model.
 
+    Parameters
+    ----------
+    horizon : int
+        Days predicted, N in [1, 60] (the paper's 5).
+    lams : sequence of 4 float
+        Weights of f, T, DO and UIA in the cost (the paper's 0.001, 0.2, 0.5, 0.5; >= 0).
+    targets : dict, optional
+        Targets of ``T``, ``DO``, ``UIA`` overriding :data:`MPC2_TARGETS`.
+    bounds : dict, optional
+        (low, high) bounds of ``f``, ``T``, ``DO``, ``UIA`` overriding :data:`MPC2_BOUNDS`.
+    rates : dict, optional
+        Largest daily change of each input (None: unlimited) overriding :data:`MPC2_RATES`.
+    smooth : float, optional
+        eps of the smooth fmin/fmax of the prediction (:func:`smooth_ops`), in (0, 1]; None: the
+        exact model.
+    solver : str
+        ``"sqpmethod"`` (default) or ``"ipopt"``.
+    solver_options : dict, optional
+        Options merged into ``SOLVER_OPTIONS[solver]``.
+    retry : bool
+        Solve a failed day with the other solver before falling back.
+
     Examples
     --------
     >>> import fishlib as fl
@@ -774,6 +852,13 @@ class MPC2(_MPC):
         self._u_prev = np.array([np.clip(first[k], *self.bounds[k]) for k in self.inputs], float)
 
     def parameters(self, obs: Observation) -> np.ndarray:
+        """The NLP parameter vector of a morning: state, reference and yesterday's inputs (the rate limits).
+
+        Parameters
+        ----------
+        obs : Observation
+            This morning's observation.
+        """
         ref = self._pad(self.scenario.reference, obs.index + 1, self.horizon)
         return np.concatenate([[obs.biomass_g, obs.alive], ref, self._u_prev])
 

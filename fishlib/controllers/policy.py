@@ -57,10 +57,23 @@ class PolicyController(Controller):
 
     @staticmethod
     def observation(obs: Observation) -> np.ndarray:
-        """The environment's observation of the morning ``obs``."""
+        """The environment's observation of the morning ``obs``.
+
+        Parameters
+        ----------
+        obs : Observation
+            This morning's observation.
+        """
         return np.array([obs.weight_g, float(obs.alive), float(obs.day), obs.reference_g], dtype=np.float64)
 
     def action(self, obs: Observation) -> int:
+        """The policy's action index for the morning ``obs``; ValueError if it is not a level's index.
+
+        Parameters
+        ----------
+        obs : Observation
+            This morning's observation.
+        """
         o = self.observation(obs)
         a = self.policy.predict(o, deterministic=True)[0] if hasattr(self.policy, "predict") else self.policy(o)
         a = np.asarray(a)

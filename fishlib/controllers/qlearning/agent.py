@@ -60,6 +60,36 @@ class QLearning(Controller):
     the greedy season, policy error = states whose greedy action changed in the round, the
     paper's Fig. 6 g-i), ``train_time_s`` and ``env_steps``.
 
+    Parameters
+    ----------
+    feed_levels : sequence of float, optional
+        The actions, strictly increasing in [0.1, 1]; None: (0.1, 1), bang-bang's.
+    grid : str
+        ``"variable"`` (default) or ``"uniform"`` spacing of the error cells.
+    n_error : int
+        Error cells (>= 2; default 30).
+    error_range : float
+        The cells cover e in [-error_range, error_range] (default 0.8).
+    power : float
+        Power of the variable grid, in [1, 10] (default 2).
+    n_time : int
+        Time blocks of the season (default 1: none).
+    alpha, alpha_end : float
+        Learning rate, decaying linearly from alpha (0, 1] to alpha_end [0, alpha] over the
+        episodes (0.5 -> 0.005).
+    gamma : float
+        Discount per day, in [0, 1) (default 0.9).
+    lam : float, optional
+        Feed penalty of the reward; None: MPC1's 0.002.
+    eps_start, eps_end : float
+        The exploration rate's start and end, 0 <= eps_end <= eps_start <= 1 (1 and 0.02).
+    explore_fraction : float
+        Fraction of the episodes over which epsilon decays, in (0, 1] (0.7).
+    n_envs : int
+        Seasons per lock-step round (>= 1; default 128).
+    shaping : bool
+        Add the potential-based shaping term to the learnt reward (default False).
+
     Examples
     --------
     >>> import fishlib as fl
@@ -111,6 +141,13 @@ class QLearning(Controller):
     def epsilon(self, episode: int, episodes: int) -> float:
         """epsilon of a round starting at ``episode`` (0-based, in [0, episodes]) of ``episodes`` (>= 1).
 
+        Parameters
+        ----------
+        episode : int
+            The round's first episode, 0-based, in [0, episodes].
+        episodes : int
+            Episodes of the training (>= 1).
+
         Examples
         --------
         >>> q = QLearning()  # 1 -> 0.02 over the first 70 % of the episodes
@@ -146,6 +183,22 @@ class QLearning(Controller):
         A list of one is the plain training, bit for bit. :func:`generalisation` says how much
         of a test season falls in states the training never reached.
 
+        Parameters
+        ----------
+        scenario : Scenario or list of Scenario
+            The season(s) to train on: one, or several of one length and one plant (see above).
+        episodes : int
+            Seasons to train on (>= 1; the book's 4096).
+        seed : int
+            Seeds every random draw of the training.
+        progress : bool
+            Show a progress bar.
+        params : Params, optional
+            The plant the agent learns on; None: the scenario's.
+        plant_sampler : callable, optional
+            ``(rng, n) -> n Params``: a plant per episode (domain randomisation); None:
+            ``params``.
+
         Examples
         --------
         >>> import fishlib as fl
@@ -169,6 +222,11 @@ class QLearning(Controller):
 
     def state(self, obs: Observation) -> int:
         """The state index of the morning ``obs`` (an Observation of the season set up by ``setup``).
+
+        Parameters
+        ----------
+        obs : Observation
+            A morning of the season set up by ``setup``.
 
         Examples
         --------
@@ -223,6 +281,13 @@ class QLearning(Controller):
         leaves any previous file intact; temporary files that killed saves left in the folder
         are removed (:func:`fishlib.cache.remove_stale_tmp`). An existing file raises
         FileExistsError unless ``overwrite=True``.
+
+        Parameters
+        ----------
+        path : str or Path
+            Where to write (``.npz`` appended if missing).
+        overwrite : bool
+            Replace an existing file.
         """
         from ...cache import atomic_write, remove_stale_tmp
 
@@ -261,6 +326,11 @@ class QLearning(Controller):
         an ``.npz`` archive, a corrupt archive, a missing key, a value of the wrong type or
         shape) raises ValueError naming the file and the problem. Temporary files that killed
         saves left in the folder are removed.
+
+        Parameters
+        ----------
+        path : str or Path
+            A file written by :meth:`save`.
         """
         from ...cache import remove_stale_tmp
 
@@ -358,6 +428,21 @@ class QLearning(Controller):
 class Job(NamedTuple):
     """One training of :func:`train_together`: the arguments of :meth:`QLearning.train`.
 
+    Parameters
+    ----------
+    agent : QLearning
+        The agent to train (each job its own).
+    scenario : Scenario or list of Scenario
+        The season(s) to train on: one, or several of one length and one plant (see above).
+    episodes : int
+        Seasons to train on (>= 1; the book's 4096).
+    seed : int
+        Seeds every random draw of the training.
+    params : Params, optional
+        The plant the agent learns on; None: the scenario's.
+    plant_sampler : callable, optional
+        ``(rng, n) -> n Params``: a plant per episode (domain randomisation); None: ``params``.
+
     Examples
     --------
     >>> import fishlib as fl
@@ -389,6 +474,15 @@ def train_together(jobs, progress: bool = True, desc: str = "Q-learning") -> lis
 
     ``train_time_s`` of each agent is the wall time of the lock-step it was trained in.
     Returns the agents, in the order of ``jobs``.
+
+    Parameters
+    ----------
+    jobs : sequence of Job
+        The trainings, each as :meth:`QLearning.train`'s arguments.
+    progress : bool
+        Show a progress bar.
+    desc : str
+        The progress bar's label.
 
     Examples
     --------

@@ -35,6 +35,23 @@ class Grid:
     ``time_edges`` those of the time blocks, in 0-based day indices of a ``n_days`` season.
     Empty ``pop_edges`` give one population cell (the alive fraction is not part of the state).
 
+    Parameters
+    ----------
+    n_error : int
+        Error cells (>= 2).
+    error_range : float
+        The cells cover e in [-error_range, error_range], in (0, 10].
+    kind : str
+        ``"variable"`` or ``"uniform"``.
+    power : float
+        Power of the variable grid, in [1, 10].
+    n_time : int
+        Time blocks, in [1, n_days].
+    n_days : int
+        Days of the season (>= 1).
+    pop_edges : sequence of float
+        Interior edges of the population cells, increasing in (0, 1]; empty: one cell.
+
     Examples
     --------
     >>> g = Grid()
@@ -73,6 +90,15 @@ class Grid:
         ``error`` is any finite relative error (beyond ``+-error_range`` it falls into the
         end cells), ``alive_fraction`` a fraction in [0, 1] and ``day_index`` an integer in
         [0, n_days - 1]; anything else raises ValueError naming the argument.
+
+        Parameters
+        ----------
+        error : float or array
+            Relative tracking error e (finite).
+        alive_fraction : float or array
+            Fraction of the fish alive, in [0, 1].
+        day_index : int or array of int
+            0-based day, in [0, n_days - 1].
 
         Examples
         --------

@@ -72,6 +72,13 @@ def season_states(agent, result) -> np.ndarray:
     Rebuilt from the trajectory as the agent computed it: the weight it saw
     (``observed_g``), the fraction of fish alive and the day.
 
+    Parameters
+    ----------
+    agent : QLearning
+        A trained agent.
+    result : Result
+        A season of ``agent`` (:func:`fishlib.simulate`).
+
     Examples
     --------
     >>> import fishlib as fl
@@ -114,6 +121,17 @@ def generalisation(agent, scenario, result=None, **simulate_kwargs) -> dict:
     ``unvisited_days`` and ``unvisited_fraction`` (test days spent in them), ``partly_tried_days``
     (days in partly tried states), ``first_unvisited_day`` (1-based, None if none),
     ``rmse_pct`` and ``food_g`` of the season.
+
+    Parameters
+    ----------
+    agent : QLearning
+        A trained agent.
+    scenario : Scenario
+        The test season.
+    result : Result, optional
+        A season of ``agent`` on ``scenario`` already run; None: simulated here.
+    **simulate_kwargs
+        Keywords of :func:`fishlib.simulate` when ``result`` is None.
 
     Examples
     --------
@@ -158,6 +176,17 @@ def td_example(agent, result, day: int, alpha: float | None = None) -> dict:
     the paper's reward r (no shaping), Q(s, a) and max Q(s', .). Returns those, the TD error
     delta = r + gamma max Q(s', .) - Q(s, a) and the updated value Q(s, a) + alpha delta
     (``alpha`` defaults to the agent's initial learning rate). The table is not changed.
+
+    Parameters
+    ----------
+    agent : QLearning
+        A trained agent.
+    result : Result
+        A season of ``agent`` (:func:`fishlib.simulate`).
+    day : int
+        The morning (1-based) of the transition, in [1, n_days - 1].
+    alpha : float, optional
+        Learning rate, in (0, 1]; None: the agent's initial one.
 
     Examples
     --------
@@ -206,6 +235,21 @@ def bangbang_action_values(scenario, days, levels=(0.1, 0.9, 1.0), gamma: float 
     sum of the paper's rewards to the end of the season. Returns a DataFrame, one row per
     day, one column per level: the differences between columns are the action gaps that a
     Q-table has to resolve.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The season.
+    days : sequence of int
+        Mornings (1-based) to value.
+    levels : sequence of float
+        The feeding levels f of the first day, increasing in [0.1, 1].
+    gamma : float
+        Discount per day, in [0, 1).
+    lam : float, optional
+        Feed penalty; None: MPC1's 0.002.
+    params : Params, optional
+        The plant; None: the scenario's.
 
     Examples
     --------

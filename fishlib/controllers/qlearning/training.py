@@ -23,6 +23,13 @@ def stack_params(plants, n: int):
     seasons can integrate a batch of plants. The readings (growth, mortality_term, deaths_rule)
     must agree.
 
+    Parameters
+    ----------
+    plants : sequence of Params
+        One plant per season, sharing their readings.
+    n : int
+        How many (>= 1).
+
     Examples
     --------
     >>> from fishlib import Params
@@ -60,6 +67,11 @@ def row_max(X: np.ndarray) -> np.ndarray:
     A kernel: the values of ``X`` are unchecked (only its shape and dtype), and a NaN
     propagates to its row's maximum as in ``X.max(axis=1)``.
 
+    Parameters
+    ----------
+    X : ndarray
+        A 2-D numeric array with at least one column.
+
     Examples
     --------
     >>> row_max(np.array([[1.0, 3.0], [2.0, -1.0]])).tolist()
@@ -86,6 +98,21 @@ def td_update(Q: np.ndarray, s, a, r, s_next, done, alpha, gamma) -> None:
     result does not depend on the order of the seasons. With one entry per (s, a) it is
     Watkins' update exactly. ``alpha`` is a number or one per cell of ``Q`` (its shape),
     ``gamma`` a number or one per entry: :func:`train_together` stacks several agents' tables.
+
+    Parameters
+    ----------
+    Q : ndarray
+        The table, (n_states, n_actions), updated in place.
+    s, a, s_next : ndarray of int
+        State, action and next state of each season.
+    r : ndarray
+        The rewards (finite).
+    done : ndarray of bool
+        Whether each transition ends its season.
+    alpha : float or ndarray
+        Learning rate, in [0, 1] (or one per cell of ``Q``).
+    gamma : float or ndarray
+        Discount, in [0, 1) (or one per season).
 
     Examples
     --------
