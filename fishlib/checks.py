@@ -53,6 +53,17 @@ def check_real(name: str, value, lo: float = -math.inf, hi: float = math.inf, lo
 
     A bound may be infinite (``lo`` below +inf, ``hi`` above -inf), never NaN.
 
+    Parameters
+    ----------
+    name : str
+        The argument's name, for the message.
+    value : object
+        The value to check.
+    lo, hi : float
+        The interval's bounds (infinite by default, never NaN).
+    lo_open, hi_open : bool
+        Whether the bounds are excluded.
+
     Examples
     --------
     >>> check_real("alpha", 0.5, 0, 1)
@@ -79,6 +90,15 @@ def check_int(name: str, value, lo: float = -math.inf, hi: float = math.inf) -> 
 
     A bound may be infinite (``lo`` below +inf, ``hi`` above -inf), never NaN.
 
+    Parameters
+    ----------
+    name : str
+        The argument's name, for the message.
+    value : object
+        The value to check.
+    lo, hi : float
+        The interval's bounds (infinite by default, never NaN).
+
     Examples
     --------
     >>> check_int("n", 3, 1, 10)
@@ -94,6 +114,15 @@ def check_int(name: str, value, lo: float = -math.inf, hi: float = math.inf) -> 
 
 def check_choice(name: str, value, choices):
     """``value`` if it is one of ``choices``, else ValueError listing them.
+
+    Parameters
+    ----------
+    name : str
+        The argument's name, for the message.
+    value : object
+        The value to check.
+    choices : sequence
+        The allowed values.
 
     Examples
     --------
@@ -112,6 +141,13 @@ def check_choice(name: str, value, choices):
 def check_bool(name: str, value) -> bool:
     """``value`` as a bool if it is True or False (numpy's too), else ValueError.
 
+    Parameters
+    ----------
+    name : str
+        The argument's name, for the message.
+    value : object
+        The value to check.
+
     Examples
     --------
     >>> check_bool("retry", True)
@@ -128,6 +164,17 @@ def check_instance(name: str, value, cls, what: str | None = None):
 
     Any instance of ``cls`` is valid; ``what`` is any text describing the expected value
     (default: ``a <cls name>``).
+
+    Parameters
+    ----------
+    name : str
+        The argument's name, for the message.
+    value : object
+        The value to check.
+    cls : type or tuple of types
+        The allowed type(s).
+    what : str, optional
+        How the message describes the expected value; None: the type's name.
 
     Examples
     --------
@@ -148,6 +195,13 @@ def check_instance(name: str, value, cls, what: str | None = None):
 def check_seed(name: str, value) -> int:
     """A seed: an integer >= 0 (not a bool), else ValueError.
 
+    Parameters
+    ----------
+    name : str
+        The argument's name, for the message.
+    value : object
+        The value to check.
+
     Examples
     --------
     >>> check_seed("seed", 7)
@@ -161,6 +215,15 @@ def check_pair(name: str, pair, lo: float = -math.inf, hi: float = math.inf) -> 
     """A (low, high) pair of finite numbers in [lo, hi] with low < high, else ValueError.
 
     A bound may be infinite (``lo`` below +inf, ``hi`` above -inf), never NaN.
+
+    Parameters
+    ----------
+    name : str
+        The argument's name, for the message.
+    pair : sequence of 2 float
+        The (low, high) pair.
+    lo, hi : float
+        The interval's bounds (infinite by default, never NaN).
 
     Examples
     --------
@@ -183,6 +246,17 @@ def check_reals(name: str, values, n: int, lo: float = -math.inf, hi: float = ma
 
     A bound may be infinite (``lo`` below +inf, ``hi`` above -inf), never NaN.
 
+    Parameters
+    ----------
+    name : str
+        The argument's name, for the message.
+    values : tuple or list
+        The numbers.
+    n : int
+        How many there must be.
+    lo, hi : float
+        The interval's bounds (infinite by default, never NaN).
+
     Examples
     --------
     >>> check_reals("lams", [0.1, 0.2], 2, 0.0)
@@ -198,6 +272,15 @@ def check_reals(name: str, values, n: int, lo: float = -math.inf, hi: float = ma
 
 def check_keys(name: str, given, allowed) -> dict:
     """``given`` as a dict if it is None or a dict with keys among ``allowed``, else ValueError.
+
+    Parameters
+    ----------
+    name : str
+        The argument's name, for the message.
+    given : dict or None
+        The dict to check.
+    allowed : collection of str
+        The allowed keys.
 
     Examples
     --------
@@ -217,6 +300,15 @@ def check_each(name: str, values, check) -> list:
     """A non-empty sequence (not a string or dict), each element passed through ``check(name[i], v)``.
 
     An empty sweep would give an empty table with no error, so it is refused.
+
+    Parameters
+    ----------
+    name : str
+        The argument's name, for the message.
+    values : sequence
+        The elements (not a string or dict).
+    check : callable
+        ``check(label, value)`` for each element, ``label`` being ``name[i]``.
 
     Examples
     --------
@@ -239,6 +331,19 @@ def check_increasing(name: str, values, lo: float = -math.inf, hi: float = math.
     """A strictly increasing 1-D float array of at least ``min_size`` finite values in the interval.
 
     A bound may be infinite (``lo`` below +inf, ``hi`` above -inf), never NaN.
+
+    Parameters
+    ----------
+    name : str
+        The argument's name, for the message.
+    values : array_like
+        The values.
+    lo, hi : float
+        The interval's bounds (infinite by default, never NaN).
+    min_size : int
+        The fewest values allowed.
+    lo_open : bool
+        Whether ``lo`` is excluded.
 
     Examples
     --------
@@ -266,6 +371,17 @@ def check_increasing(name: str, values, lo: float = -math.inf, hi: float = math.
 
 def check_profile(name: str, values, n: int, lo: float | None = None) -> np.ndarray:
     """One finite value per day (shape ``(n,)``, ``>= lo`` if given) as a read-only float array.
+
+    Parameters
+    ----------
+    name : str
+        The argument's name, for the message.
+    values : array_like
+        One value per day.
+    n : int
+        The days.
+    lo : float, optional
+        The least value allowed; None: any finite one.
 
     Examples
     --------

@@ -60,6 +60,11 @@ def _parse(path: str, mtime_ns: int, size: int, columns: tuple[str, ...]) -> pd.
 def load_growth(path: str | Path | None = None) -> pd.DataFrame:
     """The 4-weekly measured mean weights (Dampin et al. 2012): day, mean_weight_g, std_weight_g.
 
+    Parameters
+    ----------
+    path : str or Path, optional
+        The file; None: the committed one under data/.
+
     Examples
     --------
     >>> g = load_growth()
@@ -80,6 +85,13 @@ def load_reference(path: str | Path | None = None, days: int = SEASON_DAYS) -> p
     """Reference trajectory, one row per day 1..``days``: ``day``, ``weight_g``, ``std_g``.
 
     Linear interpolation of the 4-weekly means and standard deviations; day 1 is 6.24 g.
+
+    Parameters
+    ----------
+    path : str or Path, optional
+        The file; None: the committed one under data/.
+    days : int
+        Days of the reference, in [1, the last measured day].
 
     Examples
     --------
@@ -105,6 +117,11 @@ def load_pond_conditions(path: str | Path | None = None) -> pd.DataFrame:
 
     Every quantity must be named once, with a finite mean and a finite std >= 0; an empty
     unit (pH) is read as ``""``. Anything else raises ValueError naming the file and the row.
+
+    Parameters
+    ----------
+    path : str or Path, optional
+        The file; None: the committed one under data/.
 
     Examples
     --------
@@ -139,6 +156,11 @@ def read_calibration(path=None) -> pd.DataFrame:
     Lives here, not in :mod:`fishlib.estimation` (which re-exports it), so that
     ``Params.calibrated`` reads it without importing the estimator that imports ``Params``.
 
+    Parameters
+    ----------
+    path : str or Path, optional
+        The file; None: the committed one under data/.
+
     Examples
     --------
     >>> read_calibration()["parameter"].tolist()
@@ -154,6 +176,13 @@ def read_checked_csv(path, columns) -> pd.DataFrame:
     file and ValueError naming the file otherwise.
     Parsed once per version of the file's bytes; the caller gets its own copy.
 
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+    columns : list or tuple of str
+        Columns it must hold.
+
     Examples
     --------
     >>> read_checked_csv(DATA_DIR / "tilapia_growth_dampin2012.csv", ["day"]).shape[0] > 0
@@ -167,6 +196,11 @@ def read_checked_csv(path, columns) -> pd.DataFrame:
 
 def read_joint(path=None) -> pd.DataFrame:
     """The stored joint fit, checked: every parameter of its form once, finite estimates.
+
+    Parameters
+    ----------
+    path : str or Path, optional
+        The file; None: the committed one under data/.
 
     Examples
     --------

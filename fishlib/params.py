@@ -174,6 +174,11 @@ class Params:
     def for_cases(cls, **overrides) -> "Params":
         """Parameters of the paper's Cases 1-3: T_opt = 29.7 degC (the pond's measured mean).
 
+        Parameters
+        ----------
+        **overrides
+            Fields to change from the Cases' preset.
+
         Examples
         --------
         >>> Params.for_cases().T_opt
@@ -184,6 +189,11 @@ class Params:
 
     def replace(self, **changes) -> "Params":
         """A copy with some fields changed, validated again (:func:`dataclasses.replace`).
+
+        Parameters
+        ----------
+        **changes
+            Fields to change, by name.
 
         Examples
         --------
@@ -233,6 +243,17 @@ class Params:
         kappa, j and the water limits keep the paper's values. The file is checked whole
         (:func:`fishlib.joint_fit.read_joint`): a missing, repeated or unknown row raises
         ValueError naming the file and the line.
+
+        Parameters
+        ----------
+        growth : str
+            The reading: ``"per_capita"`` (the fit's) or ``"printed"``.
+        path : str or Path, optional
+            The file; None: the committed one under data/.
+        dataset : str
+            Whose growth level (default Dampin's pond).
+        **overrides
+            Fields to change afterwards.
 
         Examples
         --------
@@ -288,6 +309,15 @@ class Params:
         repeated or unknown row, a missing or extra column or a non-finite number raises
         ValueError naming the file and the line, never a silent fallback to the paper's values.
 
+        Parameters
+        ----------
+        growth : str
+            The reading: ``"per_capita"`` (the fit's) or ``"printed"``.
+        path : str or Path, optional
+            The file; None: the committed one under data/.
+        **overrides
+            Fields to change afterwards.
+
         Examples
         --------
         >>> p = Params.single_fit()
@@ -308,6 +338,11 @@ def read_checked_calibration(path=None):
     symmetric covariance with a positive diagonal; estimates that make valid
     :meth:`Params.for_cases`; and a last line that ends (a file cut off mid-line does not).
     Anything else raises ValueError naming the file and the line.
+
+    Parameters
+    ----------
+    path : str or Path, optional
+        The file; None: the committed one under data/.
 
     Examples
     --------

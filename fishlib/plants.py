@@ -241,10 +241,29 @@ class Plant:
         pass
 
     def reset(self, scenario, rng: np.random.Generator) -> None:  # pragma: no cover - abstract
+        """Stock the season: ``scenario.n_fish`` fish of ``scenario.w0`` g (and their spread, if any).
+
+        Parameters
+        ----------
+        scenario : Scenario
+            The season (its ``n_fish`` and ``w0``).
+        rng : numpy.random.Generator
+            The plant's random stream (unused by a deterministic plant).
+        """
         raise NotImplementedError
 
     def step(self, f, T, DO, UIA) -> int:  # pragma: no cover - abstract
-        """Integrate one day; return the fish that died at its end."""
+        """Integrate one day; return the fish that died at its end.
+
+        Parameters
+        ----------
+        f : float
+            The day's feeding rate, in [0, 1].
+        T : float
+            The day's temperature, degC.
+        DO, UIA : float
+            The day's dissolved oxygen and unionized ammonia, mg/L (>= 0).
+        """
         raise NotImplementedError
 
     weights = None
@@ -267,6 +286,23 @@ def step_day_scalar(xi: float, n_alive: int, f, T, DO, UIA, params: Params, carr
     rule (biomass 0 g: every fish dies) and the same ValueError on a non-finite biomass.
     Each argument is checked first (ValueError naming it): ``xi >= 0``, ``n_alive`` an
     integer >= 0, ``f`` in [0, 1], ``T`` finite, ``DO`` and ``UIA >= 0``, ``carry`` in [0, 1].
+
+    Parameters
+    ----------
+    xi : float
+        Biomass, g (>= 0).
+    n_alive : int
+        Fish alive (>= 0).
+    f : float
+        The day's feeding rate, in [0, 1].
+    T : float
+        The day's temperature, degC.
+    DO, UIA : float
+        The day's dissolved oxygen and unionized ammonia, mg/L (>= 0).
+    params : Params
+        The plant's parameters.
+    carry : float
+        Fractional deaths carried from the day before, in [0, 1].
 
     Examples
     --------
@@ -303,6 +339,11 @@ class PopulationPlant(Plant):
 
     Integrated with :func:`step_day_scalar`, bit-identical to ``step_day`` and faster.
 
+    Parameters
+    ----------
+    params : Params
+        The plant's parameters.
+
     Examples
     --------
     >>> from fishlib.scenarios import case
@@ -337,6 +378,17 @@ class IndividualFish(Plant):
 
     ``cv0`` is the spread of the stocked weights (default :func:`day0_cv`, 13.5 %); the
     draw is truncated at +/- 3 sd so no fish starts at or below zero.
+
+    Parameters
+    ----------
+    params : Params
+        The plant's parameters, read per capita (``growth="per_capita"``).
+    cv0 : float, optional
+        CV of the stocking weights, in [0, 1/3); None: :func:`day0_cv`, Dampin's day-0 spread.
+    growth_cv : float
+        CV of each fish's growth multiplier, in [0, 1/3) (0: one growth equation).
+    size_corr : float
+        Correlation of the multiplier with the stocking size, in [-1, 1].
 
     Examples
     --------
@@ -448,6 +500,25 @@ def cohort_cv(params: Params, growth_cv: float, size_corr: float = 1.0, n_fish: 
     degC, 9.6 mg/L DO, 0.1126 mg/L UIA), drawn from ``default_rng(seed)``. ``params`` is
     read per capita (its ``growth`` is set to ``"per_capita"``).
 
+    Parameters
+    ----------
+    params : Params
+        The model, read per capita.
+    growth_cv, size_corr : float
+        As :class:`IndividualFish`'s.
+    n_fish : int
+        Fish in the cohort (>= 2).
+    days : int
+        Days to run (>= 1).
+    seed : int
+        Seeds the draws.
+    w0 : float, optional
+        Stocking mean weight, g; None: Dampin's first mean.
+    T, DO, UIA : float
+        The constant water.
+    f : float
+        The constant feeding rate, in [0, 1].
+
     Examples
     --------
     >>> p = Params.for_cases(h=1.2, k_min=0.13, mortality_term="deaths")
@@ -479,6 +550,15 @@ def fit_growth_cv(params: Params, size_corr: float = 1.0, **cohort) -> float:
     ``cohort`` goes to :func:`cohort_cv` (n_fish, seed, water, f); the season is Dampin's
     336 days. Bounded scalar search on [0, 1/3).
 
+    Parameters
+    ----------
+    params : Params
+        The model.
+    size_corr : float
+        As :class:`IndividualFish`'s.
+    **cohort
+        Keywords of :func:`cohort_cv` (n_fish, seed, water, f).
+
     Examples
     --------
     >>> p = Params.for_cases(h=1.2, k_min=0.13, mortality_term="deaths")
@@ -500,6 +580,13 @@ def fit_growth_cv(params: Params, size_corr: float = 1.0, **cohort) -> float:
 def as_plant(plant, default: Params) -> Plant:
     """A :class:`Plant` from ``None`` (``default`` params), a ``Params`` or a ``Plant``.
 
+    Parameters
+    ----------
+    plant : None, Params or Plant
+        What to integrate.
+    default : Params
+        The parameters of a None plant.
+
     Examples
     --------
     >>> as_plant(None, Params()).params == Params()
@@ -519,6 +606,11 @@ def as_plant(plant, default: Params) -> Plant:
 
 def mean_weight(plant: Plant) -> float:
     """Mean weight of the fish alive (0 when none is).
+
+    Parameters
+    ----------
+    plant : Plant
+        A plant after ``reset``.
 
     Examples
     --------

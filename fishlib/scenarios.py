@@ -52,6 +52,17 @@ REACHABLE_FRACTION = 0.8
 class WaterProfile:
     """Daily temperature and oxygen: mean + amplitude * sin(2 pi (day - 1) / period).
 
+    Parameters
+    ----------
+    T_mean, T_amp : float
+        Mean and amplitude of the temperature, degC.
+    T_period : float
+        Its period, days (> 0).
+    DO_mean, DO_amp : float
+        Mean (>= 0) and amplitude of the dissolved oxygen, mg/L.
+    DO_period : float
+        Its period, days (> 0).
+
     Examples
     --------
     >>> WaterProfile(T_mean=30.0, T_amp=2.0).temperature(np.array([1, 15])).round(3).tolist()
@@ -73,11 +84,23 @@ class WaterProfile:
             check_real(name, getattr(self, name), 0.0, lo_open=True)
 
     def temperature(self, day: np.ndarray) -> np.ndarray:
-        """T (degC) on ``day`` (a day number or a non-empty array of them; finite, else ValueError)."""
+        """T (degC) on ``day`` (a day number or a non-empty array of them; finite, else ValueError).
+
+        Parameters
+        ----------
+        day : int or array of int
+            Day number(s), 1-based (finite, non-empty).
+        """
         return self.T_mean + self.T_amp * np.sin(2 * np.pi * (_days(day) - 1) / self.T_period)
 
     def oxygen(self, day: np.ndarray) -> np.ndarray:
-        """DO (mg/L) on ``day`` (a day number or a non-empty array of them; finite, else ValueError)."""
+        """DO (mg/L) on ``day`` (a day number or a non-empty array of them; finite, else ValueError).
+
+        Parameters
+        ----------
+        day : int or array of int
+            Day number(s), 1-based (finite, non-empty).
+        """
         return self.DO_mean + self.DO_amp * np.sin(2 * np.pi * (_days(day) - 1) / self.DO_period)
 
 
@@ -100,6 +123,21 @@ CASE_WATER = WaterProfile(T_mean=29.7, T_amp=4.32, T_period=56.0, DO_mean=2.0, D
 @dataclass(frozen=True, eq=False)
 class Scenario:
     """One season: days 1..n, the stock, the daily water profiles and the reference weight.
+
+    Parameters
+    ----------
+    name : str
+        The season's label (tables, plots).
+    T, DO, UIA : array
+        Daily water: temperature (degC), dissolved oxygen and unionized ammonia (mg/L, >= 0).
+    reference : array
+        Daily reference weight, g (> 0), one per day like the water.
+    n_fish : int
+        Fish stocked (>= 1).
+    w0 : float
+        Stocking weight, g (default :data:`fishlib.data.STOCKING_WEIGHT_G`).
+    params : Params
+        The plant's parameters (default ``Params.for_cases()``).
 
     Examples
     --------
@@ -160,6 +198,11 @@ class Scenario:
         """A copy with some fields changed, validated again (:func:`dataclasses.replace`), as
         :meth:`Params.replace`.
 
+        Parameters
+        ----------
+        **changes
+            Fields to change, by name.
+
         Examples
         --------
         >>> sc = case(1)
@@ -173,6 +216,11 @@ class Scenario:
 
     def first_days(self, days: int) -> "Scenario":
         """The season's first ``days`` days: water, reference and all else unchanged.
+
+        Parameters
+        ----------
+        days : int
+            Days to keep, in [1, n_days].
 
         Examples
         --------
@@ -192,6 +240,19 @@ class Scenario:
 def case_uia(number: int, days: np.ndarray, spike_day: int = SPIKE_DAY, spike_height: float | None = None,
              level: float | None = None) -> np.ndarray:
     """UIA profile (mg/L) of Case ``number``; ``level`` shifts the Case 1 constant / Case 2-3 mean.
+
+    Parameters
+    ----------
+    number : int
+        The case, 1-3.
+    days : array of int
+        Day numbers, 1-based.
+    spike_day : int
+        Day of Case 3's spike.
+    spike_height : float, optional
+        Height of the spike, mg/L; None: the UIA at which k1 is :data:`SPIKE_K1`.
+    level : float, optional
+        Case 1's constant UIA / Cases 2-3's mean, mg/L; None: the paper's.
 
     Examples
     --------
@@ -227,6 +288,21 @@ def case(number: int, n_fish: int = 10, water: WaterProfile = CASE_WATER, params
     (:func:`reachable_reference` of this scenario's fish and water, fraction
     :data:`REACHABLE_FRACTION`). ``uia_options`` go to :func:`case_uia` (``spike_day``,
     ``spike_height``, ``level``).
+
+    Parameters
+    ----------
+    number : int
+        The case, 1-3.
+    n_fish : int
+        Fish stocked (>= 1).
+    water : WaterProfile
+        The temperature and oxygen profiles.
+    params : Params, optional
+        The plant; None: ``Params.for_cases()``.
+    reference : str
+        ``"paper"`` or ``"reachable"`` (see above).
+    **uia_options
+        Keywords of :func:`case_uia` (``spike_day``, ``spike_height``, ``level``).
 
     Examples
     --------
@@ -265,6 +341,13 @@ def full_ration_weights(scenario: Scenario, params: Params | None = None) -> np.
     The population model (:class:`fishlib.plants.PopulationPlant`) of ``params`` (default
     the scenario's) in the scenario's own water, stocked as the scenario is; a day with no
     fish left reads 0 g.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The season.
+    params : Params, optional
+        The model; None: the scenario's (or the function's stated default).
 
     Examples
     --------
@@ -310,6 +393,15 @@ def reachable_reference(scenario: Scenario, fraction: float = REACHABLE_FRACTION
     ``fraction`` must be in (0, 1). Under Case 3 the spike's deaths are in ``w_full`` as
     they are in the plant.
 
+    Parameters
+    ----------
+    scenario : Scenario
+        The season.
+    fraction : float
+        Share of the full-ration gain asked for, in (0, 1].
+    params : Params, optional
+        The model; None: the scenario's (or the function's stated default).
+
     Examples
     --------
     >>> sc = case(1).first_days(3)
@@ -335,6 +427,13 @@ def reference_margin(scenario: Scenario, params: Params | None = None) -> float:
     every such day by that fraction of its gain; < 0 that on some day it cannot be reached.
     NaN if the reference never rises above the stocking weight.
 
+    Parameters
+    ----------
+    scenario : Scenario
+        The season.
+    params : Params, optional
+        The model; None: the scenario's (or the function's stated default).
+
     Examples
     --------
     >>> round(reference_margin(case(1, reference="reachable")), 6)  # 1 / 0.8 - 1
@@ -357,6 +456,15 @@ def sensitivity_inputs(n_days: int = SEASON_DAYS, period: float = 84.0, params: 
     f from 0 to 1; T from T_min to T_max (tau from exp(-kappa) to 1 twice a cycle);
     DO from DO_min to DO_crit; UIA from UIA_crit to UIA_max. The others stay optimal
     (f = 1, T = T_opt, DO = 5 mg/L, UIA = 0). Default parameters: T_opt = 33 degC as printed.
+
+    Parameters
+    ----------
+    n_days : int
+        Days of the season (>= 1).
+    period : float
+        Period of the varying input, days (> 0).
+    params : Params, optional
+        The model; None: ``Params()``, as printed.
 
     Examples
     --------
@@ -392,6 +500,15 @@ def spike_k1_window(outcomes=((10, 1), (25, 4)), spike_day: int = SPIKE_DAY, par
     ``Params.for_cases()``: floor, [16, 20)). Under ``"accumulate"`` the fractional deaths
     carried into the spike day from Case 2's background ammonia are included. Raises
     ValueError if no spike satisfies every outcome, or if fish die before the spike.
+
+    Parameters
+    ----------
+    outcomes : sequence of (int, int)
+        (stock, fish that must die on the spike day) pairs.
+    spike_day : int
+        Day of the spike.
+    params : Params, optional
+        The model; None: ``Params.for_cases()``.
 
     Examples
     --------

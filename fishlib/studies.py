@@ -27,6 +27,11 @@ def validation_inputs(n_days: int = SEASON_DAYS) -> dict:
     f between 0.6 and 1, T around the optimum 29.7 +/- 3 degC, DO between 1.5 and 3.5 mg/L,
     UIA between 0 and 0.05 mg/L (below critical: no fish dies, as in the paper's Fig. 2b).
 
+    Parameters
+    ----------
+    n_days : int
+        Days of the season (>= 1).
+
     Examples
     --------
     >>> u = validation_inputs()
@@ -43,6 +48,15 @@ def validation_runs(populations=POPULATIONS, params: Params | None = None, w0: f
 
     Columns: day (0 = stocking), model ("population" or "individual"), population,
     mean_g, total_g, alive.
+
+    Parameters
+    ----------
+    populations : sequence of int
+        The stocks compared (the paper's 1, 5, 10, 50, 100).
+    params : Params, optional
+        The model; None: ``Params.for_cases()``.
+    w0 : float
+        Stocking weight, g.
 
     Examples
     --------
@@ -74,6 +88,11 @@ def validation_agreement(params: Params | None = None) -> pd.DataFrame:
     away so k1 = 0): the second must be zero to rounding, the first is the mortality term's
     own effect over the season.
 
+    Parameters
+    ----------
+    params : Params, optional
+        The model; None: ``Params.for_cases()``.
+
     Examples
     --------
     >>> validation_agreement()[["reading", "max_rel_gap"]].round(4)
@@ -96,6 +115,15 @@ def validation_agreement(params: Params | None = None) -> pd.DataFrame:
 def sensitivity_runs(n_fish: int = 10, params: Params | None = None, w0: float = STOCKING_WEIGHT_G) -> dict:
     """Open-loop seasons of the five sensitivity cases: name -> (inputs, mean weight, alive).
 
+    Parameters
+    ----------
+    n_fish : int
+        Fish stocked (>= 1).
+    params : Params, optional
+        The model; None: ``Params()``.
+    w0 : float
+        Stocking weight, g.
+
     Examples
     --------
     >>> u, w, alive = sensitivity_runs()["Time-varying UIA"]
@@ -112,6 +140,13 @@ def sensitivity_runs(n_fish: int = 10, params: Params | None = None, w0: float =
 
 def sensitivity_table(n_fish: int = 10, params: Params | None = None) -> pd.DataFrame:
     """Table 1: final total fish weight (g) and deaths among ``n_fish`` for the five cases.
+
+    Parameters
+    ----------
+    n_fish : int
+        Fish stocked (>= 1).
+    params : Params, optional
+        The model; None: ``Params()``.
 
     Examples
     --------
@@ -134,6 +169,17 @@ def controller_sweep(scenario, variants: dict, key: str = "variant", progress: b
     food_g, failed_solves, and the season's mean T, mean DO and highest UIA), and the
     Results by label. Used by the MPC chapters' lambda and target sweeps. ``key`` names the
     table's label column: any column name.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The season.
+    variants : dict
+        Label -> controller factory (a class or a callable making a controller).
+    key : str
+        Name of the label column.
+    progress : bool
+        Show a progress bar.
 
     Examples
     --------

@@ -65,8 +65,8 @@ def signature_parameters(obj) -> tuple[list[str], bool]:
     except (TypeError, ValueError):
         return [], False
     names, var_kw = [], False
-    for p in sig.parameters.values():
-        if p.name in ("self", "cls"):
+    for k, p in enumerate(sig.parameters.values()):
+        if k == 0 and p.name in ("self", "cls"):   # a method's instance or class, not the caller's
             continue
         var_kw |= p.kind is p.VAR_KEYWORD
         names.append(p.name)
