@@ -35,6 +35,11 @@ def _probe(label: str, reading: str, number: int = 1, n_fish: int = 10, params: 
 def sigma_as_printed(DO):
     """sigma(DO) with the paper's table values taken literally (DO_crit = 0.3, DO_min = 1).
 
+    Parameters
+    ----------
+    DO : float or array
+        Dissolved oxygen, mg/L.
+
     Examples
     --------
     >>> sigma_as_printed([0.2, 0.5, 1.0, 2.0]).round(3).tolist()  # more oxygen, less growth
@@ -111,6 +116,11 @@ def death_rules(n_fish=(10, 25)) -> pd.DataFrame:
     each time the sum passes a whole fish. Case 3's spike is ``SPIKE_K1`` (18 %/day), except
     for ``accumulate``, which is paired with :data:`ACCUMULATE_SPIKE_K1` (15.2 %/day), the
     middle of the window in which it kills the paper's 1 of 10 and 4 of 25 on the spike day.
+
+    Parameters
+    ----------
+    n_fish : sequence of int
+        The stocks.
 
     Examples
     --------
@@ -224,6 +234,11 @@ def energy_units(densities=(1.0, 1.5, 2.0)) -> pd.DataFrame:
     With xi_kcal = E xi_g, the model in grams has h E**(m-1) and k_min E**(n-1). The paper
     gives no energy density, so E here is hypothetical; E = 1 is our reading.
 
+    Parameters
+    ----------
+    densities : sequence of float
+        Energy densities E, kcal/g (> 0).
+
     Examples
     --------
     >>> energy_units(densities=(1.0, 2.0))[["reading", "rmse_pct"]].round(2)
@@ -242,6 +257,11 @@ def energy_units(densities=(1.0, 1.5, 2.0)) -> pd.DataFrame:
 
 def switch_day_vs_swing(amplitudes=(0.0, 2.0, 3.0, 4.0, 4.32, 5.0)) -> pd.DataFrame:
     """The calibration curve: bang-bang's first reduced-feeding day against the T swing.
+
+    Parameters
+    ----------
+    amplitudes : sequence of float
+        Temperature swings A, degC.
 
     Examples
     --------
@@ -290,6 +310,17 @@ def starved_fish(alive, deaths, UIA, params: Params) -> int:
     day's ammonia. The deaths rule's own deaths are replayed (with its carry); a day on which
     more fish died than the rule kills is a starvation day (all the fish died).
 
+    Parameters
+    ----------
+    alive : array_like of int
+        Morning counts of fish alive.
+    deaths : array_like of int
+        Deaths at each day's end.
+    UIA : array_like
+        The day's unionized ammonia, mg/L.
+    params : Params
+        The model (its deaths rule).
+
     Examples
     --------
     >>> from fishlib.scenarios import case
@@ -329,6 +360,17 @@ def deaths_rule_tables(qlearning: bool = True, episodes: int = 4096, seed: int =
     deaths, starved (the fish the starvation rule killed beyond the deaths rule, see
     :func:`starved_fish`), rmse_pct, food_g (Tables 2-3) or the final total weight_g
     (Table 1), suffixed ``_floor`` and ``_accumulate``.
+
+    Parameters
+    ----------
+    qlearning : bool
+        Train and include Q-learning.
+    episodes : int
+        Training episodes (>= 1).
+    seed : int
+        Seeds the trainings.
+    progress : bool
+        Show progress bars.
     """
     check_bool("qlearning", qlearning)
     check_int("episodes", episodes, 1)
@@ -384,6 +426,11 @@ def deaths_rule_effect(tables: pd.DataFrame) -> dict:
 
     What the accumulate alternative changes against our floor rule, and the starvation rule.
 
+    Parameters
+    ----------
+    tables : pandas.DataFrame
+        The output of :func:`deaths_rule_tables`.
+
     Examples
     --------
     A two-row stand-in for the tables (one open-loop season, one closed loop):
@@ -437,6 +484,17 @@ def death_days(number: int, n_fish: int = 10, params: Params | None = None, **ca
     """Days on which fish die in Case ``number``, while the biomass stays above 0 g.
 
     Deaths depend on the UIA profile only, not on the feeding.
+
+    Parameters
+    ----------
+    number : int
+        The case, 1-3.
+    n_fish : int
+        Fish stocked (>= 1).
+    params : Params, optional
+        The model; None: the Cases' (``Params.for_cases()``).
+    **case_options
+        Keywords of :func:`fishlib.case`.
 
     Examples
     --------

@@ -48,6 +48,17 @@ def first_reduced_feeding_day(water: WaterProfile, n_fish: int = 10, case_number
                               params: Params | None = None) -> float:
     """First day bang-bang feeds f < 1 (inf if it never does); ``params`` default: the Cases'.
 
+    Parameters
+    ----------
+    water : WaterProfile
+        The Case water.
+    n_fish : int
+        Fish stocked (>= 1).
+    case_number : int
+        The case, 1-3.
+    params : Params, optional
+        The model; None: the Cases' (``Params.for_cases()``).
+
     Examples
     --------
     >>> from fishlib.scenarios import CASE_WATER
@@ -68,6 +79,19 @@ def calibrate_case_water(target_day: int = 135, base: WaterProfile = CASE_WATER,
 
     ``params`` are the fish the water is calibrated for (default: the Cases' printed model;
     ``Params.single_fit()`` for the calibrated model).
+
+    Parameters
+    ----------
+    target_day : int
+        The switch day to reach.
+    base : WaterProfile
+        The water whose temperature swing is calibrated (its other fields kept).
+    lo, hi : float
+        The bracket of the swing A searched, degC.
+    tol : float
+        Tolerance of the bisection, degC (> 0).
+    params : Params, optional
+        The model; None: the Cases' (``Params.for_cases()``).
 
     Examples
     --------
@@ -100,6 +124,15 @@ def calibrate_case_water(target_day: int = 135, base: WaterProfile = CASE_WATER,
 def full_ration_final_weight(water: WaterProfile, params: Params | None = None, case_number: int = 1) -> float:
     """Weight (g) at the season's end of one fish fed f = 1 every day in the Case's water.
 
+    Parameters
+    ----------
+    water : WaterProfile
+        The Case water.
+    params : Params, optional
+        The model; None: the Cases' (``Params.for_cases()``).
+    case_number : int
+        The case, 1-3.
+
     Examples
     --------
     >>> round(full_ration_final_weight(CASE_WATER))  # the printed model: 11 kg
@@ -126,6 +159,17 @@ def calibrate_case_water_to_reference(params: Params, base: WaterProfile = CASE_
     rule (bang-bang's first cut on day 135, :func:`calibrate_case_water`) is met there only
     by water so poor that the fish lag the reference from the fourth week on (see the
     results chapter).
+
+    Parameters
+    ----------
+    params : Params
+        The fitted fish.
+    base : WaterProfile
+        The water whose temperature swing is calibrated (its other fields kept).
+    lo, hi : float
+        The bracket of the swing A searched, degC.
+    tol : float
+        Tolerance of the bisection, degC (> 0).
 
     Examples
     --------

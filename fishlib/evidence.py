@@ -81,6 +81,15 @@ def code_growth_params(params: Params | None = None, h_unused: bool = True, wate
     Feed the inputs of a study from the original ``params`` (the DO and UIA ranges of the
     sensitivity study are built from these limits): see :func:`sensitivity_table_under`.
 
+    Parameters
+    ----------
+    params : Params, optional
+        The model; None: the Cases' (``Params.for_cases()``).
+    h_unused : bool
+        Set ``h = 1``.
+    water_unused : bool
+        Make sigma = v = 1 for every DO and UIA (see above).
+
     Examples
     --------
     >>> p = code_growth_params()
@@ -98,6 +107,11 @@ def code_growth_params(params: Params | None = None, h_unused: bool = True, wate
 def code_t_limits_params(params: Params | None = None) -> Params:
     """``params`` (default: the Cases') with the authors' temperature limits 27.64-31.76 degC.
 
+    Parameters
+    ----------
+    params : Params, optional
+        The model; None: the Cases' (``Params.for_cases()``).
+
     Examples
     --------
     >>> p = code_t_limits_params()
@@ -113,6 +127,15 @@ def sensitivity_table_under(plant: Params, inputs: Params | None = None, n_fish:
 
     Same five open-loop cases and columns as :func:`fishlib.studies.sensitivity_table`
     (which is this function with ``inputs = plant``).
+
+    Parameters
+    ----------
+    plant : Params
+        The model that grows the fish.
+    inputs : Params, optional
+        The model the inputs are built from; None: ``plant``.
+    n_fish : int
+        Fish stocked (>= 1).
 
     Examples
     --------
@@ -144,6 +167,11 @@ def feeding_controllers(mpc1: bool = True) -> dict[str, Callable]:
     and reward settings of the authors' Q-learning are measured by :func:`ration_effect`
     and :func:`qlearning_penalty`.
 
+    Parameters
+    ----------
+    mpc1 : bool
+        Include MPC1.
+
     Examples
     --------
     >>> list(feeding_controllers()), list(feeding_controllers(mpc1=False))
@@ -163,6 +191,17 @@ def closed_loop_tables(params: Params, water: WaterProfile = CASE_WATER, mpc1: b
 
     Returns ``(table, results)`` as :func:`fishlib.results.run_table`; the table has the
     columns case, controller, deaths, n_fish, rmse_pct, food_g, table (2 or 3).
+
+    Parameters
+    ----------
+    params : Params
+        The model of the plant and the controllers.
+    water : WaterProfile
+        The Case water (default :data:`fishlib.scenarios.CASE_WATER`).
+    mpc1, mpc2 : bool
+        Include MPC1 (Table 2) and MPC2 (Table 3).
+    progress : bool
+        Show progress bars.
 
     Examples
     --------
@@ -199,6 +238,13 @@ def ration_effect(results: dict, R: float = CODE_RL["R"]) -> pd.DataFrame:
     :func:`closed_loop_tables` returns it. Columns: case, controller, n_fish, rmse_pct,
     food_g (the season's ration), food_at_R_g, ratio.
 
+    Parameters
+    ----------
+    results : dict
+        (case, controller, fish) -> Result, as :func:`closed_loop_tables` returns.
+    R : float
+        The ration to recompute the food with (>= 0).
+
     Examples
     --------
     >>> sc = case(1)
@@ -234,6 +280,11 @@ def qlearning_penalty(lams=(0.002, CODE_RL["lam"])) -> pd.DataFrame:
     a day at f = 1 costs more reward than the error it could remove. ``full_minus_low``: the
     reward a day at f = 1 gives up against f = 0.1, the lowest feeding level.
 
+    Parameters
+    ----------
+    lams : sequence of float
+        Feed penalties lambda (>= 0).
+
     Examples
     --------
     >>> qlearning_penalty().round(3)  # the book's 0.002 and the authors' 0.1
@@ -250,6 +301,13 @@ def qlearning_penalty(lams=(0.002, CODE_RL["lam"])) -> pd.DataFrame:
 
 def decisions_per_season(dt_days: int = CODE_RL["dt_days"], n_days: int = 336) -> int:
     """Feeding decisions in a season with one decision every ``dt_days`` days.
+
+    Parameters
+    ----------
+    dt_days : int
+        Days between decisions, in [1, n_days].
+    n_days : int
+        Days of the season (>= 1).
 
     Examples
     --------
@@ -268,6 +326,21 @@ def qlearning_with_code_settings(number: int = 1, n_fish: int = 10, episodes: in
 
     Daily decisions (our environment; the authors' weekly step is not emulated). Columns:
     lam, rmse_pct, food_g (R = 0.10), food_at_code_R_g (R = 0.03), mean_f.
+
+    Parameters
+    ----------
+    number : int
+        The case, 1-3.
+    n_fish : int
+        Fish stocked (>= 1).
+    episodes : int
+        Training episodes (>= 1).
+    seed : int
+        Seeds the trainings.
+    lams : sequence of float
+        Feed penalties of the reward (>= 0).
+    progress : bool
+        Show progress bars.
 
     Examples
     --------
@@ -307,6 +380,23 @@ def spike_scenario(width: int, height: float, n_fish: int = 10, centre: int = SP
     ``keep_peak=False``: a flat spike at ``height``. ``width = 1`` with ``keep_peak`` and a
     height up to the peak's is the book's Case 3.
 
+    Parameters
+    ----------
+    width : int
+        Days of the spike (odd, >= 1).
+    height : float
+        UIA of the spike, mg/L (>= 0).
+    n_fish : int
+        Fish stocked (>= 1).
+    centre : int
+        Day the spike is centred on.
+    keep_peak : bool
+        Keep Case 3's one-day peak on the centre day (see :func:`spike_scenario`).
+    params : Params, optional
+        The model; None: the Cases' (``Params.for_cases()``).
+    water : WaterProfile
+        The Case water (default :data:`fishlib.scenarios.CASE_WATER`).
+
     Examples
     --------
     >>> sc = spike_scenario(3, 0.5)  # days 74-76 at 0.5 mg/L, day 75 keeps the 0.654 mg/L peak
@@ -338,6 +428,21 @@ def spike_table(widths=(1, 3, 5, 9, 17), heights=(0.48, 0.55, 0.62, 0.70), n_fis
     The spikes of :func:`spike_scenario` (``keep_peak`` as there), run with ``controller``
     (default bang-bang, whose Case 3 RMSE is the paper's 27.7 %). Columns: width_days,
     height_mg_L, n_fish, deaths, rmse_pct, food_g.
+
+    Parameters
+    ----------
+    widths : sequence of int
+        Spike widths, days (odd).
+    heights : sequence of float
+        Spike heights, mg/L.
+    n_fish : sequence of int
+        Stocks.
+    controller : callable
+        Controller factory (default bang-bang).
+    keep_peak : bool
+        Keep Case 3's one-day peak on the centre day (see :func:`spike_scenario`).
+    params : Params, optional
+        The model; None: the Cases' (``Params.for_cases()``).
 
     Examples
     --------
@@ -375,6 +480,21 @@ def profile_range(periods=(28.0, 42.0, 56.0, 84.0, 112.0, 168.0), target_day: in
     :func:`fishlib.calibration.calibrate_case_water`); oxygen is the book's. Then bang-bang
     runs each Case. A period for which no swing up to 8 degC reaches the target has NaN
     rows. Columns: period_days, T_amp_degC, switch_day, case, deaths, rmse_pct, food_g.
+
+    Parameters
+    ----------
+    periods : sequence of float
+        Temperature periods, days (> 0).
+    target_day : int
+        The switch day each swing is calibrated to.
+    cases : sequence of int
+        The cases run, 1-3.
+    n_fish : int
+        Fish stocked (>= 1).
+    params : Params, optional
+        The model; None: the Cases' (``Params.for_cases()``).
+    progress : bool
+        Show progress bars.
 
     Examples
     --------
@@ -456,6 +576,15 @@ def readings_table(readings: dict, mpc2: bool = True, progress: bool = False) ->
     not rerun: it costs about ten bang-bang seasons a run and tracks like bang-bang in
     the book's tables.
 
+    Parameters
+    ----------
+    readings : dict
+        Label -> ``(params, water)``.
+    mpc2 : bool
+        Include MPC2.
+    progress : bool
+        Show progress bars.
+
     Examples
     --------
     >>> long, results = readings_table({"book": (Params.for_cases(), CASE_WATER)}, mpc2=False)
@@ -483,6 +612,15 @@ def readings_table(readings: dict, mpc2: bool = True, progress: bool = False) ->
 
 def side_by_side(long: pd.DataFrame, metric: str, paper: bool = True) -> pd.DataFrame:
     """One column per reading for ``metric`` (rows: case, controller, fish), and the paper's.
+
+    Parameters
+    ----------
+    long : pandas.DataFrame
+        The long table of :func:`readings_table`.
+    metric : str
+        The metric column shown.
+    paper : bool
+        Add the paper's column.
 
     Examples
     --------
@@ -517,6 +655,11 @@ def table1_readings(readings: dict) -> pd.DataFrame:
 
     ``readings`` maps a label to ``(plant params, input params or None)`` as
     :func:`sensitivity_table_under` takes them. Columns: case, one per reading, paper.
+
+    Parameters
+    ----------
+    readings : dict
+        Label -> ``(plant params, input params or None)``.
 
     Examples
     --------

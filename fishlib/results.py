@@ -32,6 +32,11 @@ FLAG_ABOVE = 0.10
 def paper_table(table: int) -> pd.DataFrame:
     """The paper's published Table 1, 2 or 3 (from data/paper_tables.csv).
 
+    Parameters
+    ----------
+    table : int
+        The paper's table, 1, 2 or 3.
+
     Examples
     --------
     >>> paper_table(3)["food_g"].tolist()
@@ -63,6 +68,15 @@ class RunKey(NamedTuple):
 
     A NamedTuple, so a plain tuple finds the same entry: ``results[("Case 3", "MPC1", 10)]``.
 
+    Parameters
+    ----------
+    case : str
+        The case's name, e.g. ``"Case 3"``.
+    controller : str
+        The controller's label in the table.
+    n_fish : int
+        Fish stocked.
+
     Examples
     --------
     >>> RunKey("Case 3", "MPC1", 10) == ("Case 3", "MPC1", 10)
@@ -82,6 +96,13 @@ def season(scenario, make: Callable[[], Controller]) -> Result:
     a controller class with its defaults is keyed by its name, the scenario by its contents,
     both with fishlib's fingerprint (:func:`fishlib.cache.cached`). Any other factory (a
     lambda with options) is simulated as it is.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The season.
+    make : callable
+        A controller class (cached) or factory.
 
     Examples
     --------
@@ -111,6 +132,19 @@ def run_table(controllers: dict[str, Callable[[], Controller]], runs: Iterable[t
     ``results`` maps a :class:`RunKey` (case name, controller label, fish) to the :class:`Result`, so figures
     read the same seasons as the table. ``case_options`` (``water``, ``params``) go to
     :func:`fishlib.case`.
+
+    Parameters
+    ----------
+    controllers : dict
+        Label -> controller factory (a class or a callable).
+    runs : sequence of (int, int)
+        (case number 1-3, n_fish) pairs (default: Table 2's four runs).
+    progress : bool
+        Show progress bars.
+    keys : sequence of str, optional
+        Summary columns; None: :data:`fishlib.simulate.ROW_KEYS`.
+    **case_options
+        Keywords of :func:`fishlib.case` (``water``, ``params``).
 
     Examples
     --------
@@ -147,6 +181,19 @@ def trained_agent(scenario, episodes: int = 4096, seed: int = 0, progress: bool 
     Every chapter that needs an agent asks here or at :func:`trained_agents`, so one
     configuration has one cache key (:func:`fishlib.cache.cached`, on when
     ``FISHLIB_CACHE_DIR`` is set, as in the book).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The season to train on.
+    episodes : int
+        Training episodes of each agent (>= 1).
+    seed : int
+        Seeds the training.
+    progress : bool
+        Show progress bars.
+    **options
+        Options of :class:`fishlib.controllers.QLearning`.
 
     Examples
     --------
@@ -272,6 +319,21 @@ def train_table(runs=TABLE2_RUNS, episodes: int = 4096, seed: int = 0,
     map (case name, label, fish) to the Result and the trained QLearning. ``options`` go to
     :class:`fishlib.controllers.QLearning`; the runs' agents train together (:func:`trained_agents`).
 
+    Parameters
+    ----------
+    runs : sequence of (int, int)
+        (case number 1-3, n_fish) pairs (default: Table 2's four runs).
+    episodes : int
+        Training episodes of each agent (>= 1).
+    seed : int
+        Seeds the Q-learning trainings.
+    progress : bool
+        Show progress bars.
+    label : str
+        The controller column's label.
+    **options
+        Options of :class:`fishlib.controllers.QLearning`.
+
     Examples
     --------
     A short training (16 episodes; the book trains 4096) for one fish in Case 1:
@@ -295,6 +357,19 @@ def train_tables(variants: dict[str, dict], runs=TABLE2_RUNS, episodes: int = 40
     ``variants`` maps a label to the options of its agents (:class:`QLearning`'s), which may
     also set the variant's own ``runs`` and ``episodes``. Returns label -> (table, results,
     agents), each as :func:`train_table` returns them under that label.
+
+    Parameters
+    ----------
+    variants : dict
+        Label -> QLearning options (which may set the variant's own ``runs`` and ``episodes``).
+    runs : sequence of (int, int)
+        (case number 1-3, n_fish) pairs (default: Table 2's four runs).
+    episodes : int
+        Training episodes of each agent (>= 1).
+    seed : int
+        Seeds the Q-learning trainings.
+    progress : bool
+        Show progress bars.
 
     Examples
     --------
@@ -328,6 +403,13 @@ def variants_frame(trained: dict, labels=None) -> pd.DataFrame:
     One row per run of each label of ``labels`` (default: all, in their order): variant,
     case, n_fish, rmse_pct, food_g and reward (:func:`fishlib.rl.mean_reward`, the
     criterion the agents learn).
+
+    Parameters
+    ----------
+    trained : dict
+        Label -> (table, results, agents), as :func:`train_tables` returns.
+    labels : sequence of str, optional
+        The variants to keep, in order; None: all.
 
     Examples
     --------
@@ -370,6 +452,17 @@ def performance_table(controllers: dict[str, Callable[[], Controller]] | None = 
     Q-learning agent is trained from ``seed`` for each run (it learns per scenario) and joins
     the table like any other controller.
 
+    Parameters
+    ----------
+    controllers : dict, optional
+        Label -> controller factory; None: :func:`default_controllers`.
+    qlearning : bool
+        Train and include Q-learning.
+    seed : int
+        Seeds the Q-learning trainings.
+    progress : bool
+        Show progress bars.
+
     Examples
     --------
     >>> performance_table({"Bang-bang": BangBang}, qlearning=False, progress=False).round(2)
@@ -394,6 +487,13 @@ def performance_table(controllers: dict[str, Callable[[], Controller]] | None = 
 
 def mpc2_table(make=None, progress: bool = True) -> pd.DataFrame:
     """The paper's Table 3: MPC2 in Case 3 at 10 and 25 fish.
+
+    Parameters
+    ----------
+    make : callable, optional
+        Factory of the MPC2 controller; None: ``MPC2`` with its defaults.
+    progress : bool
+        Show progress bars.
 
     Examples
     --------
@@ -436,6 +536,15 @@ def beside_paper(ours: pd.DataFrame, table: int, metrics=None) -> pd.DataFrame:
     deaths, ``"m dev"``, the relative deviation (ours - paper) / |paper|. Numbers stay
     numbers: :func:`narrow` displays them (formatted, deviations over :data:`FLAG_ABOVE` shaded),
     :func:`as_text` prints the same formatting as plain text.
+
+    Parameters
+    ----------
+    ours : pandas.DataFrame
+        Our table (its key and metric columns).
+    table : int
+        The paper's table, 1, 2 or 3.
+    metrics : sequence of str, optional
+        Metric columns; None: weight_g and deaths (Table 1), else deaths, rmse_pct and food_g.
 
     Examples
     --------
@@ -492,6 +601,11 @@ def _formatters(beside: pd.DataFrame) -> dict:
 def flagged(beside: pd.DataFrame) -> pd.DataFrame:
     """Booleans shaped like ``beside``: the deviations over :data:`FLAG_ABOVE` (the marked cells).
 
+    Parameters
+    ----------
+    beside : pandas.DataFrame
+        A :func:`beside_paper` table.
+
     Examples
     --------
     >>> table, _ = run_table({"Bang-bang": BangBang}, runs=((1, 10),), progress=False)
@@ -512,6 +626,11 @@ def as_text(beside: pd.DataFrame) -> str:
     deviations in percent with ``" *"`` beyond
     :data:`FLAG_ABOVE`; other columns as they are.
 
+    Parameters
+    ----------
+    beside : pandas.DataFrame
+        A :func:`beside_paper` table.
+
     Examples
     --------
     >>> table, _ = run_table({"Bang-bang": BangBang}, runs=((1, 10),), progress=False)
@@ -527,6 +646,15 @@ def as_text(beside: pd.DataFrame) -> str:
 
 def deviations(ours: pd.DataFrame, table: int, metrics=None) -> pd.DataFrame:
     """Numeric relative deviations (ours - paper) / paper per key and metric, long format.
+
+    Parameters
+    ----------
+    ours : pandas.DataFrame
+        Our table (its key and metric columns).
+    table : int
+        The paper's table, 1, 2 or 3.
+    metrics : sequence of str, optional
+        Metric columns; None: weight_g (Table 1), else rmse_pct and food_g.
 
     Examples
     --------
@@ -629,6 +757,19 @@ def calibrated_tables(params=None, water=None, qlearning: bool = True, seed: int
     and :func:`mpc2_table`, with three more columns (:data:`CALIBRATED_KEYS`): ``feed_g``, grams of
     feed per average fish (f x the fitted satiation intake), ``fcr``, the stock's feed over its
     biomass gain, and ``loss_from_peak``.
+
+    Parameters
+    ----------
+    params : Params, optional
+        The calibrated model; None: ``Params.calibrated()``.
+    water : WaterProfile, optional
+        The water; None: :func:`calibrated_water`.
+    qlearning : bool
+        Train and include Q-learning.
+    seed : int
+        Seeds the Q-learning trainings.
+    progress : bool
+        Show progress bars.
     """
     from .params import Params
 
@@ -668,6 +809,15 @@ def three_way(reproduction: pd.DataFrame, calibrated: pd.DataFrame, table: int,
     ``"m repro"``, ``"m calib"`` and ``"m paper"`` (NaN where a table has no value);
     :func:`narrow` displays it.
 
+    Parameters
+    ----------
+    reproduction, calibrated : pandas.DataFrame
+        Tables like :func:`performance_table`'s.
+    table : int
+        The paper's table, 1, 2 or 3.
+    metrics : sequence of str
+        The metric columns compared.
+
     Examples
     --------
     >>> t2 = paper_table(2)
@@ -702,6 +852,11 @@ def conclusions(table2: pd.DataFrame, table3: pd.DataFrame) -> pd.DataFrame:
     Returns one row per conclusion: ``conclusion``, ``value`` (the number the test
     reads) and ``holds`` (bool). Run it on the paper's tables, the reproduction and the
     calibrated model to see which conclusions survive.
+
+    Parameters
+    ----------
+    table2, table3 : pandas.DataFrame
+        A pair of Tables 2 and 3 (the paper's, the reproduction's or the calibrated model's).
 
     Examples
     --------
@@ -748,6 +903,13 @@ def first_cut_day(result: Result, below: float = 1.0) -> int | None:
     A day counts when its ``f`` is below ``below`` by more than 1e-6, so a solver's rounding
     of a full ration does not count as a cut.
 
+    Parameters
+    ----------
+    result : Result
+        A season.
+    below : float
+        The feeding level a cut goes below, in (0, 1].
+
     Examples
     --------
     >>> first_cut_day(simulate(case(1), BangBang()))  # the Cases' water was calibrated for this
@@ -768,6 +930,13 @@ def book_tables(seed: int = 0, progress: bool = False) -> dict:
     :func:`first_cut_day`). The results chapter and the closing chapter both read it; with
     ``$FISHLIB_CACHE_DIR`` set (the book build) the second reader loads the first one's
     tables from :func:`fishlib.cache.cached`, keyed by ``seed`` and fishlib's fingerprint.
+
+    Parameters
+    ----------
+    seed : int
+        Seeds the Q-learning trainings.
+    progress : bool
+        Show progress bars.
     """
     check_int("seed", seed, 0)
     check_bool("progress", progress)
@@ -895,6 +1064,11 @@ def conclusions_beside(verdicts: dict[str, pd.DataFrame]) -> pd.DataFrame:
     :func:`conclusions`. Columns: ``conclusion``, one value column per source, then one
     ``"<source> holds"`` column (bool) per source. :func:`style_conclusions` displays it.
 
+    Parameters
+    ----------
+    verdicts : dict
+        Source label -> the output of :func:`conclusions`.
+
     Examples
     --------
     >>> paper = conclusions(paper_table(2), paper_table(3))
@@ -920,6 +1094,13 @@ def conclusions_beside(verdicts: dict[str, pd.DataFrame]) -> pd.DataFrame:
 
 def style_conclusions(beside: pd.DataFrame, digits: int = 2):
     """:func:`conclusions_beside` for display: each value with ✓ (holds) or ✗, the bools hidden.
+
+    Parameters
+    ----------
+    beside : pandas.DataFrame
+        A :func:`conclusions_beside` table.
+    digits : int
+        Decimals shown, in [0, 12].
 
     Examples
     --------
