@@ -107,6 +107,13 @@ def remove_stale_temps(target, max_age_s: float = STALE_AFTER_S) -> list[Path]:
     relative to the current folder (a bare name is a file there); a folder that does not
     exist holds no temporary files: nothing is removed.
 
+    Parameters
+    ----------
+    target : str or Path
+        The file written (relative to the current folder if relative).
+    max_age_s : float
+        Age (s) beyond which a temporary file is stale whoever wrote it; inf: never by age.
+
     Examples
     --------
     >>> with tempfile.TemporaryDirectory() as folder:
@@ -134,6 +141,15 @@ def remove_stale_in(folder, max_age_s: float = STALE_AFTER_S, legacy: tuple = ()
     ``max_age_s=inf`` never removes by age, only the files of writers that are no longer
     running. Other files are never touched: the folder may be the user's. A folder that
     does not exist holds no temporary files: nothing is removed.
+
+    Parameters
+    ----------
+    folder : str or Path
+        The folder.
+    max_age_s : float
+        Age (s) beyond which a temporary file is stale whoever wrote it; inf: never by age.
+    legacy : tuple of re.Pattern
+        Name patterns of older writers' temporary files.
 
     Examples
     --------
@@ -165,6 +181,11 @@ def temp_file(target) -> Path:
     A relative ``target`` is relative to the current folder (a bare name is a file there);
     a folder that does not exist raises FileNotFoundError.
 
+    Parameters
+    ----------
+    target : str or Path
+        The file written (relative to the current folder if relative).
+
     Examples
     --------
     >>> with tempfile.TemporaryDirectory() as folder:
@@ -184,6 +205,11 @@ def fsync_dir(folder) -> None:
     """Flush a folder's entries (a rename in it) to disk, where the system allows it.
 
     A folder that does not exist raises FileNotFoundError (NotADirectoryError for a file).
+
+    Parameters
+    ----------
+    folder : str or Path
+        The folder.
 
     Examples
     --------
@@ -211,6 +237,15 @@ def write_atomic(target, write: Callable[[Path], None] | bytes, mode: int | None
     writers are removed first (:func:`remove_stale_temps`). The file gets ``mode`` if given,
     else the mode of the file it replaces, else the one ``open`` would give it. A relative
     ``target`` is relative to the current folder (a bare name is a file there).
+
+    Parameters
+    ----------
+    target : str or Path
+        The file written (relative to the current folder if relative).
+    write : callable or bytes
+        ``write(tmp_path)`` writing the whole content, or the content itself.
+    mode : int, optional
+        The file's permission bits; None: the umask's default.
 
     Examples
     --------

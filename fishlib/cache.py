@@ -139,6 +139,15 @@ def remove_stale_tmp(folder, max_age_s: float = STALE_AFTER_S, cache_folder: boo
     that are no longer running. Other files are never touched: the folder may be the user's.
     A folder that does not exist holds no temporary files: nothing is removed.
 
+    Parameters
+    ----------
+    folder : str or Path
+        The folder.
+    max_age_s : float
+        Age (s) beyond which a temporary file is stale whoever wrote it; inf: never by age.
+    cache_folder : bool
+        Also remove the older cache writers' temporary names (in the cache's own folders).
+
     Examples
     --------
     >>> with tempfile.TemporaryDirectory() as tmp:
@@ -163,6 +172,13 @@ def atomic_write(path, data) -> Path:
     knows when its writer is gone), is fsynced, and is renamed into place: a reader sees the
     old file, the new one or none, even if the writer is killed. On an error the temporary
     file is removed and the error raised. A file already at ``path`` is replaced.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file written.
+    data : bytes or callable
+        The content, or a callable that writes it to a binary file object.
 
     Examples
     --------
@@ -206,6 +222,13 @@ def register(cls: type, encode: Callable | None = None, decode: Callable | None 
     needs ``encode(obj)`` (to a value the cache can store: builtins, arrays, frames) and
     ``decode(value)`` (back to the object). Only registered classes and fishlib's
     ``Params``, ``Scenario``, ``Result`` and ``QLearning`` are ever rebuilt from a file.
+
+    Parameters
+    ----------
+    cls : type
+        The class.
+    encode, decode : callable, optional
+        To and from a storable value (not needed for a dataclass).
 
     Examples
     --------
@@ -657,6 +680,11 @@ def fingerprint(paths: Iterable[Path] = SOURCES) -> str:
 
     Compiled ``__pycache__`` files are left out; a missing path counts as a distinct state.
 
+    Parameters
+    ----------
+    paths : iterable of Path
+        Files and folders (default: fishlib and data).
+
     Examples
     --------
     >>> fingerprint() == fingerprint()
@@ -702,6 +730,13 @@ def key(name: str, config: dict[str, Any]) -> str:
     """The cache key of ``name`` under ``config``, fishlib's fingerprint, the numeric stack and :data:`FORMAT`.
 
     ``config`` is free: any keys (every key and value is part of the key; a dict is required).
+
+    Parameters
+    ----------
+    name : str
+        The kind of result (a folder of the cache).
+    config : dict
+        Everything the result depends on besides fishlib's source (any keys).
 
     Examples
     --------
@@ -762,6 +797,13 @@ def entry_path(name: str, config: dict[str, Any]) -> Path | None:
 
     ``config`` is free: any keys (as in :func:`key`).
 
+    Parameters
+    ----------
+    name : str
+        The kind of result (a folder of the cache).
+    config : dict
+        Everything the result depends on besides fishlib's source (any keys).
+
     Examples
     --------
     >>> saved = os.environ.pop(CACHE_ENV, None)
@@ -793,6 +835,15 @@ def cached(name: str, config: dict[str, Any], compute: Callable[[], T]) -> T:
     naming the file), computed again and replaced. A folder that cannot hold a cache is a
     ValueError before ``compute`` runs.
 
+    Parameters
+    ----------
+    name : str
+        The kind of result (a folder of the cache).
+    config : dict
+        Everything the result depends on besides fishlib's source (any keys).
+    compute : callable
+        ``compute()`` computes the result.
+
     Examples
     --------
     >>> calls = []
@@ -823,6 +874,15 @@ def cached_many(name: str, configs: list[dict[str, Any]], compute: Callable[[lis
     ``compute(indices)`` returns the results of ``configs[i]`` for the given indices, in their
     order: all of them without ``$FISHLIB_CACHE_DIR``, else those not stored yet. Results that
     are cheaper together (agents trained in one lock-step) are computed together.
+
+    Parameters
+    ----------
+    name : str
+        The kind of result (a folder of the cache).
+    configs : list of dict
+        One config per result.
+    compute : callable
+        ``compute(indices)``: the results of those configs, in their order.
 
     Examples
     --------
@@ -889,6 +949,15 @@ def clear_if_changed(stamp: Path, inputs: Iterable[Path], outputs: Iterable[Path
     The stamp is then (re)written, so the next call with unchanged inputs keeps the outputs.
     A missing stamp counts as a change.
 
+    Parameters
+    ----------
+    stamp : Path
+        The stamp file holding the last fingerprint.
+    inputs : iterable of Path
+        Files and folders whose bytes count.
+    outputs : iterable of Path
+        Files and folders removed on a change.
+
     Examples
     --------
     >>> with tempfile.TemporaryDirectory() as tmp:
@@ -923,6 +992,11 @@ def clear_if_changed(stamp: Path, inputs: Iterable[Path], outputs: Iterable[Path
 
 def main(argv: list[str] | None = None) -> int:
     """``cache.py stamp STAMP INPUT... --clear OUTPUT...``: :func:`clear_if_changed` for make.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The command line; None: ``sys.argv[1:]``.
 
     Examples
     --------

@@ -159,6 +159,13 @@ def p_only_pi_pid(scenario, kp: float = 0.1, ki: float = 12.0, kd: float = 0.01)
     The three share ``kp``; PI adds ``ki``, PID adds ``kd`` too, so the differences between
     the seasons are what the I and the D terms do.
 
+    Parameters
+    ----------
+    scenario : Scenario
+        The season.
+    kp, ki, kd : float
+        The gains shared by the three controllers (>= 0).
+
     Examples
     --------
     A month of Case 1: without the integral the fish fall far behind.

@@ -49,6 +49,17 @@ SPREADS = ("data", "plant")
 class Sampling:
     """Net ``k`` fish every ``every`` days, starting on day 1; see the module docstring.
 
+    Parameters
+    ----------
+    k : int
+        Fish netted and weighed (>= 1).
+    every : int
+        Days between weighings (>= 1).
+    spread : str
+        ``"data"`` (the measured CV) or ``"plant"`` (the plant's own fish; module docstring).
+    fpc : bool
+        Apply the finite-population correction under ``"data"``.
+
     Examples
     --------
     >>> s = Sampling(k=5, every=7)
@@ -74,7 +85,13 @@ class Sampling:
     def cv(self, day) -> np.ndarray:
         """The measured coefficient of variation of the fish weights on ``day`` (days since stocking).
 
-        ``day`` may be fractional: the CV is interpolated linearly between the measured days."""
+        ``day`` may be fractional: the CV is interpolated linearly between the measured days.
+
+        Parameters
+        ----------
+        day : float or array
+            Days since stocking (may be fractional).
+        """
         return np.interp(check_real("day", day, 0.0), self._days, self._cv)
 
     def fpc_factor(self, alive: int) -> float:
@@ -82,6 +99,11 @@ class Sampling:
 
         ``sqrt((N - k') / (N - 1))`` with ``k' = min(k, N)`` under ``fpc=True`` (0 when every
         fish is weighed, and for a pond of one fish); 1 under ``fpc=False``.
+
+        Parameters
+        ----------
+        alive : int
+            Fish in the pond (>= 1).
         """
         n = check_int("alive", alive, 1)
         if not self.fpc:
@@ -90,11 +112,29 @@ class Sampling:
         return math.sqrt((n - k) / (n - 1)) if n > 1 else 0.0
 
     def is_sampling_day(self, index: int) -> bool:
-        """Whether the fish are netted on day ``index`` (0-based)."""
+        """Whether the fish are netted on day ``index`` (0-based).
+
+        Parameters
+        ----------
+        index : int
+            The day, 0-based.
+        """
         return check_int("index", index, 0) % self.every == 0
 
     def measure(self, index: int, day: int, plant, rng: np.random.Generator) -> float:
-        """The mean weight of the fish netted on ``day`` (g); the plant must have fish alive."""
+        """The mean weight of the fish netted on ``day`` (g); the plant must have fish alive.
+
+        Parameters
+        ----------
+        index : int
+            The day, 0-based.
+        day : int
+            The day, 1-based.
+        plant : Plant
+            The plant weighed (with fish alive).
+        rng : numpy.random.Generator
+            The random stream.
+        """
         alive = plant.alive
         k = min(self.k, alive)
         if self.spread == "plant":

@@ -43,6 +43,11 @@ def tqdm(*args, **kwargs):
 
     Takes tqdm's arguments. With ``off`` the bar is disabled even when ``disable=False``.
 
+    Parameters
+    ----------
+    *args, **kwargs
+        tqdm's arguments.
+
     Examples
     --------
     >>> sum(tqdm(range(4), disable=True))

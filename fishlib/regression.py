@@ -101,6 +101,16 @@ def above(x, limit: float, rtol: float = RTOL) -> bool:
     A flag printed in a checked cell (a deviation marked beyond 10 %) must not be decided
     by the last bits of ``x`` either.
 
+    Parameters
+    ----------
+    x : float
+        The value.
+    limit : float
+        The threshold.
+    rtol : float
+        Relative distance to a rounding boundary that is refused (ValueError), so the printed
+        digits do not depend on the last bits.
+
     Examples
     --------
     >>> above(0.15, 0.10), above(0.05, 0.10)
@@ -122,6 +132,20 @@ def numbers(values, sig: int | None = None, decimals: int | None = None, zero: f
     """Several values as one comma-separated text, each by :func:`number` (NaN prints ``nan``).
 
     An empty sequence gives the empty text.
+
+    Parameters
+    ----------
+    values : sequence of float
+        The values.
+    sig : int, optional
+        Significant digits.
+    decimals : int, optional
+        Decimals (instead of ``sig``).
+    zero : float
+        Values of smaller magnitude print as 0.
+    rtol : float
+        Relative distance to a rounding boundary that is refused (ValueError), so the printed
+        digits do not depend on the last bits.
 
     Examples
     --------
@@ -146,6 +170,26 @@ def frame(df: pd.DataFrame, sig: int | None = None, decimals: int | None = None,
     ``sig``/``decimals``/``zero`` apply to every float column; ``columns`` maps a column to
     its own ``dict(sig=..., decimals=..., zero=..., rtol=...)``. Integer, bool and text
     columns print as they are; a missing value prints ``na_rep``.
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        The table.
+    sig : int, optional
+        Significant digits.
+    decimals : int, optional
+        Decimals (instead of ``sig``).
+    zero : float
+        Values of smaller magnitude print as 0.
+    rtol : float
+        Relative distance to a rounding boundary that is refused (ValueError), so the printed
+        digits do not depend on the last bits.
+    columns : dict, optional
+        Column -> its own ``dict(sig=..., decimals=..., zero=..., rtol=...)``.
+    index : bool
+        Print the index.
+    na_rep : str
+        How a missing value prints.
 
     Examples
     --------

@@ -49,6 +49,25 @@ class Trial:
     ``ration`` is the daily ration as a fraction of body weight (None: read as satiation);
     ``days`` count from the first point (``day0`` in the source), whose weight is ``w0``.
 
+    Parameters
+    ----------
+    dataset : str
+        The source's key (:data:`TREATMENTS`).
+    treatment : str
+        The treatment's name.
+    T : float
+        Water temperature, degC.
+    ration : float, optional
+        Daily ration, fraction of body weight (None: satiation).
+    day0 : float
+        Day of the first point in the source.
+    w0 : float
+        Weight at the first point, g.
+    days : ndarray
+        Days since the first point.
+    weights : ndarray
+        Measured mean weights, g.
+
     Examples
     --------
     >>> t = trial_groups()[0]
@@ -91,6 +110,11 @@ def _bad(path, line, msg):
 def parse_ration(text) -> float | None:
     """A ration string of the file as a fraction of body weight a day (None if not stated).
 
+    Parameters
+    ----------
+    text : str
+        The file's ration entry (e.g. ``"3%"`` or ``"satiation"``).
+
     Examples
     --------
     >>> parse_ration("10% BW/day, 3 meals"), parse_ration("3% of biomass/day"), parse_ration("not stated in abstract")
@@ -118,6 +142,11 @@ def load_trials(path: str | Path | None = None) -> pd.DataFrame:
     within :data:`T_RANGE`, :data:`DAY_RANGE`, :data:`W_RANGE`; a treatment's temperature and
     ration the same on all its rows, a ``..C`` treatment at its own temperature; the ration
     readable by :func:`parse_ration`; no row repeated (same dataset, treatment, day and weight).
+
+    Parameters
+    ----------
+    path : str or Path, optional
+        The file; None: the committed one under data/.
 
     Examples
     --------
@@ -173,6 +202,11 @@ def load_trials(path: str | Path | None = None) -> pd.DataFrame:
 
 def trial_groups(path: str | Path | None = None) -> list[Trial]:
     """One :class:`Trial` per treatment, in the file's order; the earliest point is the start.
+
+    Parameters
+    ----------
+    path : str or Path, optional
+        The file; None: the committed one under data/.
 
     Examples
     --------

@@ -68,6 +68,13 @@ FORECASTS = ("profile", "persistence")
 def unionized_fraction(T: float, pH: float) -> float:
     """Fraction of total ammonia that is unionized (Emerson et al. 1975), in (0, 1).
 
+    Parameters
+    ----------
+    T : float
+        Temperature, degC.
+    pH : float
+        The water's pH.
+
     Examples
     --------
     >>> round(unionized_fraction(29.7, 7.0), 6)
@@ -80,6 +87,15 @@ def unionized_fraction(T: float, pH: float) -> float:
 
 def ar1(n: int, phi: float, rng: np.random.Generator) -> np.ndarray:
     """A stationary unit-variance AR(1) path of length ``n`` (z_1 ~ N(0, 1)).
+
+    Parameters
+    ----------
+    n : int
+        Length (>= 1).
+    phi : float
+        Day-to-day autocorrelation of the AR(1), in [0, 1).
+    rng : numpy.random.Generator
+        The random stream.
 
     Examples
     --------
@@ -108,6 +124,27 @@ class WaterModel:
     """Daily water drawn as AR(1) around a base profile (see the module docstring).
 
     ``T_sd`` is in degC; ``DO_cv`` and ``UIA_cv`` are coefficients of variation (-).
+
+    Parameters
+    ----------
+    T_mean : float
+        Mean temperature, degC.
+    T_sd : float
+        Its spread, degC (>= 0).
+    DO_mean : float
+        Mean dissolved oxygen, mg/L.
+    DO_cv : float
+        Its coefficient of variation (>= 0).
+    UIA_mean : float
+        Mean unionized ammonia, mg/L.
+    UIA_cv : float
+        Its coefficient of variation (>= 0).
+    phi : float
+        Day-to-day autocorrelation of the AR(1), in [0, 1).
+    around : str
+        ``"pond"`` or ``"scenario"``: the base profile (module docstring).
+    spread : str
+        ``"added"`` or ``"total"`` (module docstring).
 
     Examples
     --------
@@ -147,6 +184,17 @@ class WaterModel:
 
         ``spread="total"`` makes the measured spread the season's total (module docstring).
 
+        Parameters
+        ----------
+        phi : float
+            Day-to-day autocorrelation of the AR(1), in [0, 1).
+        around : str
+            ``"pond"`` or ``"scenario"``: the base profile (module docstring).
+        path : str or Path, optional
+            The pond's conditions file; None: the committed one.
+        spread : str
+            ``"added"`` or ``"total"`` (module docstring).
+
         Examples
         --------
         Case 1 with the study's water (a +/-2.5 degC swing, DO 2 +/- 0.5 mg/L): the noise
@@ -170,7 +218,13 @@ class WaterModel:
                    phi=phi, around=around, spread=spread)
 
     def seasonal_mean(self, scenario) -> dict:
-        """The base profile (T, DO, UIA arrays over the scenario's days): the water's mean."""
+        """The base profile (T, DO, UIA arrays over the scenario's days): the water's mean.
+
+        Parameters
+        ----------
+        scenario : Scenario
+            The season (its days and its own water).
+        """
         if self.around == "scenario":
             return {k: np.asarray(getattr(scenario, k), float).copy() for k in ("T", "DO", "UIA")}
         n = scenario.n_days
@@ -181,6 +235,11 @@ class WaterModel:
 
         ``spread="added"``: the measured ones; ``"total"``: what is left of them once the base
         profile's own variation over the season is counted (module docstring).
+
+        Parameters
+        ----------
+        scenario : Scenario
+            The season (its days and its own water).
         """
         if not isinstance(getattr(scenario, "n_days", None), int):   # a Scenario, or a stand-in with its days
             raise ValueError(f"scenario must be a fishlib Scenario (with n_days), got {type(scenario).__name__}")
@@ -196,7 +255,15 @@ class WaterModel:
         return out
 
     def sample(self, scenario, rng: np.random.Generator) -> dict:
-        """One season of water (T, DO, UIA arrays), drawn with ``rng``."""
+        """One season of water (T, DO, UIA arrays), drawn with ``rng``.
+
+        Parameters
+        ----------
+        scenario : Scenario
+            The season (its days and its own water).
+        rng : numpy.random.Generator
+            The random stream.
+        """
         base = self.seasonal_mean(scenario)
         n = scenario.n_days
         zT, zD, zU = (ar1(n, self.phi, rng) for _ in range(3))
@@ -213,6 +280,19 @@ def forecast(kind: str, profile: dict, index: int, horizon: int, today: dict) ->
 
     Day 0 is always today's measurement. ``"profile"``: later days from ``profile`` (padded
     with its last value past the season); ``"persistence"``: today's value held.
+
+    Parameters
+    ----------
+    kind : str
+        ``"profile"`` or ``"persistence"``.
+    profile : dict
+        Daily ``T``, ``DO``, ``UIA`` arrays of the season.
+    index : int
+        Today, 0-based.
+    horizon : int
+        Days forecast (>= 1).
+    today : dict
+        Today's measured ``T``, ``DO``, ``UIA``.
 
     Examples
     --------

@@ -64,9 +64,10 @@ def signature_parameters(obj) -> tuple[list[str], bool]:
         sig = inspect.signature(obj)
     except (TypeError, ValueError):
         return [], False
+    in_class = "." in getattr(obj, "__qualname__", "") and not inspect.isclass(obj)
     names, var_kw = [], False
     for k, p in enumerate(sig.parameters.values()):
-        if k == 0 and p.name in ("self", "cls"):   # a method's instance or class, not the caller's
+        if in_class and k == 0 and p.name in ("self", "cls"):   # a method's instance or class
             continue
         var_kw |= p.kind is p.VAR_KEYWORD
         names.append(p.name)
