@@ -329,6 +329,24 @@ class Params:
         return cls.for_cases(**{**values, "growth": growth, **overrides})
 
 
+def _document_fields(cls):
+    """``cls.__doc__`` with a numpydoc Parameters section built from its fields' metadata.
+
+    The fields' ``doc`` and ``unit`` are the one description of each parameter (``table``
+    shows them too); the section is inserted before the docstring's Examples.
+    """
+    lines = ["Parameters", "----------"]
+    for f in fields(cls):
+        kind = "str" if f.type in (str, "str") else "float"
+        lines += [f"{f.name} : {kind}", f"    {f.metadata['doc']} ({f.metadata['unit']}; default {f.default!r})."]
+    head, sep, tail = cls.__doc__.partition("    Examples\n")
+    cls.__doc__ = head + "\n".join("    " + ln for ln in lines) + "\n\n" + sep + tail
+    return cls
+
+
+_document_fields(Params)
+
+
 def read_checked_calibration(path=None):
     """The calibration file (default ``data/calibrated_parameters.csv``), refused unless whole.
 
