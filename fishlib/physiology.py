@@ -65,6 +65,13 @@ class Feed:
     ``level`` the dataset's (site's) growth level. Satiation intake (g feed / day) =
     ``h * b (1 - a) / (level * conversion) * tau sigma v * w**m``.
 
+    Parameters
+    ----------
+    conversion : float
+        Grams of tissue (before catabolism) per gram of feed at level 1 (> 0).
+    level : float
+        The dataset's growth level (> 0).
+
     Examples
     --------
     >>> Feed.paper().conversion == Params().b * (1 - Params().a)  # intake h w**m in the model's grams
@@ -87,6 +94,11 @@ class Feed:
         The paper's parameters read the intake h f w**m as the feed (:meth:`paper`); the
         calibrated preset carries its fit's conversion (:func:`fishlib.joint_fit.joint_feed`).
 
+        Parameters
+        ----------
+        params : Params
+            The fish's parameters.
+
         Examples
         --------
         >>> Feed.of(Params()).h_feed(Params()) == Feed.paper().h_feed(Params())
@@ -102,7 +114,13 @@ class Feed:
         return cls(_B1A, 1.0)
 
     def h_feed(self, params: Params) -> float:
-        """The satiation-intake coefficient, g feed^(1-m) a day."""
+        """The satiation-intake coefficient, g feed^(1-m) a day.
+
+        Parameters
+        ----------
+        params : Params
+            The fish's parameters.
+        """
         if not isinstance(params, Params):
             raise TypeError(f"params must be a fishlib.Params, got {type(params).__name__}")
         return params.h * params.rho * params.b * (1.0 - params.a) / (self.level * self.conversion)
@@ -113,6 +131,19 @@ def satiation_intake(w, T, params: Params, feed: Feed, DO=None, UIA=None):
 
     ``h_feed tau(T) sigma(DO) v(UIA) w**m`` with ``h_feed`` = :meth:`Feed.h_feed`; DO and UIA
     default to unlimiting water.
+
+    Parameters
+    ----------
+    w : float or array
+        Weight of a fish, g (>= 0).
+    T : float or array
+        Water temperature, degC.
+    params : Params
+        The fish's parameters.
+    feed : Feed
+        How the intake reads in grams of feed.
+    DO, UIA : float or array, optional
+        Dissolved oxygen and unionized ammonia, mg/L; None: unlimiting water.
 
     Examples
     --------
@@ -136,6 +167,21 @@ def satiation_intake(w, T, params: Params, feed: Feed, DO=None, UIA=None):
 def food_fed(f, w, T, params: Params, feed: Feed, DO=None, UIA=None):
     """Food fed in g feed a day: ``f`` (fraction of satiation, in [0, 1]) x :func:`satiation_intake`.
 
+    Parameters
+    ----------
+    f : float or array
+        Feeding, fraction of satiation, in [0, 1].
+    w : float or array
+        Weight of a fish, g (>= 0).
+    T : float or array
+        Water temperature, degC.
+    params : Params
+        The fish's parameters.
+    feed : Feed
+        How the intake reads in grams of feed.
+    DO, UIA : float or array, optional
+        Dissolved oxygen and unionized ammonia, mg/L; None: unlimiting water.
+
     Examples
     --------
     >>> round(float(food_fed(0.5, 50.0, 29.7, Params.single_fit(), Feed.paper())), 2)
@@ -153,6 +199,21 @@ def daily_feed(f, weight, alive, T, DO, UIA, params: Params, feed: Feed | None =
     stock's feed matches the growth it drives). ``feed`` default :meth:`Feed.of` ``params``. The
     arguments are one value per day (``alive`` whole fish, >= 0; the water finite); a day with
     no fish eats nothing.
+
+    Parameters
+    ----------
+    f : array_like
+        The day's feeding rate, fraction of satiation, one per day.
+    weight : array_like
+        Mean weight each morning, g.
+    alive : array_like
+        Fish alive each morning (whole, >= 0).
+    T, DO, UIA : array_like
+        The day's water (degC, mg/L, mg/L).
+    params : Params
+        The fish's parameters.
+    feed : Feed, optional
+        How the intake reads in feed; None: :meth:`Feed.of` ``params``.
 
     Examples
     --------
@@ -189,6 +250,19 @@ def season_feed(f, weight, alive, T, DO, UIA, params: Params) -> tuple[float, fl
     :func:`daily_feed` summed; the per-fish figure sums each day's stock feed over the fish
     alive that morning, like the paper's R f w food.
 
+    Parameters
+    ----------
+    f : array_like
+        The day's feeding rate, fraction of satiation, one per day.
+    weight : array_like
+        Mean weight each morning, g.
+    alive : array_like
+        Fish alive each morning (whole, >= 0).
+    T, DO, UIA : array_like
+        The day's water (degC, mg/L, mg/L).
+    params : Params
+        The fish's parameters.
+
     Examples
     --------
     One fish of 50 g at full ration for a day eats its satiation intake:
@@ -207,6 +281,13 @@ def season_feed(f, weight, alive, T, DO, UIA, params: Params) -> tuple[float, fl
 def fcr(feed_g, gain_g) -> float:
     """Feed conversion ratio, g feed per g wet-weight gain (inf if the fish did not gain).
 
+    Parameters
+    ----------
+    feed_g : float
+        Feed eaten, g.
+    gain_g : float
+        Wet-weight gain, g.
+
     Examples
     --------
     >>> fcr(150.0, 100.0)
@@ -223,6 +304,15 @@ def starvation_death(weight, peak, fraction):
     ``fraction`` in (0, 1) must be given: no lethal weight-loss fraction for tilapia could be
     sourced (see data/README.md); the largest sourced loss a fish survived is
     :data:`SURVIVED_LOSS` (fingerling rainbow trout, 32.5 % in 13 weeks), a lower bound.
+
+    Parameters
+    ----------
+    weight : float or array
+        Weight now, g.
+    peak : float or array
+        Peak weight so far, g.
+    fraction : float
+        The lethal fraction of the peak lost, in (0, 1) (assumed: none sourced).
 
     Examples
     --------
@@ -259,6 +349,11 @@ def load_facts(path=None):
     Each row names a known fact (:data:`FACT_UNITS`) in its unit, a finite value (low <= value
     <= high where a range is given), a source and how it was read; no (fact, weight,
     temperature, value, source) is repeated and every known fact is present.
+
+    Parameters
+    ----------
+    path : str or Path, optional
+        The facts file; None: the committed one.
 
     Examples
     --------
@@ -323,6 +418,13 @@ class ParamsFish:
     UIA)`` (g feed/day) and ``dampin_T`` (None: the pond's constant 29.7 degC; else the 336 daily
     temperatures the fish was fitted to Dampin under), such as :class:`fishlib.joint_fit.JointFish`.
 
+    Parameters
+    ----------
+    params : Params
+        The fish's parameters.
+    feed : Feed
+        How the intake reads in grams of feed.
+
     Examples
     --------
     >>> fish = ParamsFish(Params.single_fit(), Feed.paper())
@@ -340,7 +442,19 @@ class ParamsFish:
         self.params, self.feed = params, feed
 
     def rate(self, w, f, T, DO, UIA):
-        """dw/dt (g/day) of a fish of ``w`` g (>= 0) fed ``f`` x satiation (:func:`fishlib.model.individual_rate`)."""
+        """dw/dt (g/day) of a fish of ``w`` g (>= 0) fed ``f`` x satiation (:func:`fishlib.model.individual_rate`).
+
+        Parameters
+        ----------
+        w : float or array
+            Weight of a fish, g (>= 0).
+        f : float or array
+            Feeding, fraction of satiation, in [0, 1].
+        T : float or array
+            Water temperature, degC.
+        DO, UIA : float or array
+            Dissolved oxygen and unionized ammonia, mg/L.
+        """
         _reals("w", w, 0.0, what=" of g")
         _reals("f", f, 0.0, 1.0, what=" (a fraction of satiation)")
         return self._rate_unchecked(w, f, T, DO, UIA)
@@ -351,7 +465,17 @@ class ParamsFish:
         return model.individual_rate(w, f, T, DO, UIA, self.params)
 
     def satiation_intake(self, w, T, DO=None, UIA=None):
-        """Satiation intake in g feed a day (:func:`satiation_intake`)."""
+        """Satiation intake in g feed a day (:func:`satiation_intake`).
+
+        Parameters
+        ----------
+        w : float or array
+            Weight of a fish, g (>= 0).
+        T : float or array
+            Water temperature, degC.
+        DO, UIA : float or array, optional
+            Dissolved oxygen and unionized ammonia, mg/L; None: unlimiting water.
+        """
         return satiation_intake(w, T, self.params, self.feed, DO, UIA)
 
 
@@ -382,6 +506,17 @@ def _grow(w0, days, f, T, params, DO=POND_DO, UIA=POND_UIA):
 def fast_loss(params: Params, w0: float = 400.0, days: int = 28, T: float = POND_T) -> float:
     """Fraction of its weight a fish of ``w0`` g loses fasted ``days`` days at ``T`` degC.
 
+    Parameters
+    ----------
+    params : Params
+        The fish's parameters.
+    w0 : float
+        Starting weight, g (> 0).
+    days : int
+        Days (>= 1).
+    T : float
+        Water temperature, degC.
+
     Examples
     --------
     >>> round(fast_loss(Params.single_fit()), 3)  # today's preset: -76 % in four weeks
@@ -394,6 +529,17 @@ def fast_loss(params: Params, w0: float = 400.0, days: int = 28, T: float = POND
 
 def maintenance_ration(w: float, T: float, params: Params, feed: Feed) -> float:
     """The ration (fraction of body weight a day, in feed) at which a fish of ``w`` g neither grows nor shrinks.
+
+    Parameters
+    ----------
+    w : float
+        Weight of the fish, g (> 0).
+    T : float
+        Water temperature, degC.
+    params : Params
+        The fish's parameters.
+    feed : Feed
+        How the intake reads in grams of feed.
 
     Examples
     --------
@@ -421,6 +567,19 @@ def maintenance_ration(w: float, T: float, params: Params, feed: Feed) -> float:
 def gain_ratio(T: float, params: Params, w0: float = 50.0, days: int = 28, T_ref: float = 30.0) -> float:
     """Gain at ``T`` over the gain at ``T_ref`` (same fish, same days, fed to satiation).
 
+    Parameters
+    ----------
+    T : float
+        Water temperature, degC.
+    params : Params
+        The fish's parameters.
+    w0 : float
+        Starting weight, g (> 0).
+    days : int
+        Days (>= 1).
+    T_ref : float
+        The reference temperature, degC.
+
     Examples
     --------
     >>> round(gain_ratio(26.0, Params.single_fit()), 3)  # today's preset loses weight at 26 degC
@@ -436,6 +595,15 @@ def gain_ratio(T: float, params: Params, w0: float = 50.0, days: int = 28, T_ref
 
 def growth_optimum(params: Params, w0: float = 50.0, days: int = 28) -> float:
     """Temperature (degC, to 0.1) at which a fish fed to satiation gains most over ``days`` days.
+
+    Parameters
+    ----------
+    params : Params
+        The fish's parameters.
+    w0 : float
+        Starting weight, g (> 0).
+    days : int
+        Days (>= 1).
 
     Examples
     --------
@@ -454,6 +622,11 @@ def table_ration(w):
 
     The geometric means of data/tilapia_physiology_facts.csv's feeding rations at 5, 50 and
     400 g; held constant outside that range.
+
+    Parameters
+    ----------
+    w : float or array
+        Weight of a fish, g (> 0).
 
     Examples
     --------
@@ -490,6 +663,11 @@ def temperature_ration_factor(T):
     tables are written for warm water) and the same line below 22 degC, down to 0 at
     about 7 degC (tilapia stop feeding in cold water; where exactly is not sourced here).
 
+    Parameters
+    ----------
+    T : float or array
+        Water temperature, degC.
+
     Examples
     --------
     >>> temperature_ration_factor([34.0, 30.0, 26.0, 22.0, 5.0]).round(4).tolist()
@@ -503,6 +681,19 @@ def temperature_ration_factor(T):
 
 def farm_fcr(params: Params, feed: Feed, w0: float = 5.0, days: int = 168, T: float = POND_T) -> dict:
     """FCR of one fish fed the feeding table (capped at satiation) for ``days`` days at ``T`` degC.
+
+    Parameters
+    ----------
+    params : Params
+        The fish's parameters.
+    feed : Feed
+        How the intake reads in grams of feed.
+    w0 : float
+        Starting weight, g (> 0).
+    days : int
+        Days (>= 1).
+    T : float
+        Water temperature, degC.
 
     Examples
     --------
@@ -533,6 +724,19 @@ def variable_water_finals(params: Params, seeds: int = 200, seed: int = 0, w0: f
     The water is :meth:`fishlib.water.WaterModel.pond` (T 29.7 +- 2.06 degC, DO and UIA
     lognormal, lag-1 correlation 0.9), drawn with ``numpy.random.default_rng(seed)``.
 
+    Parameters
+    ----------
+    params : Params
+        The fish's parameters.
+    seeds : int
+        Seasons drawn (>= 1).
+    seed : int
+        Seeds the draws.
+    w0 : float
+        Starting weight, g (> 0).
+    days : int
+        Days (>= 1).
+
     Examples
     --------
     >>> finals = variable_water_finals(Params.single_fit(), seeds=3, days=28)
@@ -562,6 +766,11 @@ def variable_water_finals(params: Params, seeds: int = 200, seed: int = 0, w0: f
 def dampin_rmse(params: Params) -> float:
     """Relative RMSE (%) of one fish fed to satiation in the pond's mean water against Dampin's 12 means.
 
+    Parameters
+    ----------
+    params : Params
+        The fish's parameters.
+
     Examples
     --------
     >>> round(dampin_rmse(Params.single_fit()), 2)  # today's preset, fitted to them
@@ -586,6 +795,16 @@ def physiology_checks(params, feed: Feed | None = None, seeds: int = 200):
 
     Columns: ``check``, ``model``, ``literature`` (value or range, as text), ``floor`` (the
     pass rule), ``source``, ``pass`` (True/False; None where nothing could be sourced).
+
+    Parameters
+    ----------
+    params : Params or fish
+        A parameter set, or an object with ``rate``, ``satiation_intake`` and ``dampin_T`` (see
+        :class:`ParamsFish`).
+    feed : Feed, optional
+        How a Params' intake reads in feed; None: :meth:`Feed.of` ``params``.
+    seeds : int
+        Seasons of variable water drawn (>= 1).
 
     Examples
     --------

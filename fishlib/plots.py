@@ -33,6 +33,13 @@ REFERENCE_STYLE = {"color": "0.4", "ls": (0, (2, 2)), "lw": 1.5}
 def label_panel(ax, column: str) -> None:
     """Label ``ax`` as the panel of trajectory ``column`` (:data:`LABELS`; the ration's y range too).
 
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        The panel drawn on.
+    column : str
+        The trajectory column the panel shows (:data:`LABELS`).
+
     Examples
     --------
     >>> import matplotlib.figure
@@ -54,6 +61,17 @@ def trajectory_line(ax, column: str, trajectory=None, **kw):
     ``trajectory`` is a :attr:`Result.trajectory <fishlib.simulate.Result.trajectory>` (None:
     an empty line, whose data :meth:`~matplotlib.lines.Line2D.set_data` fills later, as the
     explorer does); ``kw`` go to :meth:`~matplotlib.axes.Axes.plot`.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        The panel drawn on.
+    column : str
+        The trajectory column drawn.
+    trajectory : pandas.DataFrame, optional
+        A season's trajectory; None: an empty line to fill later.
+    **kw
+        Keywords of :meth:`matplotlib.axes.Axes.plot`.
 
     Examples
     --------
@@ -78,6 +96,15 @@ def trajectory_line(ax, column: str, trajectory=None, **kw):
 
 def reference_line(ax, trajectory=None, label: str = REFERENCE_LABEL):
     """The measured reference of ``trajectory`` (its ``reference_g``) in :data:`REFERENCE_STYLE`.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        The panel drawn on.
+    trajectory : pandas.DataFrame, optional
+        A :attr:`Result.trajectory <fishlib.simulate.Result.trajectory>`.
+    label : str
+        The legend's label.
 
     Examples
     --------
@@ -201,6 +228,17 @@ def controllers_bars(tables: dict, case: str = "Case 3", n_fish: int = 10, contr
     Bars are hatched as well as coloured, so the sets stay apart in grey print; the legend
     sits above the panels, off the data.
 
+    Parameters
+    ----------
+    tables : dict
+        Label -> table (case, controller, n_fish, rmse_pct, food_g).
+    case : str
+        The case shown.
+    n_fish : int
+        The stock shown.
+    controllers : sequence of str, optional
+        The controllers, in order; None: all in the first table.
+
     Examples
     --------
     >>> import pandas as pd
@@ -305,6 +343,13 @@ def pid_intuition(variants: dict, terms):
     drawn on a symmetric log scale (linear within ±1), with the band the ration is clipped
     to shaded. Both legends sit in the empty bottom-right corner.
 
+    Parameters
+    ----------
+    variants : dict
+        Label -> Result (:func:`fishlib.intuition.p_only_pi_pid`).
+    terms : pandas.DataFrame
+        The PID's terms (:func:`fishlib.intuition.pid_terms`).
+
     Examples
     --------
     >>> from fishlib import case
@@ -351,6 +396,15 @@ def receding_horizon(plans, result, window: int = 12):
     mornings; bottom: the rations fed so far, each morning's plan over the horizon, and the
     first move of each plan (the only one applied, circled). One colour per morning in
     both panels.
+
+    Parameters
+    ----------
+    plans : list
+        The mornings' plans (:func:`fishlib.intuition.receding_horizon`).
+    result : Result
+        The season they belong to.
+    window : int
+        Days shown (>= 1).
 
     Examples
     --------
@@ -410,6 +464,21 @@ def study_boxes(df, metrics=("rmse_pct", "food_g", "fcr"), settings=None, contro
     ``ncols`` settings a row (more settings wrap onto further rows of metric blocks), with
     the style's fonts, so its text stays readable where the book shows it.
 
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        One distribution's rows of a study table.
+    metrics : sequence of str
+        One row of panels per metric.
+    settings : sequence of str, optional
+        The settings (columns), in order; None: all.
+    controllers : sequence of str, optional
+        The controllers, in order; None: all.
+    labels : dict, optional
+        Metric -> axis label.
+    ncols : int
+        Panels a row (>= 1).
+
     Examples
     --------
     >>> import pandas as pd
@@ -460,6 +529,19 @@ def paired_intervals(pdiff, metric: str, settings=None, label: str | None = None
 
     One panel per setting, at most ``ncols`` a row; a dot and a bar per controller, a vertical
     line at zero. ``label`` is the x label: any text (default: ``metric``). The figure is the style's width at the style's dpi and fonts.
+
+    Parameters
+    ----------
+    pdiff : pandas.DataFrame
+        Paired differences (:func:`fishlib.robustness.paired_differences`).
+    metric : str
+        The metric shown.
+    settings : sequence of str, optional
+        The settings (panels), in order; None: all.
+    label : str, optional
+        The x label; None: ``metric``.
+    ncols : int
+        Panels a row (>= 1).
 
     Examples
     --------
