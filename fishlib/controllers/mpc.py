@@ -356,19 +356,21 @@ def _compiled_solver(solver, solver_name: str, options: dict, key):
         raise ValueError("MPC1(compiled=True) needs a C compiler (cc or gcc) on the PATH")
     cache = Path(os.environ.get("FISHLIB_CACHE", Path.home() / ".cache" / "fishlib"))
     cache.mkdir(parents=True, exist_ok=True)
-    tag = hashlib.sha256(f"{ca.__version__}|{key!r}".encode()).hexdigest()[:20]
-    lib = cache / f"mpc1_{tag}.so"
-    if not lib.is_file():
-        with tempfile.TemporaryDirectory(dir=cache) as tmp:
-            cwd = os.getcwd()
-            try:
-                os.chdir(tmp)
-                solver.generate_dependencies(f"mpc1_{tag}.c")
-            finally:
-                os.chdir(cwd)
-            src, out = Path(tmp) / f"mpc1_{tag}.c", Path(tmp) / "lib.so"
-            subprocess.run([cc, "-fPIC", "-shared", "-O1", str(src), "-o", str(out), "-lm"], check=True,
-                           capture_output=True)
+    flags = ["-fPIC", "-shared", "-O1"]
+    with tempfile.TemporaryDirectory(dir=cache) as tmp:
+        cwd = os.getcwd()
+        try:
+            os.chdir(tmp)
+            solver.generate_dependencies("mpc1.c")
+        finally:
+            os.chdir(cwd)
+        src = Path(tmp) / "mpc1.c"
+        # keyed by the C source itself: a changed model or cost never loads a stale library
+        tag = hashlib.sha256(f"{ca.__version__}|{key!r}|{flags}|".encode() + src.read_bytes()).hexdigest()[:20]
+        lib = cache / f"mpc1_{tag}.so"
+        if not lib.is_file():
+            out = Path(tmp) / "lib.so"
+            subprocess.run([cc, *flags, str(src), "-o", str(out), "-lm"], check=True, capture_output=True)
             os.replace(out, lib)   # atomic: concurrent builders never see a half-written library
     opts = {k: v for k, v in options.items() if k != "expand"}   # the NLP is external now
     return ca.nlpsol("mpc", solver_name, str(lib), opts)
