@@ -75,6 +75,13 @@ def unionized_fraction(T, pH):
 
     ``pKa = 0.09018 + 2729.92 / (T + 273.15)``, ``fraction = 1 / (1 + 10**(pKa - pH))``, T in degC.
 
+    Parameters
+    ----------
+    T : float or array
+        Temperature, degC.
+    pH : float or array
+        The water's pH.
+
     Examples
     --------
     >>> round(float(unionized_fraction(29.7, 8.3)), 4)
@@ -93,6 +100,15 @@ def unionized_fraction(T, pH):
 def unionized_ammonia(total_ammonia, T, pH):
     """Unionized ammonia (mg/L) from total ammonia (mg/L), temperature (degC) and pH.
 
+    Parameters
+    ----------
+    total_ammonia : float or array
+        Total ammonia, mg/L.
+    T : float or array
+        Temperature, degC.
+    pH : float or array
+        The water's pH.
+
     Examples
     --------
     >>> round(float(unionized_ammonia(0.83, 29.7, 8.3)), 3)  # the pond's means
@@ -107,6 +123,17 @@ def unionized_ammonia(total_ammonia, T, pH):
 @dataclass(frozen=True)
 class PondWater:
     """The constant water of the fit: the pond's measured means.
+
+    Parameters
+    ----------
+    T : float
+        Temperature, degC.
+    DO : float
+        Dissolved oxygen, mg/L.
+    total_ammonia : float
+        Total ammonia, mg/L.
+    pH : float
+        The water's pH.
 
     Examples
     --------
@@ -138,6 +165,11 @@ class PondWater:
 def pond_water(path=None) -> PondWater:
     """The pond's measured mean water (data/tilapia_pond_conditions_dampin2012.csv).
 
+    Parameters
+    ----------
+    path : str or Path, optional
+        The file; None: the committed one under data/.
+
     Examples
     --------
     >>> pond_water()
@@ -151,6 +183,15 @@ def pond_water(path=None) -> PondWater:
 @dataclass(frozen=True)
 class GrowthData:
     """Measured means and SDs; ``days[0]`` is the start (its mean is the initial weight).
+
+    Parameters
+    ----------
+    days : ndarray
+        Measurement days; ``days[0]`` is the start.
+    mean : ndarray
+        Measured mean weights, g.
+    sd : ndarray
+        Their standard deviations, g.
 
     Examples
     --------
@@ -186,6 +227,11 @@ class GrowthData:
     def upto(self, last_day: int) -> "GrowthData":
         """The measurements up to day ``last_day`` (a finite number; at least 3 must remain).
 
+        Parameters
+        ----------
+        last_day : float
+            The last day kept (at least 3 measurements must remain).
+
         Examples
         --------
         >>> growth_data().upto(84).mean.tolist()
@@ -200,6 +246,11 @@ class GrowthData:
 
 def growth_data(path=None) -> GrowthData:
     """The 13 measured 4-weekly means of Dampin et al. (2012).
+
+    Parameters
+    ----------
+    path : str or Path, optional
+        The file; None: the committed one under data/.
 
     Examples
     --------
@@ -224,6 +275,19 @@ class GrowthFit:
 
     ``predict`` and ``jacobian`` are CasADi functions of the parameter values (natural
     units); ``fit`` solves with IPOPT (exact Hessian), silenced.
+
+    Parameters
+    ----------
+    names : sequence of str
+        The estimated parameters (fields of :class:`fishlib.Params`).
+    data : GrowthData, optional
+        The measurements; None: :func:`growth_data`.
+    water : PondWater, optional
+        The constant water; None: :func:`pond_water`.
+    base : Params, optional
+        Values of the parameters not estimated; None: ``Params.for_cases()``.
+    f : float
+        The feeding, fraction of satiation, in (0, 1].
 
     Examples
     --------
@@ -319,19 +383,45 @@ class GrowthFit:
         return self._vector("y", y, len(self.y), f"weights in g on the measurement days {self.data.days[1:].tolist()}")
 
     def predict(self, theta) -> np.ndarray:
-        """Model weights (g) at the measurement days after the start; ``theta`` is checked."""
+        """Model weights (g) at the measurement days after the start; ``theta`` is checked.
+
+        Parameters
+        ----------
+        theta : array_like
+            Values of ``fit.names``, natural units (> 0).
+        """
         return np.asarray(self.predict_fn(self._theta(theta))).ravel()
 
     def season(self, theta) -> np.ndarray:
-        """Model weight (g) on days 0..last measurement day."""
+        """Model weight (g) on days 0..last measurement day.
+
+        Parameters
+        ----------
+        theta : array_like
+            Values of ``fit.names``, natural units (> 0).
+        """
         return np.asarray(self.season_fn(self._theta(theta))).ravel()
 
     def residuals(self, theta, y=None) -> np.ndarray:
-        """Weighted residuals (w_model - w_measured) / SD."""
+        """Weighted residuals (w_model - w_measured) / SD.
+
+        Parameters
+        ----------
+        theta : array_like
+            Values of ``fit.names``, natural units (> 0).
+        y : array_like, optional
+            Weights to fit, one per measurement day after the start; None: the measured means.
+        """
         return (self.predict(theta) - self._y(y)) / self.sd
 
     def jacobian(self, theta) -> np.ndarray:
-        """d residual / d theta (natural units), exact (CasADi)."""
+        """d residual / d theta (natural units), exact (CasADi).
+
+        Parameters
+        ----------
+        theta : array_like
+            Values of ``fit.names``, natural units (> 0).
+        """
         return np.asarray(self.jacobian_fn(self._theta(theta))) / self.sd[:, None]
 
     def fit(self, y=None, x0=None, fixed: dict | None = None) -> dict:
@@ -340,6 +430,15 @@ class GrowthFit:
         ``y`` (default the measured means) must be one finite weight per measurement day
         after the start, ``x0`` (natural units) and the ``fixed`` values positive: anything
         else raises ValueError before IPOPT sees it.
+
+        Parameters
+        ----------
+        y : array_like, optional
+            Weights to fit, one per measurement day after the start; None: the measured means.
+        x0 : array_like, optional
+            Starting values (natural units, > 0); None: the base parameters'.
+        fixed : dict, optional
+            Name -> value pinning some of ``names`` (profiles; > 0).
         """
         y = self._y(y)
         x0 = np.ones(len(self.names)) if x0 is None else self._theta(x0, "x0") / self.scale
@@ -371,6 +470,13 @@ def fit_scipy(fit: GrowthFit, x0=None) -> np.ndarray:
 
     An independent check of :meth:`GrowthFit.fit`: numpy RK4 (:func:`fishlib.model.step_individual`)
     instead of the CasADi graph, a trust-region least-squares solver instead of IPOPT.
+
+    Parameters
+    ----------
+    fit : GrowthFit
+        The fit (its data, water, base parameters and estimated names).
+    x0 : array_like, optional
+        Starting values (natural units, > 0); None: the base parameters'.
 
     Examples
     --------
@@ -406,6 +512,13 @@ def fit_scipy(fit: GrowthFit, x0=None) -> np.ndarray:
 def gauss_newton(fit: GrowthFit, theta) -> dict:
     """Gauss-Newton covariance at ``theta``: scaled by s**2 = RSS/(N-p), and with SDs absolute.
 
+    Parameters
+    ----------
+    fit : GrowthFit
+        The fit (its data, water, base parameters and estimated names).
+    theta : array_like
+        Values of ``fit.names``, natural units (> 0).
+
     Examples
     --------
     At the estimate of the first three months (h = 0.7585, k_min = 0.0574, from ``fit.fit()``):
@@ -431,6 +544,15 @@ def sensitivity(fit: GrowthFit, theta, names=CANDIDATES) -> pd.DataFrame:
 
     Evaluated at ``theta`` (the estimate of ``fit.names``), the other parameters at
     ``fit.base``. Columns are parameters, rows measurement days.
+
+    Parameters
+    ----------
+    fit : GrowthFit
+        The fit (its data, water, base parameters and estimated names).
+    theta : array_like
+        Values of ``fit.names``, natural units (> 0).
+    names : sequence of str
+        Parameters whose sensitivities are computed.
 
     Examples
     --------
@@ -458,6 +580,13 @@ def identifiability(S: pd.DataFrame, subsets: dict) -> pd.DataFrame:
 
     ``subsets`` maps a label to a tuple of column names of ``S``. The correlation is that of
     the Gauss-Newton covariance (S^T S)^-1 (inf when S is rank deficient).
+
+    Parameters
+    ----------
+    S : pandas.DataFrame
+        Scaled sensitivities (:func:`sensitivity`).
+    subsets : dict
+        Label -> tuple of column names of ``S``.
 
     Examples
     --------
@@ -504,6 +633,13 @@ def identifiability(S: pd.DataFrame, subsets: dict) -> pd.DataFrame:
 def correlation(cov: np.ndarray, names) -> pd.DataFrame:
     """The correlation matrix of the covariance ``cov``, rows and columns labelled by ``names``.
 
+    Parameters
+    ----------
+    cov : ndarray
+        A covariance matrix.
+    names : sequence of str
+        The labels of its rows and columns.
+
     Examples
     --------
     >>> correlation(np.array([[4.0, 1.0], [1.0, 1.0]]), ["h", "k_min"])
@@ -528,6 +664,23 @@ def profile(fit: GrowthFit, theta, s2: float, name: str, span: float = 4.0, poin
 
     The grid spans ``span`` Gauss-Newton standard errors either side of the estimate.
     Returns value and delta = (RSS - RSS_min) / s2, to compare with chi2(1) = 3.84.
+
+    Parameters
+    ----------
+    fit : GrowthFit
+        The fit (its data, water, base parameters and estimated names).
+    theta : array_like
+        Values of ``fit.names``, natural units (> 0).
+    s2 : float
+        Residual variance scale s**2 = RSS/(N - p) (> 0).
+    name : str
+        The profiled parameter (one of ``fit.names``).
+    span : float
+        Grid half-width in Gauss-Newton standard errors (> 0).
+    points : int
+        Grid size (>= 3).
+    se : float, optional
+        The standard error used for the span; None: Gauss-Newton's.
 
     Examples
     --------
@@ -568,6 +721,13 @@ def profile_interval(prof: pd.DataFrame, threshold: float = CHI2_1_95) -> tuple[
     ``prof`` is a :func:`profile` table (``value`` increasing, ``delta`` finite), ``threshold``
     a number > 0. A side where the profile stays below ``threshold`` gives NaN (an open interval).
 
+    Parameters
+    ----------
+    prof : pandas.DataFrame
+        A :func:`profile` table.
+    threshold : float
+        The level crossed (> 0; chi2(1) at 95 %).
+
     Examples
     --------
     >>> prof = pd.DataFrame({"value": [1.0, 2.0, 3.0, 4.0], "delta": [8.0, 0.0, 2.0, 6.0]})
@@ -602,6 +762,21 @@ def bootstrap(fit: GrowthFit, theta, s2: float, refits: int = BOOTSTRAP_REFITS, 
 
     Returns the (refits, p) estimates; a failed refit is recorded as a row of NaN.
 
+    Parameters
+    ----------
+    fit : GrowthFit
+        The fit (its data, water, base parameters and estimated names).
+    theta : array_like
+        Values of ``fit.names``, natural units (> 0).
+    s2 : float
+        Residual variance scale s**2 = RSS/(N - p) (> 0).
+    refits : int
+        Bootstrap refits (>= 1).
+    seed : int
+        Seeds the bootstrap.
+    progress : bool
+        Show progress bars.
+
     Examples
     --------
     >>> fit = GrowthFit(data=growth_data().upto(84))
@@ -631,6 +806,21 @@ def bootstrap(fit: GrowthFit, theta, s2: float, refits: int = BOOTSTRAP_REFITS, 
 @dataclass
 class Calibration:
     """Everything the calibration computes: estimates, intervals, covariance, hold-out.
+
+    Parameters
+    ----------
+    fit : GrowthFit
+        The fit.
+    theta : ndarray
+        The estimate.
+    gn : dict
+        The Gauss-Newton covariance (:func:`gauss_newton`).
+    boot : ndarray
+        Bootstrap estimates, (refits, p) (:func:`bootstrap`).
+    profiles : dict
+        Name -> profile table (:func:`profile`).
+    holdout : dict
+        The hold-out test (:func:`holdout`).
 
     Examples
     --------
@@ -704,6 +894,15 @@ def holdout(names=ESTIMATED, last_fit_day: int = 224, data: GrowthData | None = 
     Returns the estimate, and the RMSE % (relative, as fishlib.metrics) and weighted RMS
     (residual / SD) in sample and out of sample, with the full-fit's in-sample values.
 
+    Parameters
+    ----------
+    names : sequence of str
+        The estimated parameters (fields of :class:`fishlib.Params`).
+    last_fit_day : int
+        The last day fitted; later days are predicted.
+    data : GrowthData, optional
+        The measurements; None: :func:`growth_data`.
+
     Examples
     --------
     Fit days 28 and 56, predict days 84 and 112:
@@ -736,6 +935,23 @@ def calibrate(names=ESTIMATED, refits: int = BOOTSTRAP_REFITS, seed: int = BOOTS
     ``fit`` reuses an already built :class:`GrowthFit` of ``names`` (building one costs more
     than solving it); ``profile_points`` is the grid size of each profile. The stored file
     (``make calibrate``) uses the defaults.
+
+    Parameters
+    ----------
+    names : sequence of str
+        The estimated parameters (fields of :class:`fishlib.Params`).
+    refits : int
+        Bootstrap refits (>= 1).
+    seed : int
+        Seeds the bootstrap.
+    progress : bool
+        Show progress bars.
+    profiles : bool
+        Compute the profile likelihoods.
+    fit : GrowthFit, optional
+        An already built fit of ``names``; None: built here.
+    profile_points : int
+        Grid size of each profile (>= 3).
 
     Examples
     --------
@@ -778,6 +994,13 @@ def to_frame(cal: Calibration, seed: int = BOOTSTRAP_SEED) -> pd.DataFrame:
     Columns: the :meth:`Calibration.intervals` table, the covariance column ``cov_<name>``
     of each estimated parameter, and the fit's s2, RSS, bootstrap seed and hold-out errors.
 
+    Parameters
+    ----------
+    cal : Calibration
+        A calibration (:func:`calibrate`).
+    seed : int
+        The bootstrap's seed, stored with the table.
+
     Examples
     --------
     A calibration put together by hand (the estimate and refits of :class:`Calibration`'s
@@ -819,6 +1042,13 @@ def save_calibration(table: pd.DataFrame, path=None):
     (:func:`fishlib.atomic.write_atomic`): a reader, or a writer killed mid-write, sees the
     old whole file or the new one. A file already at ``path`` is replaced. Returns the path.
 
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        A :func:`to_frame` table.
+    path : str or Path, optional
+        Where to write; None: data/calibrated_parameters.csv.
+
     Examples
     --------
     >>> import tempfile
@@ -846,7 +1076,19 @@ def save_calibration(table: pd.DataFrame, path=None):
 
 def write_calibration(path=None, refits: int = BOOTSTRAP_REFITS, seed: int = BOOTSTRAP_SEED,
                       progress: bool = True) -> pd.DataFrame:
-    """Run :func:`calibrate` and write its table (``make calibrate``, :func:`save_calibration`); returns it."""
+    """Run :func:`calibrate` and write its table (``make calibrate``, :func:`save_calibration`); returns it.
+
+    Parameters
+    ----------
+    path : str or Path, optional
+        Where to write; None: data/calibrated_parameters.csv.
+    refits : int
+        Bootstrap refits (>= 1).
+    seed : int
+        Seeds the bootstrap.
+    progress : bool
+        Show progress bars.
+    """
     df = to_frame(calibrate(refits=refits, seed=seed, progress=progress), seed)
     save_calibration(df, path)
     return df

@@ -104,6 +104,25 @@ INTAKE_T = 29.7
 class Group:
     """One treatment the joint fit simulates: its dataset, water, ration and measurements.
 
+    Parameters
+    ----------
+    dataset : str
+        The source's key.
+    label : str
+        The treatment's label.
+    T : float
+        Water temperature, degC.
+    water : float
+        The water factor v(UIA) sigma(DO), in (0, 1].
+    ration : float, optional
+        Daily ration, fraction of body weight (None: satiation).
+    w0 : float
+        Starting weight, g.
+    days : ndarray
+        Measurement days.
+    weights : ndarray
+        Measured mean weights, g.
+
     Examples
     --------
     >>> g = groups()[0]
@@ -179,6 +198,11 @@ def groups(trials_path=None) -> list[Group]:
     The trials' oxygen (5.7-6.7 mg/L where stated) is above DO_crit and their ammonia is not
     stated, so their water factor is 1; Dampin's is v(0.113 mg/L) = 0.961.
 
+    Parameters
+    ----------
+    trials_path : str or Path, optional
+        The trials file; None: the committed one.
+
     Examples
     --------
     >>> [(g.dataset, g.label) for g in groups()][:3]
@@ -230,6 +254,11 @@ SEASON_PERIOD = 336.0
 def pond_season(path=None) -> tuple[float, float]:
     """Mean (degC) and amplitude (sqrt(2) SD) of the pond's seasonal temperature cycle.
 
+    Parameters
+    ----------
+    path : str or Path, optional
+        The pond's conditions file; None: the committed one.
+
     Examples
     --------
     >>> mean, amp = pond_season()
@@ -248,6 +277,15 @@ def season_T(day, t_warm, ops=None):
     ``mean + amplitude cos(2 pi (day + 0.5 - t_warm) / SEASON_PERIOD)`` (:func:`pond_season`): the
     warmest water on culture day ``t_warm``, each day's value at its midpoint. ``ops`` None:
     numpy; :data:`fishlib.model.CASADI` for a symbolic ``t_warm``.
+
+    Parameters
+    ----------
+    day : float or array
+        Culture day, 0-based.
+    t_warm : float or CasADi symbol
+        Culture day of the warmest water.
+    ops : namespace, optional
+        None: numpy; :data:`fishlib.model.CASADI` for a symbolic ``t_warm``.
 
     Examples
     --------
@@ -299,6 +337,19 @@ def _interp_matrix(days: np.ndarray, n_days: int) -> np.ndarray:
 def simulate_group(g: Group, values: dict, level: float, form: str = "paper", f: float = 1.0) -> np.ndarray:
     """Numpy trajectory of one group (days 0..ceil(last day)), RK4 with model.SUBSTEPS a day.
 
+    Parameters
+    ----------
+    g : Group
+        The treatment.
+    values : dict
+        The form's shared parameters, by name.
+    level : float
+        The site's growth level (> 0).
+    form : str
+        ``"paper"`` (Eq. 1) or ``"fasting"`` (catabolism falling with the ration).
+    f : float
+        Feeding, fraction of satiation, in [0, 1].
+
     Examples
     --------
     >>> g = groups()[0]
@@ -330,6 +381,15 @@ class JointFish:
     satiation, ``satiation_intake(w, T, DO, UIA)`` in g feed a day, ``dampin_T`` the daily
     temperatures of Dampin's water in that form (None: constant 29.7 degC).
 
+    Parameters
+    ----------
+    values : dict
+        The form's shared parameters, by name.
+    level : float
+        The growth level of the site it stands for.
+    form : str
+        ``"paper"`` (Eq. 1) or ``"fasting"`` (catabolism falling with the ration).
+
     Examples
     --------
     >>> v = {"h_feed": 0.15, "m": 0.67, "n": 0.9, "k_min": 0.003, "T_min": 16.0, "T_opt": 31.0}
@@ -354,7 +414,19 @@ class JointFish:
         return water
 
     def rate(self, w, f, T, DO, UIA):
-        """dw/dt, g/day, of a fish of ``w`` g (>= 0) fed ``f`` (in [0, 1]) x satiation (numpy; arrays broadcast)."""
+        """dw/dt, g/day, of a fish of ``w`` g (>= 0) fed ``f`` (in [0, 1]) x satiation (numpy; arrays broadcast).
+
+        Parameters
+        ----------
+        w : float or array
+            Weight of a fish, g.
+        f : float or array
+            Feeding, fraction of satiation, in [0, 1].
+        T : float or array
+            Water temperature, degC.
+        DO, UIA : float or array
+            Dissolved oxygen and unionized ammonia, mg/L.
+        """
         _check_array("w", w, 0.0)
         if (_check_array("f", f, 0.0) > 1.0).any():
             raise ValueError(f"f must be a fraction of satiation in [0, 1], got {f!r}")
@@ -366,7 +438,17 @@ class JointFish:
                         0.0)
 
     def satiation_intake(self, w, T, DO=None, UIA=None):
-        """Satiation intake in g feed a day of a fish of ``w`` g (> 0)."""
+        """Satiation intake in g feed a day of a fish of ``w`` g (> 0).
+
+        Parameters
+        ----------
+        w : float or array
+            Weight of a fish, g.
+        T : float or array
+            Water temperature, degC.
+        DO, UIA : float or array, optional
+            Dissolved oxygen and unionized ammonia, mg/L; None: unlimiting water.
+        """
         w = _check_array("w", w, 0.0)
         if (w <= 0.0).any():
             raise ValueError(f"w must be > 0 g, got {w!r}")
@@ -381,6 +463,17 @@ class JointFit:
     ``form`` is "paper" (Eq. 1) or "fasting" (catabolism falling with the ration). ``facts``
     adds the literature residuals (intake, T_opt prior, the fast). ``names`` are the free
     parameters: the shared ones of ``form`` and ``level_<dataset>`` of each fitted dataset.
+
+    Parameters
+    ----------
+    datasets : sequence of str
+        The datasets fitted.
+    form : str
+        ``"paper"`` (Eq. 1) or ``"fasting"`` (catabolism falling with the ration).
+    facts : bool
+        Add the literature residuals.
+    trials_path : str or Path, optional
+        The trials file; None: the committed one.
 
     Examples
     --------
@@ -489,15 +582,33 @@ class JointFit:
         return arr.astype(float)
 
     def residuals(self, theta) -> np.ndarray:
-        """The weighted residuals (data, then facts), see :attr:`rows`."""
+        """The weighted residuals (data, then facts), see :attr:`rows`.
+
+        Parameters
+        ----------
+        theta : array_like
+            Values of ``fit.names``, natural units.
+        """
         return np.asarray(self.residual_fn(self._check_theta(theta))).ravel()
 
     def jacobian(self, theta) -> np.ndarray:
-        """d residuals / d theta (natural units), exact (CasADi)."""
+        """d residuals / d theta (natural units), exact (CasADi).
+
+        Parameters
+        ----------
+        theta : array_like
+            Values of ``fit.names``, natural units.
+        """
         return np.asarray(self.jacobian_fn(self._check_theta(theta)))
 
     def predict(self, theta) -> np.ndarray:
-        """Model weights (g) at every measured point, in the order of :attr:`rows`' data rows."""
+        """Model weights (g) at every measured point, in the order of :attr:`rows`' data rows.
+
+        Parameters
+        ----------
+        theta : array_like
+            Values of ``fit.names``, natural units.
+        """
         return np.asarray(self.predict_fn(self._check_theta(theta))).ravel()
 
     @property
@@ -506,7 +617,15 @@ class JointFit:
         return pd.DataFrame(self._rows, columns=["kind", "dataset", "treatment", "day"])
 
     def fit(self, x0=None, fixed: dict | None = None) -> dict:
-        """IPOPT estimate from ``x0`` (natural units; default :meth:`start`); ``fixed`` pins parameters."""
+        """IPOPT estimate from ``x0`` (natural units; default :meth:`start`); ``fixed`` pins parameters.
+
+        Parameters
+        ----------
+        x0 : array_like, optional
+            Starting values (natural units); None: :meth:`start`.
+        fixed : dict, optional
+            Name -> value pinning parameters.
+        """
         x0 = self.start() if x0 is None else self._check_theta(x0, "x0")
         fixed = check_keys("fixed", fixed, self.names)
         for n, val in fixed.items():
@@ -523,12 +642,25 @@ class JointFit:
                 "success": bool(stats["success"]), "status": stats["return_status"]}
 
     def values(self, theta) -> dict:
-        """``theta`` as a dict by name."""
+        """``theta`` as a dict by name.
+
+        Parameters
+        ----------
+        theta : array_like
+            Values of ``fit.names``, natural units.
+        """
         return dict(zip(self.names, (float(t) for t in self._check_theta(theta))))
 
 
 def relative_rmse(fit: JointFit, theta) -> dict:
     """Relative RMSE (%) of each fitted dataset at ``theta``: sqrt(mean((model - measured) / measured)**2).
+
+    Parameters
+    ----------
+    fit : JointFit
+        The joint fit.
+    theta : array_like
+        Values of ``fit.names``, natural units.
 
     Examples
     --------
@@ -548,6 +680,13 @@ def gauss_newton(fit: JointFit, theta) -> dict:
     """Gauss-Newton covariance at ``theta``: with the residual scales as absolute SDs, and s**2-scaled.
 
     Parameters at a bound are left out (their rows of the covariance are NaN).
+
+    Parameters
+    ----------
+    fit : JointFit
+        The joint fit.
+    theta : array_like
+        Values of ``fit.names``, natural units.
 
     Examples
     --------
@@ -577,6 +716,15 @@ def fit_scipy(fit: JointFit, x0, max_nfev: int = 400) -> np.ndarray:
 
     An independent check of :meth:`JointFit.fit`: the residuals are rebuilt from
     :func:`simulate_group` (numpy RK4), the solver is SciPy's trust region from ``x0``.
+
+    Parameters
+    ----------
+    fit : JointFit
+        The joint fit.
+    x0 : array_like
+        Starting values (natural units).
+    max_nfev : int
+        Largest number of residual evaluations (>= 1).
 
     Examples
     --------
@@ -623,6 +771,17 @@ def _scipy_residuals(fit: JointFit, theta) -> np.ndarray:
 def predict_dataset(dataset: str, values: dict, level: float, form: str = "paper") -> pd.DataFrame:
     """Predicted and measured weights of one dataset's points, with the relative error.
 
+    Parameters
+    ----------
+    dataset : str
+        The dataset predicted.
+    values : dict
+        The form's shared parameters, by name.
+    level : float
+        The site's growth level (> 0).
+    form : str
+        ``"paper"`` (Eq. 1) or ``"fasting"`` (catabolism falling with the ration).
+
     Examples
     --------
     >>> v = {"h_feed": 0.15, "m": 0.67, "n": 0.9, "k_min": 0.003, "T_min": 16.0, "T_opt": 31.0}
@@ -650,6 +809,13 @@ def leave_one_out(form: str = "paper", fits: dict | None = None) -> pd.DataFrame
     datasets' levels (a site never seen), ``rmse_level_refit_pct`` with only its own level
     fitted to it (does the physiology - temperature response, size scaling, ration
     response - carry over?). ``fits`` may pass prebuilt {dataset: JointFit without it}.
+
+    Parameters
+    ----------
+    form : str
+        ``"paper"`` (Eq. 1) or ``"fasting"`` (catabolism falling with the ration).
+    fits : dict, optional
+        Left-out dataset -> an already built JointFit without it; None: built here.
 
     Examples
     --------
@@ -696,6 +862,13 @@ def dataset_predictions(loo: pd.DataFrame, path=None) -> pd.DataFrame:
     ``rmse_level_refit_pct``). Columns: those of :func:`predict_dataset` and ``fit``
     ("joint fit" or "left out").
 
+    Parameters
+    ----------
+    loo : pandas.DataFrame
+        :func:`leave_one_out`'s table for the stored form.
+    path : str or Path, optional
+        The stored fit's file; None: data/joint_parameters.csv.
+
     Examples
     --------
     >>> loo = leave_one_out("paper")  # doctest: +SKIP
@@ -728,6 +901,13 @@ def joint_table(form: str = "paper", fit: JointFit | None = None) -> pd.DataFram
     Columns: ``parameter``, ``form``, ``estimate``, ``se_gn`` (s**2-scaled; NaN at a bound),
     ``gn_lo``, ``gn_hi`` (95 %), ``lower_bound``, ``upper_bound``, ``at_bound``, ``s2``,
     ``rss``, and ``rmse_<dataset>_pct``, the fit's relative RMSE of each dataset.
+
+    Parameters
+    ----------
+    form : str
+        ``"paper"`` (Eq. 1) or ``"fasting"`` (catabolism falling with the ration).
+    fit : JointFit, optional
+        An already built fit of ``form``; None: built here.
 
     Examples
     --------
@@ -765,6 +945,13 @@ def write_joint(path=None, form: str = "paper") -> pd.DataFrame:
 
     Written through :func:`fishlib.atomic.write_atomic`, like every file fishlib writes.
 
+    Parameters
+    ----------
+    path : str or Path, optional
+        Where to write; None: data/joint_parameters.csv.
+    form : str
+        ``"paper"`` (Eq. 1) or ``"fasting"`` (catabolism falling with the ration).
+
     Examples
     --------
     The four-dataset fit takes about 20 s; the stored file is what it wrote:
@@ -791,6 +978,17 @@ def joint_params(dataset: str = "dampin2012", path=None, growth: str = "per_capi
     water limits keep the paper's values; ``mortality_term="deaths"`` and ``growth="per_capita"``.
     Only the "paper" form maps onto Params.
 
+    Parameters
+    ----------
+    dataset : str
+        Whose growth level (a dataset of the fit; default Dampin's pond).
+    path : str or Path, optional
+        The stored fit's file; None: data/joint_parameters.csv.
+    growth : str
+        The reading: ``"per_capita"`` (the fit's) or ``"printed"``.
+    **overrides
+        Fields to change afterwards.
+
     Examples
     --------
     >>> p = joint_params()
@@ -802,6 +1000,13 @@ def joint_params(dataset: str = "dampin2012", path=None, growth: str = "per_capi
 
 def joint_feed(dataset: str = "dampin2012", path=None) -> Feed:
     """How :func:`joint_params`' intake reads in grams of feed: Feed(CONVERSION, level of ``dataset``).
+
+    Parameters
+    ----------
+    dataset : str
+        Whose growth level (a dataset of the fit; default Dampin's pond).
+    path : str or Path, optional
+        The stored fit's file; None: data/joint_parameters.csv.
 
     Examples
     --------
@@ -816,6 +1021,13 @@ def joint_feed(dataset: str = "dampin2012", path=None) -> Feed:
 
 def joint_fish(dataset: str = "dampin2012", path=None) -> JointFish:
     """The stored joint fit, any form, as a :class:`JointFish` at the growth level of ``dataset``.
+
+    Parameters
+    ----------
+    dataset : str
+        Whose growth level (a dataset of the fit; default Dampin's pond).
+    path : str or Path, optional
+        The stored fit's file; None: data/joint_parameters.csv.
 
     Examples
     --------
