@@ -16,6 +16,7 @@ from . import metrics, model
 from .calibration import first_reduced_feeding_day
 from .checks import check_bool, check_each, check_instance, check_int, check_real
 from .controllers import PID, BangBang
+from .data import STOCKING_WEIGHT_G
 from .params import Params
 from .scenarios import CASE_WATER, WaterProfile, case, sensitivity_inputs
 from .simulate import simulate
@@ -33,6 +34,11 @@ def _probe(label: str, reading: str, number: int = 1, n_fish: int = 10, params: 
 
 def sigma_as_printed(DO):
     """sigma(DO) with the paper's table values taken literally (DO_crit = 0.3, DO_min = 1).
+
+    Parameters
+    ----------
+    DO : float or array
+        Dissolved oxygen, mg/L.
 
     Examples
     --------
@@ -111,6 +117,11 @@ def death_rules(n_fish=(10, 25)) -> pd.DataFrame:
     for ``accumulate``, which is paired with :data:`ACCUMULATE_SPIKE_K1` (15.2 %/day), the
     middle of the window in which it kills the paper's 1 of 10 and 4 of 25 on the spike day.
 
+    Parameters
+    ----------
+    n_fish : sequence of int
+        The stocks.
+
     Examples
     --------
     >>> death_rules(n_fish=(10,))
@@ -146,34 +157,51 @@ def death_rules(n_fish=(10, 25)) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def rho_for_maximum_case(target_g: float = 7922.9, n_fish: int = 10) -> float:
-    """The photoperiod factor rho that would give the paper's Table 1 maximum case (bisection).
+def rho_for_maximum_case(target_g: float = 7922.9, n_fish: int = 10, xtol: float = 1e-9) -> float:
+    """The photoperiod factor rho that would give the paper's Table 1 maximum case (Brent's method).
+
+    The one ρ solver of the book (:func:`fishlib.evidence.rho_for_table1_maximum` calls it with
+    the target read from data/paper_tables.csv).
+
+    Parameters
+    ----------
+    target_g : float
+        Total weight (g) the maximum case should end at; the paper's Table 1 prints 7922.9 g.
+    n_fish : int
+        Fish stocked (the paper's 10).
+    xtol : float
+        Absolute tolerance on rho, in (0, 1].
+
+    Returns
+    -------
+    float
+        The rho in [0.05, 1] at which the maximum case ends at ``target_g``.
 
     Examples
     --------
-    The bisection runs only for a target that rho in [0.05, 1] can reach (the default
-    target, 7922.9 g, gives rho = 0.628; 60 halvings take a few seconds):
+    The root is searched only for a target that rho in [0.05, 1] can reach (the default
+    target, 7922.9 g, gives rho = 0.628):
 
     >>> rho_for_maximum_case(target_g=1.0)
     Traceback (most recent call last):
     ...
     ValueError: target_g must be between 114.1 and 26379.4 g
     """
+    from scipy.optimize import brentq
+
     target_g = check_real("target_g", target_g, 0.0, lo_open=True)
     n_fish = check_int("n_fish", n_fish, 1)
+    xtol = check_real("xtol", xtol, 0.0, 1.0, lo_open=True)
     u = sensitivity_inputs()["Maximum case"]
 
-    def final(rho):
-        w, alive = model.simulate_open_loop(6.24, **u, n_fish=n_fish, params=Params(rho=rho))
-        return w[-1] * alive[-1]
+    def gap(rho):
+        w, alive = model.simulate_open_loop(STOCKING_WEIGHT_G, **u, n_fish=n_fish, params=Params(rho=rho))
+        return w[-1] * alive[-1] - target_g
 
     lo, hi = 0.05, 1.0
-    if not (final(lo) < target_g < final(hi)):
-        raise ValueError(f"target_g must be between {final(lo):.1f} and {final(hi):.1f} g")
-    for _ in range(60):
-        mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if final(mid) < target_g else (lo, mid)
-    return 0.5 * (lo + hi)
+    if not (gap(lo) < 0 < gap(hi)):
+        raise ValueError(f"target_g must be between {gap(lo) + target_g:.1f} and {gap(hi) + target_g:.1f} g")
+    return float(brentq(gap, lo, hi, xtol=xtol))
 
 
 def metric_readings() -> pd.DataFrame:
@@ -206,6 +234,11 @@ def energy_units(densities=(1.0, 1.5, 2.0)) -> pd.DataFrame:
     With xi_kcal = E xi_g, the model in grams has h E**(m-1) and k_min E**(n-1). The paper
     gives no energy density, so E here is hypothetical; E = 1 is our reading.
 
+    Parameters
+    ----------
+    densities : sequence of float
+        Energy densities E, kcal/g (> 0).
+
     Examples
     --------
     >>> energy_units(densities=(1.0, 2.0))[["reading", "rmse_pct"]].round(2)
@@ -224,6 +257,11 @@ def energy_units(densities=(1.0, 1.5, 2.0)) -> pd.DataFrame:
 
 def switch_day_vs_swing(amplitudes=(0.0, 2.0, 3.0, 4.0, 4.32, 5.0)) -> pd.DataFrame:
     """The calibration curve: bang-bang's first reduced-feeding day against the T swing.
+
+    Parameters
+    ----------
+    amplitudes : sequence of float
+        Temperature swings A, degC.
 
     Examples
     --------
@@ -272,6 +310,17 @@ def starved_fish(alive, deaths, UIA, params: Params) -> int:
     day's ammonia. The deaths rule's own deaths are replayed (with its carry); a day on which
     more fish died than the rule kills is a starvation day (all the fish died).
 
+    Parameters
+    ----------
+    alive : array_like of int
+        Morning counts of fish alive.
+    deaths : array_like of int
+        Deaths at each day's end.
+    UIA : array_like
+        The day's unionized ammonia, mg/L.
+    params : Params
+        The model (its deaths rule).
+
     Examples
     --------
     >>> from fishlib.scenarios import case
@@ -311,6 +360,17 @@ def deaths_rule_tables(qlearning: bool = True, episodes: int = 4096, seed: int =
     deaths, starved (the fish the starvation rule killed beyond the deaths rule, see
     :func:`starved_fish`), rmse_pct, food_g (Tables 2-3) or the final total weight_g
     (Table 1), suffixed ``_floor`` and ``_accumulate``.
+
+    Parameters
+    ----------
+    qlearning : bool
+        Train and include Q-learning.
+    episodes : int
+        Training episodes (>= 1).
+    seed : int
+        Seeds the trainings.
+    progress : bool
+        Show progress bars.
     """
     check_bool("qlearning", qlearning)
     check_int("episodes", episodes, 1)
@@ -366,6 +426,11 @@ def deaths_rule_effect(tables: pd.DataFrame) -> dict:
 
     What the accumulate alternative changes against our floor rule, and the starvation rule.
 
+    Parameters
+    ----------
+    tables : pandas.DataFrame
+        The output of :func:`deaths_rule_tables`.
+
     Examples
     --------
     A two-row stand-in for the tables (one open-loop season, one closed loop):
@@ -419,6 +484,17 @@ def death_days(number: int, n_fish: int = 10, params: Params | None = None, **ca
     """Days on which fish die in Case ``number``, while the biomass stays above 0 g.
 
     Deaths depend on the UIA profile only, not on the feeding.
+
+    Parameters
+    ----------
+    number : int
+        The case, 1-3.
+    n_fish : int
+        Fish stocked (>= 1).
+    params : Params, optional
+        The model; None: the Cases' (``Params.for_cases()``).
+    **case_options
+        Keywords of :func:`fishlib.case`.
 
     Examples
     --------

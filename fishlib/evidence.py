@@ -37,6 +37,7 @@ from . import metrics
 from .calibration import calibrate_case_water, first_reduced_feeding_day
 from .checks import check_bool, check_each, check_instance, check_int, check_real
 from .controllers import PID, BangBang
+from .data import STOCKING_WEIGHT_G
 from .model import simulate_open_loop, uia_for_mortality
 from .params import Params
 from .results import TABLE2_RUNS, run_table
@@ -80,6 +81,15 @@ def code_growth_params(params: Params | None = None, h_unused: bool = True, wate
     Feed the inputs of a study from the original ``params`` (the DO and UIA ranges of the
     sensitivity study are built from these limits): see :func:`sensitivity_table_under`.
 
+    Parameters
+    ----------
+    params : Params, optional
+        The model; None: the Cases' (``Params.for_cases()``).
+    h_unused : bool
+        Set ``h = 1``.
+    water_unused : bool
+        Make sigma = v = 1 for every DO and UIA (see above).
+
     Examples
     --------
     >>> p = code_growth_params()
@@ -97,6 +107,11 @@ def code_growth_params(params: Params | None = None, h_unused: bool = True, wate
 def code_t_limits_params(params: Params | None = None) -> Params:
     """``params`` (default: the Cases') with the authors' temperature limits 27.64-31.76 degC.
 
+    Parameters
+    ----------
+    params : Params, optional
+        The model; None: the Cases' (``Params.for_cases()``).
+
     Examples
     --------
     >>> p = code_t_limits_params()
@@ -112,6 +127,15 @@ def sensitivity_table_under(plant: Params, inputs: Params | None = None, n_fish:
 
     Same five open-loop cases and columns as :func:`fishlib.studies.sensitivity_table`
     (which is this function with ``inputs = plant``).
+
+    Parameters
+    ----------
+    plant : Params
+        The model that grows the fish.
+    inputs : Params, optional
+        The model the inputs are built from; None: ``plant``.
+    n_fish : int
+        Fish stocked (>= 1).
 
     Examples
     --------
@@ -130,7 +154,7 @@ def sensitivity_table_under(plant: Params, inputs: Params | None = None, n_fish:
     n_fish = check_int("n_fish", n_fish, 1)
     rows = []
     for name, u in sensitivity_inputs(params=plant if inputs is None else inputs).items():
-        w, alive = simulate_open_loop(6.24, **u, n_fish=n_fish, params=plant)
+        w, alive = simulate_open_loop(STOCKING_WEIGHT_G, **u, n_fish=n_fish, params=plant)
         rows.append({"case": name, "n_fish": n_fish, "weight_g": float(w[-1] * alive[-1]),
                      "deaths": n_fish - int(alive[-1])})
     return pd.DataFrame(rows)
@@ -142,6 +166,11 @@ def feeding_controllers(mpc1: bool = True) -> dict[str, Callable]:
     Q-learning is left out of the reruns (a training costs about 10 s a run); the ration
     and reward settings of the authors' Q-learning are measured by :func:`ration_effect`
     and :func:`qlearning_penalty`.
+
+    Parameters
+    ----------
+    mpc1 : bool
+        Include MPC1.
 
     Examples
     --------
@@ -162,6 +191,17 @@ def closed_loop_tables(params: Params, water: WaterProfile = CASE_WATER, mpc1: b
 
     Returns ``(table, results)`` as :func:`fishlib.results.run_table`; the table has the
     columns case, controller, deaths, n_fish, rmse_pct, food_g, table (2 or 3).
+
+    Parameters
+    ----------
+    params : Params
+        The model of the plant and the controllers.
+    water : WaterProfile
+        The Case water (default :data:`fishlib.scenarios.CASE_WATER`).
+    mpc1, mpc2 : bool
+        Include MPC1 (Table 2) and MPC2 (Table 3).
+    progress : bool
+        Show progress bars.
 
     Examples
     --------
@@ -198,6 +238,13 @@ def ration_effect(results: dict, R: float = CODE_RL["R"]) -> pd.DataFrame:
     :func:`closed_loop_tables` returns it. Columns: case, controller, n_fish, rmse_pct,
     food_g (the season's ration), food_at_R_g, ratio.
 
+    Parameters
+    ----------
+    results : dict
+        (case, controller, fish) -> Result, as :func:`closed_loop_tables` returns.
+    R : float
+        The ration to recompute the food with (>= 0).
+
     Examples
     --------
     >>> sc = case(1)
@@ -233,6 +280,11 @@ def qlearning_penalty(lams=(0.002, CODE_RL["lam"])) -> pd.DataFrame:
     a day at f = 1 costs more reward than the error it could remove. ``full_minus_low``: the
     reward a day at f = 1 gives up against f = 0.1, the lowest feeding level.
 
+    Parameters
+    ----------
+    lams : sequence of float
+        Feed penalties lambda (>= 0).
+
     Examples
     --------
     >>> qlearning_penalty().round(3)  # the book's 0.002 and the authors' 0.1
@@ -249,6 +301,13 @@ def qlearning_penalty(lams=(0.002, CODE_RL["lam"])) -> pd.DataFrame:
 
 def decisions_per_season(dt_days: int = CODE_RL["dt_days"], n_days: int = 336) -> int:
     """Feeding decisions in a season with one decision every ``dt_days`` days.
+
+    Parameters
+    ----------
+    dt_days : int
+        Days between decisions, in [1, n_days].
+    n_days : int
+        Days of the season (>= 1).
 
     Examples
     --------
@@ -267,6 +326,21 @@ def qlearning_with_code_settings(number: int = 1, n_fish: int = 10, episodes: in
 
     Daily decisions (our environment; the authors' weekly step is not emulated). Columns:
     lam, rmse_pct, food_g (R = 0.10), food_at_code_R_g (R = 0.03), mean_f.
+
+    Parameters
+    ----------
+    number : int
+        The case, 1-3.
+    n_fish : int
+        Fish stocked (>= 1).
+    episodes : int
+        Training episodes (>= 1).
+    seed : int
+        Seeds the trainings.
+    lams : sequence of float
+        Feed penalties of the reward (>= 0).
+    progress : bool
+        Show progress bars.
 
     Examples
     --------
@@ -306,6 +380,23 @@ def spike_scenario(width: int, height: float, n_fish: int = 10, centre: int = SP
     ``keep_peak=False``: a flat spike at ``height``. ``width = 1`` with ``keep_peak`` and a
     height up to the peak's is the book's Case 3.
 
+    Parameters
+    ----------
+    width : int
+        Days of the spike (odd, >= 1).
+    height : float
+        UIA of the spike, mg/L (>= 0).
+    n_fish : int
+        Fish stocked (>= 1).
+    centre : int
+        Day the spike is centred on.
+    keep_peak : bool
+        Keep Case 3's one-day peak on the centre day (see :func:`spike_scenario`).
+    params : Params, optional
+        The model; None: the Cases' (``Params.for_cases()``).
+    water : WaterProfile
+        The Case water (default :data:`fishlib.scenarios.CASE_WATER`).
+
     Examples
     --------
     >>> sc = spike_scenario(3, 0.5)  # days 74-76 at 0.5 mg/L, day 75 keeps the 0.654 mg/L peak
@@ -327,7 +418,7 @@ def spike_scenario(width: int, height: float, n_fish: int = 10, centre: int = SP
     uia[(sc.days >= centre - half) & (sc.days <= centre + half)] = height
     if keep_peak:
         uia[sc.days == centre] = max(float(height), float(uia_for_mortality(SPIKE_K1)))
-    return sc.with_(UIA=uia)
+    return sc.replace(UIA=uia)
 
 
 def spike_table(widths=(1, 3, 5, 9, 17), heights=(0.48, 0.55, 0.62, 0.70), n_fish=(10, 25),
@@ -337,6 +428,21 @@ def spike_table(widths=(1, 3, 5, 9, 17), heights=(0.48, 0.55, 0.62, 0.70), n_fis
     The spikes of :func:`spike_scenario` (``keep_peak`` as there), run with ``controller``
     (default bang-bang, whose Case 3 RMSE is the paper's 27.7 %). Columns: width_days,
     height_mg_L, n_fish, deaths, rmse_pct, food_g.
+
+    Parameters
+    ----------
+    widths : sequence of int
+        Spike widths, days (odd).
+    heights : sequence of float
+        Spike heights, mg/L.
+    n_fish : sequence of int
+        Stocks.
+    controller : callable
+        Controller factory (default bang-bang).
+    keep_peak : bool
+        Keep Case 3's one-day peak on the centre day (see :func:`spike_scenario`).
+    params : Params, optional
+        The model; None: the Cases' (``Params.for_cases()``).
 
     Examples
     --------
@@ -374,6 +480,21 @@ def profile_range(periods=(28.0, 42.0, 56.0, 84.0, 112.0, 168.0), target_day: in
     :func:`fishlib.calibration.calibrate_case_water`); oxygen is the book's. Then bang-bang
     runs each Case. A period for which no swing up to 8 degC reaches the target has NaN
     rows. Columns: period_days, T_amp_degC, switch_day, case, deaths, rmse_pct, food_g.
+
+    Parameters
+    ----------
+    periods : sequence of float
+        Temperature periods, days (> 0).
+    target_day : int
+        The switch day each swing is calibrated to.
+    cases : sequence of int
+        The cases run, 1-3.
+    n_fish : int
+        Fish stocked (>= 1).
+    params : Params, optional
+        The model; None: the Cases' (``Params.for_cases()``).
+    progress : bool
+        Show progress bars.
 
     Examples
     --------
@@ -416,43 +537,34 @@ def profile_range(periods=(28.0, 42.0, 56.0, 84.0, 112.0, 168.0), target_day: in
 
 
 def rho_for_table1_maximum(target_g: float | None = None, n_fish: int = 10, xtol: float = 1e-9) -> float:
-    """The rho whose Table 1 maximum case ends at the paper's total weight (Brent's method).
+    """The rho whose Table 1 maximum case ends at the paper's total weight.
 
-    Same question as :func:`fishlib.assumptions.rho_for_maximum_case` (60 bisection steps),
-    answered with about a tenth of the model runs; ``target_g`` defaults to the paper's
-    maximum case (data/paper_tables.csv).
+    :func:`fishlib.assumptions.rho_for_maximum_case` with ``target_g`` defaulting to the
+    paper's maximum case as data/paper_tables.csv holds it.
+
+    Parameters
+    ----------
+    target_g : float, optional
+        Total weight (g); None reads Table 1's maximum case (7922.9 g).
+    n_fish : int
+        Fish stocked.
+    xtol : float
+        Absolute tolerance on rho, in (0, 1].
 
     Examples
     --------
-    The root is searched only where rho in [0.05, 1] can reach the target (the paper's
-    7922.9 g gives rho = 0.628, as :func:`fishlib.assumptions.rho_for_maximum_case`):
-
     >>> rho_for_table1_maximum(target_g=1.0)
     Traceback (most recent call last):
     ...
     ValueError: target_g must be between 114.1 and 26379.4 g
     """
-    from scipy.optimize import brentq
-
+    from .assumptions import rho_for_maximum_case
     from .results import paper_table
 
-    if target_g is not None:
-        target_g = check_real("target_g", target_g, 0.0, lo_open=True)
-    n_fish = check_int("n_fish", n_fish, 1)
-    xtol = check_real("xtol", xtol, 0.0, 1.0, lo_open=True)
     if target_g is None:
         t1 = paper_table(1)
         target_g = float(t1.loc[t1["case"] == "Maximum case", "weight_g"].iloc[0])
-    u = sensitivity_inputs()["Maximum case"]
-
-    def gap(rho):
-        w, alive = simulate_open_loop(6.24, **u, n_fish=n_fish, params=Params(rho=rho))
-        return w[-1] * alive[-1] - target_g
-
-    lo, hi = 0.05, 1.0
-    if not (gap(lo) < 0 < gap(hi)):
-        raise ValueError(f"target_g must be between {gap(lo) + target_g:.1f} and {gap(hi) + target_g:.1f} g")
-    return float(brentq(gap, lo, hi, xtol=xtol))
+    return rho_for_maximum_case(target_g, n_fish, xtol)
 
 
 def readings_table(readings: dict, mpc2: bool = True, progress: bool = False) -> tuple[pd.DataFrame, dict]:
@@ -463,6 +575,15 @@ def readings_table(readings: dict, mpc2: bool = True, progress: bool = False) ->
     rmse_pct, food_g) and the Results keyed by (reading, case, controller, fish). MPC1 is
     not rerun: it costs about ten bang-bang seasons a run and tracks like bang-bang in
     the book's tables.
+
+    Parameters
+    ----------
+    readings : dict
+        Label -> ``(params, water)``.
+    mpc2 : bool
+        Include MPC2.
+    progress : bool
+        Show progress bars.
 
     Examples
     --------
@@ -491,6 +612,15 @@ def readings_table(readings: dict, mpc2: bool = True, progress: bool = False) ->
 
 def side_by_side(long: pd.DataFrame, metric: str, paper: bool = True) -> pd.DataFrame:
     """One column per reading for ``metric`` (rows: case, controller, fish), and the paper's.
+
+    Parameters
+    ----------
+    long : pandas.DataFrame
+        The long table of :func:`readings_table`.
+    metric : str
+        The metric column shown.
+    paper : bool
+        Add the paper's column.
 
     Examples
     --------
@@ -525,6 +655,11 @@ def table1_readings(readings: dict) -> pd.DataFrame:
 
     ``readings`` maps a label to ``(plant params, input params or None)`` as
     :func:`sensitivity_table_under` takes them. Columns: case, one per reading, paper.
+
+    Parameters
+    ----------
+    readings : dict
+        Label -> ``(plant params, input params or None)``.
 
     Examples
     --------

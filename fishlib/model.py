@@ -40,7 +40,10 @@ from .checks import check_bool, check_int, check_profile, check_real
 from .params import Params
 
 # np.maximum/np.minimum propagate NaN (np.fmax(nan, 0) would be 0: a NaN fish "alive at 0 g").
-NUMPY = SimpleNamespace(exp=np.exp, fmin=np.minimum, fmax=np.maximum, where=np.where, floor=np.floor)
+# ``select`` is the deaths rule's choice (:func:`_deaths`, :func:`_day_end`): np.where here, a
+# Python conditional in the scalar backend (fishlib.plants), where ``where`` must stay numpy's.
+NUMPY = SimpleNamespace(exp=np.exp, fmin=np.minimum, fmax=np.maximum, where=np.where, floor=np.floor,
+                        select=np.where)
 
 
 def _casadi_ops():
@@ -182,6 +185,16 @@ def tau(T, params: Params | None = None, ops=NUMPY):
     With the numpy backend ``T`` must be finite (ValueError otherwise); other backends
     (CasADi symbols, fishlib.plants' scalar backend) are unchecked, as in every kernel here.
 
+    Parameters
+    ----------
+    T : float or array
+        Water temperature, degC (finite).
+    params : Params, optional
+        The model's parameters; None: ``Params()``, the paper's printed values.
+    ops : namespace
+        The backend: :data:`NUMPY` (default; inputs checked), :data:`CASADI` (symbols,
+        unchecked) or fishlib.plants' scalar backend.
+
     Examples
     --------
     >>> float(tau(Params().T_opt))  # best at the optimum
@@ -204,6 +217,16 @@ def sigma(DO, params: Params | None = None, ops=NUMPY):
 
     With the numpy backend ``DO`` must be finite and >= 0 mg/L (ValueError otherwise).
 
+    Parameters
+    ----------
+    DO : float or array
+        Dissolved oxygen, mg/L (finite, >= 0).
+    params : Params, optional
+        The model's parameters; None: ``Params()``, the paper's printed values.
+    ops : namespace
+        The backend: :data:`NUMPY` (default; inputs checked), :data:`CASADI` (symbols,
+        unchecked) or fishlib.plants' scalar backend.
+
     Examples
     --------
     >>> float(sigma(8.0)), float(sigma(0.0))
@@ -222,6 +245,16 @@ def v(UIA, params: Params | None = None, ops=NUMPY):
     """Unionized-ammonia factor in [0, 1]: 1 below UIA_crit, linear, 0 above UIA_max.
 
     With the numpy backend ``UIA`` must be finite and >= 0 mg/L (ValueError otherwise).
+
+    Parameters
+    ----------
+    UIA : float or array
+        Unionized ammonia, mg/L (finite, >= 0).
+    params : Params, optional
+        The model's parameters; None: ``Params()``, the paper's printed values.
+    ops : namespace
+        The backend: :data:`NUMPY` (default; inputs checked), :data:`CASADI` (symbols,
+        unchecked) or fishlib.plants' scalar backend.
 
     Examples
     --------
@@ -242,6 +275,16 @@ def catabolism(T, params: Params | None = None, ops=NUMPY):
 
     With the numpy backend ``T`` must be finite (ValueError otherwise).
 
+    Parameters
+    ----------
+    T : float or array
+        Water temperature, degC (finite).
+    params : Params, optional
+        The model's parameters; None: ``Params()``, the paper's printed values.
+    ops : namespace
+        The backend: :data:`NUMPY` (default; inputs checked), :data:`CASADI` (symbols,
+        unchecked) or fishlib.plants' scalar backend.
+
     Examples
     --------
     >>> round(float(catabolism(33.0)), 6)
@@ -261,6 +304,16 @@ def mortality(UIA, params: Params | None = None, ops=NUMPY):
 
     With the numpy backend ``UIA`` must be finite and >= 0 mg/L (ValueError otherwise).
 
+    Parameters
+    ----------
+    UIA : float or array
+        Unionized ammonia, mg/L (finite, >= 0).
+    params : Params, optional
+        The model's parameters; None: ``Params()``, the paper's printed values.
+    ops : namespace
+        The backend: :data:`NUMPY` (default; inputs checked), :data:`CASADI` (symbols,
+        unchecked) or fishlib.plants' scalar backend.
+
     Examples
     --------
     >>> round(float(mortality(0.0)), 6)  # k_min, percent a day
@@ -279,6 +332,20 @@ def anabolism(f, T, DO, params: Params | None = None, ops=NUMPY):
     """Anabolism coefficient Psi = h rho f b (1-a) tau(T) sigma(DO), g^(1-m)/day.
 
     With the numpy backend ``f`` must be finite and >= 0, ``T`` finite and ``DO`` finite and >= 0.
+
+    Parameters
+    ----------
+    f : float or array
+        Relative feeding rate (finite, >= 0; the controllers keep it in [0.1, 1]).
+    T : float or array
+        Water temperature, degC (finite).
+    DO : float or array
+        Dissolved oxygen, mg/L (finite, >= 0).
+    params : Params, optional
+        The model's parameters; None: ``Params()``, the paper's printed values.
+    ops : namespace
+        The backend: :data:`NUMPY` (default; inputs checked), :data:`CASADI` (symbols,
+        unchecked) or fishlib.plants' scalar backend.
 
     Examples
     --------
@@ -304,6 +371,15 @@ class WaterFactors(NamedTuple):
     A plain record, built by fishlib (:func:`water_factors`, which checks its inputs);
     checked where consumed: :func:`step_day_water` requires this type.
 
+    Parameters
+    ----------
+    tau, sigma, v : float or array
+        The temperature, oxygen and ammonia factors, each in [0, 1].
+    k : float or array
+        The catabolism coefficient k(T), g^(1-n)/day.
+    k1 : float or array
+        The mortality k1(UIA), percent of the population a day.
+
     Examples
     --------
     >>> round(float(water_factors(29.7, 8.0, 0.04, Params.for_cases()).k1), 4)  # percent a day
@@ -323,6 +399,20 @@ def water_factors(T, DO, UIA, params: Params | None = None, ops=NUMPY) -> WaterF
     They are constant within a day, so a batch of seasons that shares its water computes them
     once and :func:`step_day_water` steps it from them, bit for bit as :func:`step_day`. With
     the numpy backend ``T`` must be finite and ``DO``, ``UIA`` finite and >= 0.
+
+    Parameters
+    ----------
+    T : float or array
+        Water temperature, degC (finite).
+    DO : float or array
+        Dissolved oxygen, mg/L (finite, >= 0).
+    UIA : float or array
+        Unionized ammonia, mg/L (finite, >= 0).
+    params : Params, optional
+        The model's parameters; None: ``Params()``, the paper's printed values.
+    ops : namespace
+        The backend: :data:`NUMPY` (default; inputs checked), :data:`CASADI` (symbols,
+        unchecked) or fishlib.plants' scalar backend.
 
     Examples
     --------
@@ -346,6 +436,24 @@ def individual_rate(w, f, T, DO, UIA, params: Params | None = None, ops=NUMPY):
     weight counts as 0 g and a NaN or inf weight gives NaN (IEEE propagation, never a number).
     With the numpy backend ``f`` must be finite and >= 0, ``T`` finite, ``DO`` and ``UIA``
     finite and >= 0 (ValueError otherwise).
+
+    Parameters
+    ----------
+    w : float or array
+        Weight of one fish, g (a state inside RK4 stages: unchecked but for its type).
+    f : float or array
+        Relative feeding rate (finite, >= 0; the controllers keep it in [0.1, 1]).
+    T : float or array
+        Water temperature, degC (finite).
+    DO : float or array
+        Dissolved oxygen, mg/L (finite, >= 0).
+    UIA : float or array
+        Unionized ammonia, mg/L (finite, >= 0).
+    params : Params, optional
+        The model's parameters; None: ``Params()``, the paper's printed values.
+    ops : namespace
+        The backend: :data:`NUMPY` (default; inputs checked), :data:`CASADI` (symbols,
+        unchecked) or fishlib.plants' scalar backend.
 
     Examples
     --------
@@ -407,6 +515,28 @@ def biomass_rate(xi, n_alive, f, T, DO, UIA, params: Params | None = None, ops=N
     must be an integer >= 0, ``f`` and ``stocking`` finite and >= 0, ``T`` finite, ``DO`` and
     ``UIA`` finite and >= 0 (ValueError otherwise).
 
+    Parameters
+    ----------
+    xi : float or array
+        Biomass, g (a state inside RK4 stages: unchecked but for its type).
+    n_alive : int or array of int
+        Fish alive (>= 0), held constant within the day.
+    f : float or array
+        Relative feeding rate (finite, >= 0; the controllers keep it in [0.1, 1]).
+    T : float or array
+        Water temperature, degC (finite).
+    DO : float or array
+        Dissolved oxygen, mg/L (finite, >= 0).
+    UIA : float or array
+        Unionized ammonia, mg/L (finite, >= 0).
+    params : Params, optional
+        The model's parameters; None: ``Params()``, the paper's printed values.
+    ops : namespace
+        The backend: :data:`NUMPY` (default; inputs checked), :data:`CASADI` (symbols,
+        unchecked) or fishlib.plants' scalar backend.
+    stocking : float
+        Stocking inflow p_s xi_i, g/day (finite, >= 0).
+
     Examples
     --------
     >>> round(float(biomass_rate(100.0, 10, 1.0, 33.0, 8.0, 0.0)), 4)  # g/day, ten 10 g fish
@@ -442,6 +572,17 @@ def daily_deaths(n_alive, UIA, params: Params | None = None, carry=0.0):
     ``n_alive`` must be an integer >= 0, ``UIA`` finite and >= 0 and ``carry`` in [0, 1]
     (ValueError otherwise).
 
+    Parameters
+    ----------
+    n_alive : int or array of int
+        Fish alive this morning (>= 0).
+    UIA : float or array
+        Unionized ammonia, mg/L (finite, >= 0).
+    params : Params, optional
+        The model's parameters; None: ``Params()``, the paper's printed values.
+    carry : float or array
+        Fractional deaths carried from the day before, in [0, 1] (``deaths_rule="accumulate"``).
+
     Examples
     --------
     >>> [int(daily_deaths(10, u)[0]) for u in (0.0, uia_for_mortality(10.0))]
@@ -451,7 +592,7 @@ def daily_deaths(n_alive, UIA, params: Params | None = None, carry=0.0):
     _num("UIA", UIA, 0.0)
     _carry(carry)
     p = _p(params)
-    return _deaths(n_alive, _mortality(UIA, p, NUMPY), p, carry)
+    return _deaths_numpy(n_alive, _mortality(UIA, p, NUMPY), p, carry)
 
 
 def _carry(carry) -> None:
@@ -460,25 +601,65 @@ def _carry(carry) -> None:
         raise ValueError(f"carry must lie in [0, 1] (the fraction of a fish carried), got {carry!r:.80}")
 
 
-def _deaths(n_alive, k1, p: Params, carry):
-    n_alive = np.asarray(n_alive)
+def _deaths(n_alive, k1, p: Params, carry, ops=NUMPY):
+    """The deaths rule (``Params.deaths_rule``): ``(deaths, carry)``, the one definition.
+
+    Written with ``ops`` so that numpy arrays (:data:`NUMPY`) and Python scalars (the plant's
+    backend, :func:`fishlib.plants.step_day_scalar`) run the same lines; numpy callers go
+    through :func:`_deaths_numpy`, which gives the counts an integer dtype.
+    """
     expected = n_alive * k1 / 100.0
     if p.deaths_rule == "accumulate":
         expected = expected + carry
     # the 1e-9 keeps a sum that is a whole number in exact arithmetic from flooring one lower
-    deaths = np.minimum(np.floor(expected + 1e-9), n_alive)
+    deaths = ops.fmin(ops.floor(expected + 1e-9), n_alive)
     if p.deaths_rule == "accumulate":
-        carry = np.where(n_alive - deaths > 0, np.clip(expected - deaths, 0.0, 1.0), 0.0)
+        carry = ops.select(n_alive - deaths > 0, ops.fmin(ops.fmax(expected - deaths, 0.0), 1.0), 0.0)
     else:
-        carry = np.zeros_like(expected)
-    deaths = deaths.astype(n_alive.dtype if n_alive.dtype.kind in "iu" else np.int64, copy=False)
+        carry = 0.0 * expected
+    return deaths, carry
+
+
+def _day_end(xi_new, n_alive, deaths, carry, p: Params, ops=NUMPY):
+    """After the day's growth ``xi_new``: the starvation rule, then the dead leave.
+
+    ``(biomass, alive, deaths, carry)``. A population whose mean weight after the day's
+    growth is :data:`MIN_WEIGHT_G` or less has starved: every fish dies and nothing is
+    carried. Under ``mortality_term="deaths"`` the dead take their share of the biomass; a
+    population without fish has no biomass. One definition for both backends, as :func:`_deaths`.
+    """
+    starved = xi_new <= MIN_WEIGHT_G * n_alive
+    deaths = ops.select(starved, n_alive, deaths)
+    carry = ops.select(starved, 0.0, carry)
+    alive = n_alive - deaths
+    if p.mortality_term == "deaths":
+        xi_new = xi_new * alive / ops.fmax(n_alive, 1)
+    return ops.select(alive > 0, xi_new, 0.0), alive, deaths, carry
+
+
+def _count_dtype(n_alive):
+    return n_alive.dtype if n_alive.dtype.kind in "iu" else np.int64
+
+
+def _deaths_numpy(n_alive, k1, p: Params, carry):
+    """:func:`_deaths` on numpy: integer counts; numpy scalars and a float carry for scalar input."""
+    n_alive = np.asarray(n_alive)
+    deaths, carry = _deaths(n_alive, k1, p, carry, NUMPY)
+    deaths = deaths.astype(_count_dtype(n_alive), copy=False)
     if deaths.ndim == 0:
         return deaths[()], float(carry)
-    return deaths, carry
+    return deaths, np.asarray(carry, float)
 
 
 def check_finite(name: str, value) -> None:
     """ValueError if ``value`` (a state of the plant) holds NaN or inf.
+
+    Parameters
+    ----------
+    name : str
+        What the value is, for the message (e.g. ``"biomass"``).
+    value : float or array
+        The state to check.
 
     Examples
     --------
@@ -508,6 +689,17 @@ def rk4(rate, x, dt=1.0, substeps=SUBSTEPS):
     ``rate`` must be callable, ``dt`` a finite number > 0 and ``substeps`` an integer >= 1.
     The state ``x`` is unchecked but for its type (a number, a numeric array or a CasADi
     expression): a NaN or inf in it gives NaN or inf (IEEE propagation, never a number).
+
+    Parameters
+    ----------
+    rate : callable
+        ``rate(x)``, the right-hand side.
+    x : float, array or CasADi expression
+        The initial state (unchecked but for its type).
+    dt : float
+        The time to integrate over (finite, > 0).
+    substeps : int
+        RK4 sub-steps per day (>= 1; default :data:`SUBSTEPS`).
 
     Examples
     --------
@@ -546,6 +738,28 @@ def step_biomass(xi, n_alive, f, T, DO, UIA, params: Params | None = None, ops=N
     ``n_alive`` an integer >= 0, ``f`` finite and >= 0, ``T`` finite, ``DO`` and ``UIA``
     finite and >= 0 and ``substeps`` an integer >= 1 (ValueError otherwise); other backends
     (CasADi symbols, fishlib.plants' scalar backend) are unchecked.
+
+    Parameters
+    ----------
+    xi : float or array
+        Biomass of the population, g (>= 0).
+    n_alive : int or array of int
+        Fish alive (>= 0), held constant within the day.
+    f : float or array
+        Relative feeding rate (finite, >= 0; the controllers keep it in [0.1, 1]).
+    T : float or array
+        Water temperature, degC (finite).
+    DO : float or array
+        Dissolved oxygen, mg/L (finite, >= 0).
+    UIA : float or array
+        Unionized ammonia, mg/L (finite, >= 0).
+    params : Params, optional
+        The model's parameters; None: ``Params()``, the paper's printed values.
+    ops : namespace
+        The backend: :data:`NUMPY` (default; inputs checked), :data:`CASADI` (symbols,
+        unchecked) or fishlib.plants' scalar backend.
+    substeps : int
+        RK4 sub-steps per day (>= 1; default :data:`SUBSTEPS`).
 
     Examples
     --------
@@ -590,6 +804,29 @@ def step_day(xi, n_alive, f, T, DO, UIA, params: Params | None = None, substeps=
     since Z < 100, and a wasting fish would "live" at 1e-19 g). A population that reaches
     zero fish has zero biomass and carries 0. A non-finite biomass raises ValueError.
 
+    Parameters
+    ----------
+    xi : float or array
+        Biomass of the population, g (>= 0).
+    n_alive : int or array of int
+        Fish alive (>= 0), held constant within the day.
+    f : float or array
+        Relative feeding rate (finite, >= 0; the controllers keep it in [0.1, 1]).
+    T : float or array
+        Water temperature, degC (finite).
+    DO : float or array
+        Dissolved oxygen, mg/L (finite, >= 0).
+    UIA : float or array
+        Unionized ammonia, mg/L (finite, >= 0).
+    params : Params, optional
+        The model's parameters; None: ``Params()``, the paper's printed values.
+    substeps : int
+        RK4 sub-steps per day (>= 1; default :data:`SUBSTEPS`).
+    carry : float or array
+        Fractional deaths carried from the day before, in [0, 1] (``deaths_rule="accumulate"``;
+        0 on the first day and always under ``"floor"``); keyword-only where the day steps take
+        it.
+
     Examples
     --------
     >>> xi, n, dead, carry = step_day(62.4, 10, 1.0, 29.7, 8.0, 0.04, Params.for_cases(), carry=0.0)
@@ -614,6 +851,25 @@ def step_day_water(xi, n_alive, f, water: WaterFactors, params: Params | None = 
     share the water, or batches that gather each season's factors from a table computed once,
     step bit for bit as :func:`step_day` does from T, DO and UIA.
 
+    Parameters
+    ----------
+    xi : float or array
+        Biomass of the population, g (>= 0).
+    n_alive : int or array of int
+        Fish alive (>= 0), held constant within the day.
+    f : float or array
+        Relative feeding rate (finite, >= 0; the controllers keep it in [0.1, 1]).
+    water : WaterFactors
+        The day's water factors (:func:`water_factors`).
+    params : Params, optional
+        The model's parameters; None: ``Params()``, the paper's printed values.
+    substeps : int
+        RK4 sub-steps per day (>= 1; default :data:`SUBSTEPS`).
+    carry : float or array
+        Fractional deaths carried from the day before, in [0, 1] (``deaths_rule="accumulate"``;
+        0 on the first day and always under ``"floor"``); keyword-only where the day steps take
+        it.
+
     Examples
     --------
     >>> p = Params.for_cases()
@@ -634,21 +890,35 @@ def _step_day_water(xi, n_alive, f, water: WaterFactors, p: Params, substeps, ca
     with np.errstate(over="ignore", invalid="ignore"):
         xi_new = _step_numeric(xi, n_alive, _coefficients(f, water, p), p, substeps)
     check_finite("biomass", xi_new)
-    deaths, carry = _deaths(n_alive, water.k1, p, carry)
-    starved = xi_new <= MIN_WEIGHT_G * n_alive   # the starvation rule (mean weight <= 1 ng)
-    if np.any(starved):
-        deaths = np.where(starved, n_alive, deaths).astype(np.asarray(deaths).dtype)
-        carry = np.where(starved, 0.0, carry)
-        deaths, carry = (deaths[()], float(carry)) if deaths.ndim == 0 else (deaths, carry)
-    alive = n_alive - deaths
-    if p.mortality_term == "deaths":  # the dead take their share of the biomass with them
-        xi_new = xi_new * alive / np.maximum(n_alive, 1)
-    xi_new = np.where(alive > 0, xi_new, 0.0)
+    n_alive = np.asarray(n_alive)
+    deaths, carry = _deaths(n_alive, water.k1, p, carry, NUMPY)
+    xi_new, alive, deaths, carry = _day_end(xi_new, n_alive, deaths, carry, p, NUMPY)
+    dtype = _count_dtype(n_alive)
+    deaths, alive = deaths.astype(dtype, copy=False), alive.astype(dtype, copy=False)
+    if deaths.ndim == 0:
+        return xi_new, alive[()], deaths[()], float(carry)
     return xi_new, alive, deaths, carry
 
 
 def step_individual(w, f, T, DO, UIA, params: Params | None = None, substeps=SUBSTEPS):
     """One day of the individual model (Eq. 1), RK4, never negative; non-finite raises ValueError.
+
+    Parameters
+    ----------
+    w : float
+        Weight of the fish this morning, g (finite, >= 0).
+    f : float or array
+        Relative feeding rate (finite, >= 0; the controllers keep it in [0.1, 1]).
+    T : float or array
+        Water temperature, degC (finite).
+    DO : float or array
+        Dissolved oxygen, mg/L (finite, >= 0).
+    UIA : float or array
+        Unionized ammonia, mg/L (finite, >= 0).
+    params : Params, optional
+        The model's parameters; None: ``Params()``, the paper's printed values.
+    substeps : int
+        RK4 sub-steps per day (>= 1; default :data:`SUBSTEPS`).
 
     Examples
     --------
@@ -672,6 +942,19 @@ def simulate_open_loop(w0, f, T, DO, UIA, n_fish=1, params: Params | None = None
     Arrays of length ``n_days`` give the inputs; the outputs have ``n_days + 1`` entries
     (the initial state and the state after each day). ``individual=True`` runs Eq. 1. A
     state that becomes non-finite raises ValueError naming the day.
+
+    Parameters
+    ----------
+    w0 : float
+        Initial mean weight, g (> 0).
+    f, T, DO, UIA : array or float
+        The daily inputs: arrays of one value per day (or one number for every day).
+    n_fish : int
+        Fish stocked (>= 1).
+    params : Params, optional
+        The model's parameters; None: ``Params()``, the paper's printed values.
+    individual : bool
+        Run one fish's Eq. 1 instead of the population's Eq. 2.
 
     Examples
     --------
@@ -722,6 +1005,11 @@ def simulate_open_loop(w0, f, T, DO, UIA, n_fish=1, params: Params | None = None
 def psi_max(params: Params | None = None) -> float:
     """Psi at f = 1 and optimal water (tau = sigma = 1).
 
+    Parameters
+    ----------
+    params : Params, optional
+        The model's parameters; None: ``Params()``, the paper's printed values.
+
     Examples
     --------
     >>> psi_max()
@@ -733,6 +1021,13 @@ def psi_max(params: Params | None = None) -> float:
 
 def uia_for_mortality(k1_percent: float, params: Params | None = None) -> float:
     """Inverse of :func:`mortality`: the UIA (mg/L) at which k1 equals ``k1_percent``.
+
+    Parameters
+    ----------
+    k1_percent : float
+        The daily mortality, percent, in (0, Z).
+    params : Params, optional
+        The model's parameters; None: ``Params()``, the paper's printed values.
 
     Examples
     --------

@@ -25,7 +25,8 @@ where most days lead back into the same cell, Q-learning then barely sees what f
 Two implementations share this definition and are tested to agree:
 
 * :class:`FishFeedingEnv`, a plain ``gymnasium.Env`` (one season, scalar plant), registered
-  as ``"fishlib/FishFeeding-v0"`` on ``import fishlib``, so ``gym.make(ENV_ID)`` works;
+  as ``"fishlib/FishFeeding-v0"`` on ``import fishlib.rl``, so ``gym.make(ENV_ID)`` works (with
+  gymnasium alone: ``gym.make("fishlib.rl:" + ENV_ID)``, which imports this module);
 * :class:`FishFeedingBatch`, ``num_envs`` seasons as numpy arrays, a
   ``gymnasium.vector.VectorEnv`` registered as the id's ``vector_entry_point``, so
   ``gym.make_vec(ENV_ID, num_envs=...)`` returns it. One ``step_day`` call steps every
@@ -46,7 +47,7 @@ from gymnasium.vector.utils import batch_space
 
 from .checks import check_choice, check_increasing, check_instance, check_int, check_real
 from .metrics import stage_cost
-from .model import psi_max, step_day
+from .model import psi_max, step_day_water, water_factors
 from .params import Params
 from .scenarios import Scenario
 from .scenarios import case as make_case
@@ -70,6 +71,17 @@ BOUND_MARGIN = 0.01
 def reward(weight, reference, f, lam):
     """r = -[((w - w_ref)/w_ref)**2 + lam f**2]; numpy-vectorised. Weights in g.
 
+    Parameters
+    ----------
+    weight : float or array
+        Next morning's mean weight, g.
+    reference : float or array
+        Next morning's reference weight, g (> 0).
+    f : float or array
+        The day's feeding level.
+    lam : float or array
+        Feed penalty (>= 0).
+
     Examples
     --------
     >>> round(float(reward(1.1, 1.0, 0.5, lam=0.002)), 6)
@@ -84,7 +96,13 @@ def mean_reward(result, lam: float | None = None) -> float:
     r_d = -[e_{d+1}**2 + lam f_d**2] with e of the next morning (after the last day: the
     final weight against the last day's reference); ``lam`` defaults to ``DEFAULT_LAM``.
     This is the criterion Q-learning optimises, so any two controllers can be compared on it.
-    (Moved here from ``fishlib.controllers.qlearning``, which keeps an alias.)
+
+    Parameters
+    ----------
+    result : Result
+        A season of :func:`fishlib.simulate`.
+    lam : float, optional
+        Feed penalty; None: :data:`DEFAULT_LAM`.
 
     Examples
     --------
@@ -103,8 +121,57 @@ def mean_reward(result, lam: float | None = None) -> float:
     return float(np.mean(reward(w, ref, f, lam)))
 
 
+def season_day(biomass, alive, f, water, params: Params, carry, reference_next, lam):
+    """One day of a season as the environment runs it: the plant's day, then the day's reward.
+
+    The one day step of :class:`FishFeedingEnv`, :class:`FishFeedingBatch` (``step`` and
+    ``advance``) and the lock-step Q-learning trainer: the plant's day from the day's water
+    factors (:func:`fishlib.model.step_day_water`, which checks its inputs), the next
+    morning's mean weight (0 g once no fish are left) and the reward against the next
+    morning's reference (:func:`reward`; 0 for a season that had no fish that morning).
+
+    Parameters
+    ----------
+    biomass, alive : float or ndarray
+        This morning's biomass (g) and fish alive, one entry per season.
+    f : float or ndarray
+        The day's feeding level of each season.
+    water : fishlib.model.WaterFactors
+        The day's water factors (:func:`fishlib.model.water_factors`).
+    params : Params
+        The plant's parameters.
+    carry : float or ndarray
+        The deaths rule's carry (``Params.deaths_rule="accumulate"``; 0 under ``"floor"``).
+    reference_next : float or ndarray
+        The next morning's reference weight (g); after the last day, the last day's.
+    lam : float or ndarray
+        The feed penalty of the reward.
+
+    Returns
+    -------
+    tuple
+        ``(biomass, alive, deaths, carry, weight, reward)`` of the next morning.
+
+    Examples
+    --------
+    >>> p = Params.for_cases()
+    >>> out = season_day(62.4, 10, 1.0, water_factors(29.7, 8.0, 0.04, p), p, 0.0, 6.9, DEFAULT_LAM)
+    >>> round(float(out[4]), 4), round(float(out[5]), 6)   # weight (g), reward
+    (6.6126, -0.003735)
+    """
+    xi, n, deaths, carry = step_day_water(biomass, alive, f, water, params, carry=carry)
+    weight = np.divide(xi, n, out=np.zeros_like(xi, dtype=float), where=n > 0)
+    r = np.where(np.asarray(alive) > 0, reward(weight, reference_next, f, lam), 0.0)
+    return xi, n, deaths, carry, weight, r
+
+
 def check_levels(levels) -> np.ndarray:
     """Feeding levels as a sorted float array in [0.1, 1] (ValueError otherwise).
+
+    Parameters
+    ----------
+    levels : sequence of float
+        Feeding levels, strictly increasing in [0.1, 1], at least two.
 
     Examples
     --------
@@ -122,6 +189,11 @@ def check_levels(levels) -> np.ndarray:
 
 def check_lam(lam) -> float:
     """The cost weight lam of the feeding term, a finite number >= 0 (ValueError otherwise).
+
+    Parameters
+    ----------
+    lam : float
+        The feed penalty to check (finite, >= 0).
 
     Examples
     --------
@@ -146,6 +218,15 @@ def weight_bound(scenario: Scenario, params: Params | None = None, f_max: float 
     printed continuous mortality removes less biomass, so the bound is the biomass bound
     with one fish left, plus :data:`BOUND_MARGIN`. One fish at full ration in Case 1 reaches
     about 21.3 kg; this bound is 23.4 kg (x 1.01).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The season (stock, length).
+    params : Params, optional
+        The model; None: the scenario's.
+    f_max : float
+        The largest feeding level, in [0, 1].
 
     Examples
     --------
@@ -176,6 +257,15 @@ def weight_bound(scenario: Scenario, params: Params | None = None, f_max: float 
 
 def observation_space(scenario: Scenario, params: Params, levels: np.ndarray) -> spaces.Box:
     """The Box of ``[mean weight g, fish alive, day (1-based), reference weight g]``.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The season.
+    params : Params
+        The plant's parameters (for the weight bound).
+    levels : array_like
+        The feeding levels (the largest bounds the growth).
 
     Examples
     --------
@@ -252,6 +342,26 @@ class FishFeedingEnv(gym.Env):
     ``params`` as a dict, the kwargs are JSON, so ``env.spec.to_json()`` works. A
     ``Scenario`` or ``Params`` object is not JSON: ``spec.to_json()`` then raises a TypeError.
 
+    Parameters
+    ----------
+    scenario : Scenario, optional
+        The season; None: the paper's Case ``case`` with ``n_fish`` fish.
+    case : int
+        The paper's case, 1-3 (used when ``scenario`` is None).
+    n_fish : int
+        Fish stocked in that case (>= 1).
+    feed_levels : sequence of float
+        The actions' feeding levels, strictly increasing in [0.1, 1] (default ten: 0.1, ..., 1).
+    lam : float
+        Feed penalty of the reward (default :data:`DEFAULT_LAM`, MPC1's 0.002; >= 0).
+    params : Params or dict, optional
+        The plant's parameters, or a dict of overrides of ``Params.for_cases()``; None: the
+        scenario's.
+    case_options : dict, optional
+        Options of :func:`fishlib.case` (``spike_day``, ``spike_height``, ``level``).
+    render_mode : str, optional
+        None or ``"rgb_array"`` (the season so far as an RGB array).
+
     Examples
     --------
     >>> import gymnasium as gym
@@ -291,6 +401,15 @@ class FishFeedingEnv(gym.Env):
         return np.array([w, float(self._alive), float(self._i + 1), ref], dtype=np.float64)
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
+        """The morning of day 1; returns ``(obs, {})`` (Gymnasium's ``Env.reset``).
+
+        Parameters
+        ----------
+        seed : int, optional
+            Seeds ``np_random`` (the plant itself is deterministic).
+        options : dict, optional
+            Gymnasium's reset options (unused).
+        """
         super().reset(seed=seed)
         self._i = 0
         self._alive = int(self.scenario.n_fish)
@@ -300,6 +419,13 @@ class FishFeedingEnv(gym.Env):
         return self._obs(), {}
 
     def step(self, action):
+        """One day: ``(obs, reward, terminated, truncated, info)`` (Gymnasium's ``Env.step``; see the class).
+
+        Parameters
+        ----------
+        action : int
+            The index of the day's feeding level, in [0, len(feed_levels) - 1] (not a bool).
+        """
         if isinstance(action, (bool, np.bool_)) or not self.action_space.contains(action):
             raise ValueError(f"action must be an integer in [0, {self.levels.size - 1}], got {action!r}")
         s, i = self.scenario, self._i
@@ -307,12 +433,12 @@ class FishFeedingEnv(gym.Env):
             raise RuntimeError("step() called on a finished season; call reset()")
         f = float(self.levels[int(action)])
         w = self._xi / self._alive
-        xi, alive, deaths, self._carry = step_day(self._xi, self._alive, f, s.T[i], s.DO[i], s.UIA[i], self.params,
-                                                  carry=self._carry)
+        xi, alive, deaths, self._carry, w_next, r = season_day(
+            self._xi, self._alive, f, water_factors(s.T[i], s.DO[i], s.UIA[i], self.params), self.params,
+            self._carry, s.reference[min(i + 1, s.n_days - 1)], self.lam)
         self._xi, self._alive, self._i = float(xi), int(alive), i + 1
-        w_next = self._xi / self._alive if self._alive > 0 else 0.0
-        self._weights.append(w_next)
-        r = float(reward(w_next, s.reference[min(i + 1, s.n_days - 1)], f, self.lam))
+        self._weights.append(float(w_next))
+        r = float(r)
         terminated = self._i >= s.n_days or self._alive == 0
         info = {"f": f, "food_g": self.params.R * f * w, "deaths": int(deaths)}
         return self._obs(), r, bool(terminated), False, info
@@ -354,6 +480,28 @@ class FishFeedingBatch(VectorEnv):
       ``reset()`` until the season ends, not mixed with ``step``.
 
     The state is read from the arrays ``biomass``, ``alive`` and ``weight``.
+
+    Parameters
+    ----------
+    scenario : Scenario, optional
+        The season; None: the paper's Case ``case`` with ``n_fish`` fish.
+    num_envs : int
+        Seasons stepped together (>= 1).
+    feed_levels : sequence of float
+        The actions' feeding levels, strictly increasing in [0.1, 1] (default ten: 0.1, ..., 1).
+    lam : float
+        Feed penalty of the reward (default :data:`DEFAULT_LAM`, MPC1's 0.002; >= 0).
+    params : Params or dict, optional
+        The plant's parameters, or a dict of overrides of ``Params.for_cases()``; None: the
+        scenario's.
+    case : int
+        The paper's case, 1-3 (used when ``scenario`` is None).
+    n_fish : int
+        Fish stocked in that case (>= 1).
+    case_options : dict, optional
+        Options of :func:`fishlib.case` (``spike_day``, ``spike_height``, ``level``).
+    render_mode : None
+        Only None: the batch does not render.
 
     Examples
     --------
@@ -405,7 +553,15 @@ class FishFeedingBatch(VectorEnv):
         self._autoreset[mask] = False
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
-        """Every season on the morning of day 1; returns ``(obs, {})``."""
+        """Every season on the morning of day 1; returns ``(obs, {})``.
+
+        Parameters
+        ----------
+        seed : int, optional
+            Seeds ``np_random`` (the plant itself is deterministic).
+        options : dict, optional
+            Gymnasium's reset options (unused).
+        """
         if seed is not None:
             self._np_random, self._np_random_seed = gym.utils.seeding.np_random(seed)
         n = self.num_envs
@@ -443,6 +599,11 @@ class FishFeedingBatch(VectorEnv):
         not floats) in ``[0, len(feed_levels) - 1]``, one per season (no broadcasting, no
         negative index), else ValueError. The check is one vectorised pass, ~1 % of the
         day's step (3-5 us of 0.4-1 ms for 1-1024 seasons).
+
+        Parameters
+        ----------
+        actions : ndarray of int
+            One action index per season, in [0, len(feed_levels) - 1].
         """
         a = self._check_actions(actions)
         if not self._lockstep:
@@ -451,20 +612,23 @@ class FishFeedingBatch(VectorEnv):
         if i >= self.scenario.n_days:
             raise RuntimeError("advance() called after the season's last day; call reset()")
         f = self.levels[a]
-        living = self.alive > 0
-        xi, alive, _, self.carry = step_day(self.biomass, self.alive, f, self._T[i], self._DO[i], self._UIA[i],
-                                            self.params, carry=self.carry)
-        self.biomass, self.alive = xi, alive
-        self.weight = np.divide(xi, alive, out=np.zeros_like(xi), where=alive > 0)
+        water = water_factors(self._T[i], self._DO[i], self._UIA[i], self.params)
+        self.biomass, self.alive, _, self.carry, self.weight, r = season_day(
+            self.biomass, self.alive, f, water, self.params, self.carry, self._ref[min(i + 1, len(self._ref) - 1)],
+            self.lam)
         self.index = i + 1
         self.day[:] = self.index
-        r = reward(self.weight, self._ref[min(i + 1, len(self._ref) - 1)], f, self.lam)
-        r = np.where(living, r, 0.0)
-        done = (alive == 0) | (self.index >= self.scenario.n_days)
+        done = (self.alive == 0) | (self.index >= self.scenario.n_days)
         return r, done
 
     def step(self, actions):
-        """Gymnasium's vector step with next-step autoreset (see the class)."""
+        """Gymnasium's vector step with next-step autoreset (see the class).
+
+        Parameters
+        ----------
+        actions : ndarray of int
+            One action index per season, in [0, len(feed_levels) - 1].
+        """
         a = self._check_actions(actions)
         self._lockstep = False
         s, n = self.scenario, self.num_envs
@@ -474,15 +638,17 @@ class FishFeedingBatch(VectorEnv):
         i = self.day
         f = self.levels[a]
         w = self.weight.copy()
-        xi, alive, deaths, carry = step_day(self.biomass, self.alive, f, s.T[np.minimum(i, s.n_days - 1)],
-                                            s.DO[np.minimum(i, s.n_days - 1)], s.UIA[np.minimum(i, s.n_days - 1)],
-                                            self.params, carry=self.carry)
+        d = np.minimum(i, s.n_days - 1)
+        # a season that ended last step restarts instead (its row of the day is discarded);
+        # a season that acts had fish this morning (it would have ended otherwise)
+        xi, alive, deaths, carry, weight, r = season_day(
+            self.biomass, self.alive, f, water_factors(s.T[d], s.DO[d], s.UIA[d], self.params), self.params,
+            self.carry, self._ref_arr[np.minimum(i + 1, s.n_days - 1)], self.lam)
         self.biomass = np.where(act, xi, self.biomass)
         self.alive = np.where(act, alive, self.alive)
         self.carry = np.where(act, carry, self.carry)
-        self.weight = np.divide(self.biomass, self.alive, out=np.zeros(n), where=self.alive > 0)
+        self.weight = np.where(act, weight, self.weight)
         self.day = np.where(act, i + 1, i)
-        r = reward(self.weight, self._ref_arr[np.minimum(self.day, s.n_days - 1)], f, self.lam)
         r = np.where(act, r, 0.0)
         terminated = act & ((self.day >= s.n_days) | (self.alive == 0))
         self._autoreset = terminated.copy()

@@ -19,7 +19,7 @@ def best_water(n_fish, params=None, uia=None):
     sc = fl.case(1, n_fish=n_fish, params=params)
     p = sc.params
     nd = sc.n_days
-    return sc.with_(name="best water", T=np.full(nd, p.T_opt), DO=np.full(nd, 8.0),
+    return sc.replace(name="best water", T=np.full(nd, p.T_opt), DO=np.full(nd, 8.0),
                     UIA=np.zeros(nd) if uia is None else uia)
 
 
@@ -33,11 +33,19 @@ def rollout(env, policy, seed=0):
     return np.array(seen), ret
 
 
-def test_make_works_right_after_import_fishlib():
-    code = ("import fishlib, gymnasium as gym; e = gym.make('fishlib/FishFeeding-v0', case=2); e.reset(seed=0);"
-            "v = gym.make_vec('fishlib/FishFeeding-v0', num_envs=2); print(type(e.unwrapped).__name__, type(v).__name__)")
+def test_import_fishlib_does_not_import_gymnasium():
+    code = "import sys, fishlib; print('gymnasium' in sys.modules); fishlib.rl; print('gymnasium' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert out.stdout.split() == ["FishFeedingEnv", "FishFeedingBatch"]
+    assert out.stdout.split() == ["False", "True"]
+
+
+def test_make_works_after_import_gymnasium_alone():
+    # Gymnasium's module:id form imports fishlib.rl, which registers the id (and its vector entry point)
+    code = ("import sys, gymnasium as gym; e = gym.make('fishlib.rl:fishlib/FishFeeding-v0', case=2); e.reset(seed=0);"
+            "v = gym.make_vec('fishlib/FishFeeding-v0', num_envs=2);"
+            "print(type(e.unwrapped).__name__, type(v).__name__, e.spec.id)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["FishFeedingEnv", "FishFeedingBatch", "fishlib/FishFeeding-v0"]
 
 
 @pytest.mark.parametrize("action", [True, False, np.bool_(True), 1.0, -1, 10, "1"])
@@ -185,3 +193,26 @@ def test_policy_adapter_runs_under_simulate_like_the_env():
         PolicyController(42)
     with pytest.raises(ValueError, match="action index"):
         fl.simulate(sc, PolicyController(lambda o: 10))
+
+
+def test_autoreset_morning_is_the_reset_morning_and_day_steps_agree():
+    # the step after a season ends restarts it: its observation is reset()'s, bit for bit
+    b = rl.FishFeedingBatch(num_envs=2, scenario=fl.case(1, n_fish=3).first_days(3))   # 6.24 * 3 / 3 != 6.24
+    first, _ = b.reset(seed=0)
+    for _ in range(3):
+        obs, r, term, _, _ = b.step(np.array([9, 0]))
+    assert term.all()
+    obs, r, term, _, _ = b.step(np.array([9, 0]))
+    assert np.array_equal(obs, first) and (r == 0).all() and not term.any()
+    # one day step (rl.season_day) for the env, the batch's step and its advance
+    env = rl.FishFeedingEnv(scenario=fl.case(3).first_days(40))
+    env.reset(seed=0)
+    adv = rl.FishFeedingBatch(num_envs=1, scenario=env.scenario)
+    stp = rl.FishFeedingBatch(num_envs=1, scenario=env.scenario)
+    stp.reset(seed=0)
+    for day in range(40):
+        a = day % 10
+        o, r1, *_ = env.step(a)
+        r2, _ = adv.advance(np.array([a]))
+        o3, r3, *_ = stp.step(np.array([a]))
+        assert r1 == r2[0] == r3[0] and np.array_equal(o, o3[0]) and adv.weight[0] == o[0]

@@ -69,7 +69,9 @@ from ..checks import (
     check_real,
     check_reals,
 )
+from ..metrics import _stage_cost
 from ..params import Params
+from ..plants import _step_day_scalar
 from .base import Controller, Decision, Observation
 
 #: Solver options; both solvers silenced through their options (never through output capture).
@@ -150,6 +152,11 @@ def smooth_ops(eps: float):
     ``eps / 2`` (at ``a = b``) and is infinitely differentiable; ``if_else`` (tau) is kept,
     since tau is already C^3 at T_opt. Used inside the MPC prediction only, never the plant.
 
+    Parameters
+    ----------
+    eps : float
+        The smoothing, > 0: the approximations are off by at most eps/2.
+
     Examples
     --------
     >>> ops = smooth_ops(0.1)
@@ -177,6 +184,19 @@ class SolveRecord:
 
     A plain record, built by fishlib (the MPC controllers' solve log) from the solver's
     answer; it is only read (``solve_stats``, tables), never given by a user, so not checked.
+
+    Parameters
+    ----------
+    day : int
+        Day of the season, 1-based.
+    status : str
+        "ok" or "fallback:<reason>".
+    return_status : str
+        The solver's return status (or the exception's name).
+    iterations : int
+        Solver iterations (-1 when the solver raised).
+    solve_time_s : float
+        Wall time of the solve, s.
 
     Examples
     --------
@@ -336,19 +356,21 @@ def _compiled_solver(solver, solver_name: str, options: dict, key):
         raise ValueError("MPC1(compiled=True) needs a C compiler (cc or gcc) on the PATH")
     cache = Path(os.environ.get("FISHLIB_CACHE", Path.home() / ".cache" / "fishlib"))
     cache.mkdir(parents=True, exist_ok=True)
-    tag = hashlib.sha256(f"{ca.__version__}|{key!r}".encode()).hexdigest()[:20]
-    lib = cache / f"mpc1_{tag}.so"
-    if not lib.is_file():
-        with tempfile.TemporaryDirectory(dir=cache) as tmp:
-            cwd = os.getcwd()
-            try:
-                os.chdir(tmp)
-                solver.generate_dependencies(f"mpc1_{tag}.c")
-            finally:
-                os.chdir(cwd)
-            src, out = Path(tmp) / f"mpc1_{tag}.c", Path(tmp) / "lib.so"
-            subprocess.run([cc, "-fPIC", "-shared", "-O1", str(src), "-o", str(out), "-lm"], check=True,
-                           capture_output=True)
+    flags = ["-fPIC", "-shared", "-O1"]
+    with tempfile.TemporaryDirectory(dir=cache) as tmp:
+        cwd = os.getcwd()
+        try:
+            os.chdir(tmp)
+            solver.generate_dependencies("mpc1.c")
+        finally:
+            os.chdir(cwd)
+        src = Path(tmp) / "mpc1.c"
+        # keyed by the C source itself: a changed model or cost never loads a stale library
+        tag = hashlib.sha256(f"{ca.__version__}|{key!r}|{flags}|".encode() + src.read_bytes()).hexdigest()[:20]
+        lib = cache / f"mpc1_{tag}.so"
+        if not lib.is_file():
+            out = Path(tmp) / "lib.so"
+            subprocess.run([cc, *flags, str(src), "-o", str(out), "-lm"], check=True, capture_output=True)
             os.replace(out, lib)   # atomic: concurrent builders never see a half-written library
     opts = {k: v for k, v in options.items() if k != "expand"}   # the NLP is external now
     return ca.nlpsol("mpc", solver_name, str(lib), opts)
@@ -403,6 +425,23 @@ class MPC1(_MPC):
       seasons; we promise only agreement within the solver's tolerance. Without a C compiler
       it raises a ValueError saying so.
 
+    Parameters
+    ----------
+    horizon : int
+        Days predicted, N in [1, 60] (the paper's 6).
+    lam : float
+        Weight of the feeding term (the paper's 0.002; >= 0).
+    f_min, f_max : float
+        Bounds of the feeding rate, 0 <= f_min < f_max <= 1.
+    solver : str
+        ``"sqpmethod"`` (default), ``"ipopt"`` or ``"newton"`` (see above).
+    solver_options : dict, optional
+        Options merged into ``SOLVER_OPTIONS[solver]``.
+    forecast : str
+        ``"profile"`` or ``"persistence"``: the water of later horizon days (see above).
+    compiled : bool
+        Evaluate the NLP from generated C code (see above).
+
     Examples
     --------
     >>> MPC1()
@@ -440,18 +479,26 @@ class MPC1(_MPC):
         self.forecast = check_choice("forecast", forecast, FORECASTS)
         self.compiled = check_bool("compiled", compiled)
 
+    #: NLP parameters after the state, the water forecast and the reference (AdaptiveMPC1: theta).
+    _EXTRA_PARAMETERS = 0
+
+    def _prediction_params(self, extra=None):
+        """The model MPC1 predicts with: its ``params`` (AdaptiveMPC1 scales them by theta)."""
+        return self.params
+
     def _build(self):
         import casadi as ca
 
-        N, p = self.horizon, self.params
+        N = self.horizon
         F = ca.SX.sym("f", N)
-        P = ca.SX.sym("p", 2 + 4 * N)        # xi0, n, T(N), DO(N), UIA(N), ref(N)
+        P = ca.SX.sym("p", 2 + 4 * N + self._EXTRA_PARAMETERS)   # xi0, n, T(N), DO(N), UIA(N), ref(N), extra
         xi, n = P[0], P[1]
         T, DO, UIA, ref = (P[2 + i * N: 2 + (i + 1) * N] for i in range(4))
-        J = self.lam * ca.sumsqr(F)
-        for k in range(N):
+        p = self._prediction_params(P[2 + 4 * N:])
+        J = 0
+        for k in range(N):   # paper Eq. 8: the stage cost of each predicted morning (metrics.stage_cost)
             xi = model.step_biomass(xi, n, F[k], T[k], DO[k], UIA[k], p, ops=model.CASADI)
-            J += ((xi / n - ref[k]) / ref[k]) ** 2
+            J += _stage_cost(xi / n, ref[k], F[k], self.lam)
         return F, P, J, None, np.full(N, self.f_min), np.full(N, self.f_max), np.zeros(0), np.zeros(0)
 
     def _cache_key(self, params):
@@ -480,7 +527,13 @@ class MPC1(_MPC):
         return entry
 
     def lockstep_functions(self, params):
-        """(solver, KKT residual function, tol_du, tol_pr) for :mod:`fishlib.batching`."""
+        """(solver, KKT residual function, tol_du, tol_pr) for :mod:`fishlib.batching`.
+
+        Parameters
+        ----------
+        params : Params
+            The controller's model of the plant.
+        """
         import casadi as ca
 
         entry = self._cached(params)
@@ -518,11 +571,32 @@ class MPC1(_MPC):
 
             self._newton = NewtonSolver(self.horizon, self.lam, params)
 
+    @property
+    def runs_in_lockstep(self) -> bool:
+        """True but for ``solver="newton"``, whose solve is cheaper than the lockstep threads' handoffs.
+
+        Measured (issue 21, benchmarks/bench_sweep.py): 23-28 Newton seasons per CPU second one
+        by one against 14 in lockstep. AdaptiveMPC1 inherits it.
+
+        Examples
+        --------
+        >>> MPC1().runs_in_lockstep, MPC1(solver="newton").runs_in_lockstep
+        (True, False)
+        """
+        return not self.newton
+
     def lockstep_batcher(self, params, n):
         """The lockstep batch of ``solver="newton"`` (:class:`fastmpc.NewtonLockstep`); None otherwise.
 
         ``params`` (a :class:`fishlib.Params`) and ``n`` (seasons, an integer >= 1) are checked
         whichever the solver.
+
+        Parameters
+        ----------
+        params : Params
+            The controller's model of the plant.
+        n : int
+            Seasons in the batch (>= 1).
         """
         check_instance("params", params, Params, "a fishlib Params")
         check_int("n", n, 1)
@@ -547,7 +621,15 @@ class MPC1(_MPC):
         return self._plan, "ok", dt
 
     def parameters(self, obs: Observation, biomass_g: float | None = None) -> np.ndarray:
-        """The NLP parameter vector of a morning: state, water forecast, reference."""
+        """The NLP parameter vector of a morning: state, water forecast, reference.
+
+        Parameters
+        ----------
+        obs : Observation
+            This morning's observation.
+        biomass_g : float, optional
+            The biomass to solve from (:meth:`state_estimate`); None: the observation's.
+        """
         N, i, pad = self.horizon, obs.index, self._padded
         if self.forecast == "persistence":
             T, DO, UIA = np.full(N, obs.T), np.full(N, obs.DO), np.full(N, obs.UIA)
@@ -558,13 +640,22 @@ class MPC1(_MPC):
         return np.concatenate([[xi, obs.alive], T, DO, UIA, pad["reference"][i + 1:i + 1 + N]])
 
     def state_estimate(self, obs: Observation) -> float:
-        """This morning's biomass as MPC1 sees it: the sample's, or its model's between weighings."""
+        """This morning's biomass as MPC1 sees it: the sample's, or its model's between weighings.
+
+        Between weighings the prediction model (:meth:`_prediction_params`, AdaptiveMPC1's
+        adapted one) steps yesterday's estimate with yesterday's feeding and water; the mean
+        weight it predicts times the fish counted this morning is the estimate.
+
+        Parameters
+        ----------
+        obs : Observation
+            This morning's observation of the season set up by ``setup``.
+        """
         if obs.sampled or self._estimate is None or self._applied is None:
             return obs.biomass_g
         xi, n, carry = self._estimate
-        xi_new, n_new, _, _ = model.step_day(xi, n, *self._applied, self.params, carry=carry)
-        n_new = int(n_new)
-        w = float(xi_new) / n_new if n_new > 0 else obs.weight_g
+        xi_new, n_new, _, _ = _step_day_scalar(float(xi), int(n), *self._applied, self._prediction_params(), carry)
+        w = xi_new / n_new if n_new > 0 else obs.weight_g
         return w * obs.alive
 
     def _fallback_plan(self, obs):
@@ -661,6 +752,28 @@ class MPC2(_MPC):
     ``smooth=eps`` replaces fmin/fmax in the *prediction* model by smooth approximations
     (error <= eps/2 in sigma and v, see :func:`smooth_ops`); ``None`` uses the exact model.
 
+    Parameters
+    ----------
+    horizon : int
+        Days predicted, N in [1, 60] (the paper's 5).
+    lams : sequence of 4 float
+        Weights of f, T, DO and UIA in the cost (the paper's 0.001, 0.2, 0.5, 0.5; >= 0).
+    targets : dict, optional
+        Targets of ``T``, ``DO``, ``UIA`` overriding :data:`MPC2_TARGETS`.
+    bounds : dict, optional
+        (low, high) bounds of ``f``, ``T``, ``DO``, ``UIA`` overriding :data:`MPC2_BOUNDS`.
+    rates : dict, optional
+        Largest daily change of each input (None: unlimited) overriding :data:`MPC2_RATES`.
+    smooth : float, optional
+        eps of the smooth fmin/fmax of the prediction (:func:`smooth_ops`), in (0, 1]; None: the
+        exact model.
+    solver : str
+        ``"sqpmethod"`` (default) or ``"ipopt"``.
+    solver_options : dict, optional
+        Options merged into ``SOLVER_OPTIONS[solver]``.
+    retry : bool
+        Solve a failed day with the other solver before falling back.
+
     Examples
     --------
     >>> import fishlib as fl
@@ -741,6 +854,13 @@ class MPC2(_MPC):
         self._u_prev = np.array([np.clip(first[k], *self.bounds[k]) for k in self.inputs], float)
 
     def parameters(self, obs: Observation) -> np.ndarray:
+        """The NLP parameter vector of a morning: state, reference and yesterday's inputs (the rate limits).
+
+        Parameters
+        ----------
+        obs : Observation
+            This morning's observation.
+        """
         ref = self._pad(self.scenario.reference, obs.index + 1, self.horizon)
         return np.concatenate([[obs.biomass_g, obs.alive], ref, self._u_prev])
 
