@@ -150,6 +150,13 @@ def joint_plant(values: dict, path=None) -> Params:
     ``h = level * CONVERSION / (b (1 - a)) * h_feed`` and ``feed_conversion = level * CONVERSION``
     (:meth:`Params.calibrated`), so a drawn plant eats and converts feed as its own fit says.
 
+    Parameters
+    ----------
+    values : dict
+        One positive number per name of :data:`JOINT_DRAWN`.
+    path : path-like, optional
+        The joint fit's file (default ``data/joint_parameters.csv``).
+
     Examples
     --------
     >>> names, mean, _ = calibration_moments()
@@ -367,14 +374,13 @@ def train_agents(scenario, seed: int = 0, episodes: int = 4096, progress: bool =
     >>> sorted(agents), agents["box"].Q.shape
     (['box', 'calibration', 'nominal'], (90, 2))
     """
-    from .controllers import QLearning
-    from .results import trained_agent
+    from .results import trained_agent, trained_agents
 
     # the nominal agent is the calibrated tables' Case 1 agent (one training per build)
     agents = {"nominal": trained_agent(scenario, episodes, seed, progress)}
+    # the domain-randomised agents through the same cache, keyed by the sampler's name
     for d in ("calibration", "box"):
-        agents[d] = QLearning().train(scenario, episodes=episodes, seed=seed, progress=progress,
-                                      plant_sampler=plant_sampler(d))
+        agents[d] = trained_agents([(scenario, episodes, seed, {}, (d, plant_sampler(d)))], progress)[0]
     return agents
 
 
@@ -434,6 +440,13 @@ def setting_controllers(setting: Setting, controllers: dict) -> dict:
     one, bit for bit (``tests/test_robustness.py`` checks it); running it again would
     only cost time.
 
+    Parameters
+    ----------
+    setting : Setting
+        The setting.
+    controllers : dict
+        Label (str) -> controller.
+
     Examples
     --------
     >>> sets = settings("calibration")
@@ -457,6 +470,21 @@ def run_distribution(scenario, distribution: str, plants_: list, controllers: di
     One table per setting (column ``distribution`` added): a plant meets the same draws in
     every setting, so the three forecasts meet identical water. ``kw`` goes to
     :func:`fishlib.sweep.run_study` (``client``, ``workers``, ``progress``).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The study's scenario (:func:`study_scenario`).
+    distribution : str
+        One of :data:`DISTRIBUTIONS`: which settings, and the seed's offset.
+    plants_ : list of Params
+        The plants (:func:`plants`).
+    controllers : dict
+        Label -> controller; each setting keeps :func:`setting_controllers`' share.
+    seed : int
+        The study's seed (>= 0).
+    **kw
+        Passed to :func:`fishlib.sweep.run_study`.
 
     Examples
     --------
@@ -787,6 +815,11 @@ def paired_differences(df: pd.DataFrame, metrics=METRICS, baseline: str = BASELI
 def spike_scenario(days: int | None = None):
     """Case 3 (the UIA spike) on the study's fish, goal and number of fish: the Q-learning generalisation test's.
 
+    Parameters
+    ----------
+    days : int, optional
+        Keep the season's first days only (default: the whole season).
+
     Examples
     --------
     >>> sc = spike_scenario()
@@ -807,6 +840,15 @@ def generalisation_test(episodes: int = 4096, seed: int = 0, progress: bool = Tr
     One row per agent: the :func:`fishlib.controllers.qlearning.generalisation` dict of its
     Case 3 season (``unvisited_fraction``: the share of test days spent in states the
     training never reached; ``rmse_pct``, ``food_g``), with column ``agent``.
+
+    Parameters
+    ----------
+    episodes : int
+        Training episodes of each agent (>= 1).
+    seed : int
+        Training seed (>= 0).
+    progress : bool
+        Show the training's progress bars.
 
     Examples
     --------
@@ -833,6 +875,21 @@ def setting_differences(df: pd.DataFrame, setting: str, against: str, metrics=("
     plant meets the same draws in both: the pairs are the plants. Columns: distribution,
     controller, metric, n, mean_diff, ci_lo, ci_hi, against_mean. ``df`` is checked as in
     :func:`summary_table`.
+
+    Parameters
+    ----------
+    df : DataFrame
+        A study table.
+    setting, against : str
+        The two settings compared (``setting`` minus ``against``).
+    metrics : sequence of str
+        The columns compared.
+    n_boot : int
+        Bootstrap resamples.
+    level : float
+        Confidence level of the interval, in (0, 1).
+    seed : int
+        Seed of the bootstrap.
 
     Examples
     --------
@@ -869,6 +926,17 @@ def best_feedback(df: pd.DataFrame, distribution: str, setting: str, metric: str
 
     MPC2 is left out by default: it meets only the first :data:`MPC2_PLANTS` plants, so its
     mean is over other plants than the rest's.
+
+    Parameters
+    ----------
+    df : DataFrame
+        A study table (:func:`run_robustness`'s columns).
+    distribution, setting : str
+        The cell of the study.
+    metric : str
+        The column ranked (lowest mean wins).
+    exclude : collection of str
+        Controllers left out (default MPC2).
 
     Examples
     --------
@@ -915,6 +983,17 @@ def headlines(study: pd.DataFrame, n_boot: int = 2000, seed: int = 0, goal_final
     * ``cohort_minus_noisy_<controller>``: box cohort weighing minus box noisy weighing;
     * ``mpc2_vs_bb_<cell>``, ``mpc2_energy_kwh``, ``mpc2_exchange_m3``, ``mpc2_fcr``,
       ``bb_fcr``: MPC2 on its subset, paired with bang-bang on the same plants.
+
+    Parameters
+    ----------
+    study : DataFrame
+        The committed study (:func:`run_robustness`'s table).
+    n_boot : int
+        Bootstrap resamples of every interval.
+    seed : int
+        Seed of the bootstrap.
+    goal_final_g : float, optional
+        The goal's last weight (g) for ``box_unreachable_pct``.
 
     Examples
     --------
@@ -1003,6 +1082,11 @@ def headline_texts(h: dict) -> dict:
     counts as integers; names as they are. Keys are glue names: spaces and hyphens become
     underscores (``"weigh_MPC1 adaptive"`` -> ``"weigh_MPC1_adaptive"``).
 
+    Parameters
+    ----------
+    h : dict
+        :func:`headlines`' numbers (``<name>_lo``/``<name>_hi`` beside a name make its interval).
+
     Examples
     --------
     >>> headline_texts({"d": 0.1234, "d_lo": -0.3, "d_hi": 0.5, "mpc2_energy_kwh": 6003.4, "mpc2_n": 24,
@@ -1034,6 +1118,15 @@ def interval_text(mean: float, lo: float, hi: float, digits: int = 2) -> str:
     A value that rounds to zero at ``digits`` prints without a sign (its sign is noise); an
     undefined interval (fewer than 2 pairs: ``lo`` and ``hi`` both NaN) prints as a dash.
     ``mean`` must be a finite number; ``lo`` and ``hi`` finite numbers, or both NaN.
+
+    Parameters
+    ----------
+    mean : float
+        The difference.
+    lo, hi : float
+        Its interval (both NaN when undefined).
+    digits : int
+        Decimals, in [0, 10].
 
     Examples
     --------

@@ -239,7 +239,6 @@ def _run_chunk(scenario, cells, lockstep=True):
     one mapped solver call per day for all of them; the others one after the other.
     """
     from .batching import run_lockstep
-    from .controllers import MPC1
 
     # each chunk works on its own (shallow) copies: chunks may run at once in threads, and a
     # controller's season state is created by its setup()
@@ -249,10 +248,9 @@ def _run_chunk(scenario, cells, lockstep=True):
     out, groups = [], {}
     for cell in cells:
         ctrl = own[id(cell[3])]
-        # MPC1 and its subclasses (AdaptiveMPC1); not MPC1(solver="newton"), whose solve is cheaper
-        # than the lockstep threads' handoffs (measured, issue 21: 23-28 seasons per CPU second
-        # one by one against 14 in lockstep, benchmarks/bench_sweep.py)
-        if lockstep and isinstance(ctrl, MPC1) and not getattr(ctrl, "newton", False):
+        # a capability of the controller (MPC1 and AdaptiveMPC1; not MPC1(solver="newton"), whose
+        # solve is cheaper than the lockstep threads' handoffs: Controller.runs_in_lockstep)
+        if lockstep and getattr(ctrl, "runs_in_lockstep", False):
             groups.setdefault(id(ctrl), []).append(cell)
         else:
             out.append((cell[0], _job(scenario, cell, ctrl)))

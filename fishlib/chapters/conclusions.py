@@ -70,6 +70,11 @@ def numbers(t: dict | None = None) -> dict:
 
     ``t`` is :func:`tables`' dict (computed when None).
 
+    Parameters
+    ----------
+    t : dict, optional
+        :func:`tables`' dict (computed when None).
+
     Examples
     --------
     >>> n = numbers()  # doctest: +SKIP
@@ -149,6 +154,11 @@ def weighing_sentences(h: dict) -> tuple[str, str]:
     noisy weighing, with its 95 % interval): a model that predicts between samples "earns
     its place" only if the interval lies below zero.
 
+    Parameters
+    ----------
+    h : dict
+        :func:`fishlib.robustness.headlines`' numbers, or at least its three ``mpc1_vs_bb_nw`` keys.
+
     Examples
     --------
     >>> weighing_sentences({"mpc1_vs_bb_nw": -0.8, "mpc1_vs_bb_nw_lo": -1.1, "mpc1_vs_bb_nw_hi": -0.5})[1]
@@ -193,6 +203,11 @@ def robustness_numbers(study: pd.DataFrame) -> dict:
     ``rb_weigh_lo``/``rb_weigh_hi`` (the smallest and largest cost of noisy weighing over the
     feedback controllers of the whole study, Q-learning trained on the nominal plant left out:
     it starts from a worse place), and the weighing sentences (:func:`weighing_sentences`).
+
+    Parameters
+    ----------
+    study : DataFrame
+        The committed robustness study (:data:`fishlib.robustness.STUDY_PATH`).
 
     Examples
     --------
