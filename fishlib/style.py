@@ -29,6 +29,7 @@ the browser shows the image; a figure without them is reported as unmeasured.
 """
 from __future__ import annotations
 
+import re
 from contextlib import contextmanager
 
 from cycler import cycler
@@ -257,11 +258,115 @@ TABLE_STYLES = [
 FLAG_CSS = "background-color: #ffd6d6"
 
 
-def table(data, uuid: str | None = None, flags=None, index: bool = False, **format_kw):
-    """A table for a chapter: a pandas Styler with padded cells, flagged cells shaded, a fixed id.
+#: What a missing value shows as in a table (never "nan"); :func:`table` explains it in a note.
+MISSING = "–"
+#: The default note under a table with missing values.
+MISSING_NOTE = "– : no value (not given, or not defined for this row)."
 
-    The one way the book displays a table: numbers stay numbers in ``data``, the Styler
-    formats them (``format_kw``) and shades the ``flags``.
+
+def number_format(spec):
+    """The cell formatter of one column format of :func:`table` (a function of one value to text).
+
+    The book's one rule for numbers in tables: a comma separates thousands in every number of
+    1,000 or more; integers print as integers; a missing value (None, NaN) prints as
+    :data:`MISSING`. ``spec`` is one of
+
+    * ``"int"``: rounded to a whole number, ``12,345``;
+    * ``"d<N>"``: ``N`` decimals, but never fewer than two significant digits, so that the
+      paper's small values keep their digits (``0.066`` stays ``0.066`` in a ``"d1"`` column,
+      which prints ``26,379.4`` and ``2.5``);
+    * ``"s<N>"``: ``N`` significant digits, written out in full (``0.00387``; ``128,512``
+      at three digits is ``129,000``, never ``1.29e+05``);
+    * any of these with a leading ``+``: the sign always shown (deviations, changes);
+    * ``"text"``: the value as it is;
+    * a callable: used as it is (it must handle missing values itself).
+
+    Parameters
+    ----------
+    spec : str or callable
+        The column's format, as above.
+
+    Returns
+    -------
+    callable
+        value -> str.
+
+    Raises
+    ------
+    ValueError
+        If ``spec`` is not one of the forms above.
+
+    Examples
+    --------
+    >>> [number_format("d1")(x) for x in (26379.44, 2.5, 0.066, 0.0, float("nan"))]
+    ['26,379.4', '2.5', '0.066', '0.0', '–']
+    >>> number_format("int")(87.0), number_format("+d1")(3658.2), number_format("s3")(128512.0)
+    ('87', '+3,658.2', '129,000')
+    >>> number_format("s3")(0.003871), number_format("s3")(float("inf"))
+    ('0.00387', '∞')
+    """
+    import math
+
+    if callable(spec):
+        return spec
+    if not isinstance(spec, str):
+        raise ValueError(f"a column format must be a string or a callable, got {spec!r}")
+    if spec == "text":
+        return lambda v: MISSING if _missing(v) else str(v)
+    m = re.fullmatch(r"(\+?)(int|d(\d{1,2})|s(\d{1,2}))", spec)
+    if m is None or (m.group(4) is not None and int(m.group(4)) < 1):
+        raise ValueError(f"a column format must be 'int', 'd<N>' (N decimals), 's<N>' (N >= 1 significant "
+                         f"digits), one of them with a leading '+', 'text' or a callable, got {spec!r}")
+    sign = m.group(1)
+
+    def fmt(v):
+        if _missing(v):
+            return MISSING
+        x = float(v)
+        if math.isinf(x):
+            return ("-" if x < 0 else sign) + "∞"
+        if m.group(2) == "int":
+            return f"{round(x):{sign},d}"
+        if m.group(3) is not None:  # fixed decimals, at least two significant digits
+            decimals = int(m.group(3))
+            if x != 0:
+                decimals = max(decimals, 1 - math.floor(math.log10(abs(x))))
+            return f"{x:{sign},.{decimals}f}"
+        sig = int(m.group(4))  # significant digits, written out in full
+        if x == 0:
+            return f"{0:{sign}d}"
+        decimals = sig - 1 - math.floor(math.log10(abs(x)))
+        x = round(x, decimals)
+        return f"{x:{sign},.{max(decimals, 0)}f}"
+
+    return fmt
+
+
+def _missing(v) -> bool:
+    import pandas as pd
+
+    try:
+        return bool(pd.isna(v))
+    except (TypeError, ValueError):  # a sequence in a cell: not a missing value
+        return False
+
+
+def _default_spec(column) -> str | None:
+    """Integers as integers, booleans and text as text; floats are left to ``format_kw``."""
+    kind = column.dtype.kind
+    if kind in "iu":
+        return "int"
+    return None
+
+
+def table(data, uuid: str | None = None, flags=None, index: bool = False, columns=None, headers=None,
+          caption: str | None = None, na_note: str | None = MISSING_NOTE, **format_kw):
+    """A table for a chapter: a pandas Styler with padded cells, per-column formats, flagged cells shaded.
+
+    The one way the book displays a table: numbers stay numbers in ``data``; each column is
+    printed by its format (:func:`number_format`: one thousands-separator rule, integers as
+    integers, small values to their significant digits), missing values as a dash with a
+    note, and ``headers`` give the columns human names with units.
 
     Parameters
     ----------
@@ -274,13 +379,32 @@ def table(data, uuid: str | None = None, flags=None, index: bool = False, **form
         Shaped like the table: the cells to shade with :data:`FLAG_CSS`.
     index : bool
         Show the index (default: hidden).
+    columns : dict, optional
+        Column (its name in ``data``) -> format, see :func:`number_format`. A column not named
+        here: integers print as integers, other columns as ``format_kw`` says (pandas' default
+        otherwise); a missing value always as :data:`MISSING`.
+    headers : dict, optional
+        Column -> the header shown (e.g. ``{"food_g": "food [g]"}``); formats and flags still
+        name the columns of ``data``.
+    caption : str, optional
+        The table's caption.
+    na_note : str or None
+        Appended to the caption when the table shows a missing value as :data:`MISSING`
+        (``None``: no note; a ``na_rep`` of its own in ``format_kw`` shows no note either).
     **format_kw
-        Passed to :meth:`pandas.io.formats.style.Styler.format`.
+        Passed to :meth:`pandas.io.formats.style.Styler.format` (e.g. ``precision``), for the
+        columns ``columns`` does not name.
 
     Returns
     -------
     pandas.io.formats.style.Styler
         With :data:`TABLE_STYLES`.
+
+    Raises
+    ------
+    ValueError
+        A bad ``data``, ``uuid``, ``flags`` shape, column format, or a column in ``columns`` or
+        ``headers`` the table lacks.
 
     Examples
     --------
@@ -288,6 +412,12 @@ def table(data, uuid: str | None = None, flags=None, index: bool = False, **form
     >>> df = pd.DataFrame({"a": [1.234, 5.0]})
     >>> html = table(df, "demo", flags=df > 2, precision=1).to_html()
     >>> "1.2" in html and "padding" in html and html.count(FLAG_CSS) == 1
+    True
+    >>> df = pd.DataFrame({"case": ["max", "UIA"], "weight_g": [26379.44, float("nan")], "day": [87, 135]})
+    >>> html = table(df, "demo2", columns={"weight_g": "d1"}, headers={"weight_g": "weight [g]"}).to_html()
+    >>> "26,379.4" in html and "weight [g]" in html and ">87<" in html and "nan" not in html
+    True
+    >>> MISSING_NOTE in html
     True
     """
     import hashlib
@@ -305,13 +435,36 @@ def table(data, uuid: str | None = None, flags=None, index: bool = False, **form
         raise ValueError(f"uuid must be a non-empty string, got {uuid!r}")
     if not isinstance(index, (bool, np.bool_)):
         raise TypeError(f"index must be True or False, got {index!r}")
+    frame = data.data
+    for name, given in (("columns", columns), ("headers", headers)):
+        if given is not None and not isinstance(given, dict):
+            raise ValueError(f"{name} must be a dict keyed by the table's columns, got {type(given).__name__}")
+        unknown = [c for c in (given or {}) if c not in frame.columns]
+        if unknown:
+            raise ValueError(f"{name} names columns the table lacks: {unknown!r}; it has {list(frame.columns)!r}")
+    for name, text in (("caption", caption), ("na_note", na_note)):
+        if text is not None and not isinstance(text, str):
+            raise ValueError(f"{name} must be a string or None, got {text!r}")
+    format_kw.setdefault("na_rep", MISSING)
     if format_kw:
         data = data.format(**format_kw)
+    specs = {c: _default_spec(frame[c]) for c in frame.columns}
+    specs.update(columns or {})
+    for c, spec in specs.items():
+        if spec is not None:
+            data = data.format(number_format(spec), subset=[c])
     if flags is not None:
         flags = np.asarray(flags, bool)
-        if flags.shape != data.data.shape:
-            raise ValueError(f"flags must have the table's shape {data.data.shape}, got {flags.shape}")
+        if flags.shape != frame.shape:
+            raise ValueError(f"flags must have the table's shape {frame.shape}, got {flags.shape}")
         data = data.apply(lambda _: np.where(flags, FLAG_CSS, ""), axis=None)
+    if headers:
+        data = data.relabel_index([headers.get(c, c) for c in frame.columns], axis="columns")
     if not index:
         data = data.hide(axis="index")
+    shows_dash = format_kw["na_rep"] == MISSING and bool(frame.isna().to_numpy().any())
+    if na_note and shows_dash:
+        caption = f"{caption} {na_note}" if caption else na_note
+    if caption:
+        data = data.set_caption(caption)
     return data.set_uuid(uuid).set_table_styles(TABLE_STYLES, overwrite=False)

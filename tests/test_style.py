@@ -81,3 +81,33 @@ def test_table_pads_cells_and_rejects_bad_input():
     assert [k for k, props in st.ctx.items() if ("background-color", "#ffd6d6") in props] == [(0, 1)]
     assert table(df).to_html() == table(df.copy()).to_html()
     assert table(df).to_html() != table(df.assign(x=2.0)).to_html()
+
+
+def test_table_column_formats_headers_and_missing_values():
+    import pandas as pd
+
+    from fishlib.style import MISSING, MISSING_NOTE, number_format, table
+
+    # one thousands rule, integers as integers, small values keep two significant digits
+    d1 = number_format("d1")
+    assert [d1(x) for x in (7922.9, 999.95, 0.066, -0.004)] == ["7,922.9", "1,000.0", "0.066", "-0.0040"]
+    assert number_format("s3")(0.0038712) == "0.00387" and number_format("s3")(498.31) == "498"
+    assert number_format("+d1")(-4.24) == "-4.2" and number_format("+int")(3) == "+3"
+    assert number_format("int")(float("nan")) == MISSING
+    for bad in ("d", "s0", "%.1f", 3):
+        with pytest.raises(ValueError, match="column format"):
+            number_format(bad)
+    df = pd.DataFrame({"case": ["a", "b"], "food_g": [14830.2, None], "days": [87, 1234]})
+    st = table(df, "t9", columns={"food_g": "d1"}, headers={"food_g": "food [g]"}, caption="Cap.")
+    html = st.to_html()
+    assert "14,830.2" in html and "1,234" in html and ">87<" in html and "food [g]" in html
+    assert "nan" not in html and MISSING in html and f"Cap. {MISSING_NOTE}" in html
+    # no note where nothing is missing, or where the caller chose its own na_rep
+    assert MISSING_NOTE not in table(df.dropna(), "t10").to_html()
+    assert MISSING_NOTE not in table(df, "t11", na_rep="").to_html()
+    with pytest.raises(ValueError, match="columns names columns the table lacks"):
+        table(df, columns={"weight": "d1"})
+    with pytest.raises(ValueError, match="headers"):
+        table(df, headers={"weight": "w"})
+    with pytest.raises(ValueError, match="na_note"):
+        table(df, na_note=3)
