@@ -272,8 +272,9 @@ def number_format(spec):
     :data:`MISSING`. ``spec`` is one of
 
     * ``"int"``: rounded to a whole number, ``12,345``;
-    * ``"d<N>"``: ``N`` decimals, but never fewer than two significant digits, so that the
-      paper's small values keep their digits (``0.066`` stays ``0.066`` in a ``"d1"`` column,
+    * ``"d<N>"``: ``N`` decimals (a value that rounds to zero prints as zero, never ``-0.0``);
+    * ``"d<N>s<M>"``: ``N`` decimals, but never fewer than ``M`` significant digits, so that the
+      paper's small values keep their digits (``0.066`` stays ``0.066`` in a ``"d1s2"`` column,
       which prints ``26,379.4`` and ``2.5``);
     * ``"s<N>"``: ``N`` significant digits, written out in full (``0.00387``; ``128,512``
       at three digits is ``129,000``, never ``1.29e+05``);
@@ -298,10 +299,12 @@ def number_format(spec):
 
     Examples
     --------
-    >>> [number_format("d1")(x) for x in (26379.44, 2.5, 0.066, 0.0, float("nan"))]
+    >>> [number_format("d1s2")(x) for x in (26379.44, 2.5, 0.066, 0.0, float("nan"))]
     ['26,379.4', '2.5', '0.066', '0.0', '–']
-    >>> number_format("int")(87.0), number_format("+d1")(3658.2), number_format("s3")(128512.0)
-    ('87', '+3,658.2', '129,000')
+    >>> number_format("d1")(0.066), number_format("+d1")(-2e-14), number_format("+d1")(3658.2)
+    ('0.1', '+0.0', '+3,658.2')
+    >>> number_format("int")(87.0), number_format("s3")(128512.0)
+    ('87', '129,000')
     >>> number_format("s3")(0.003871), number_format("s3")(float("inf"))
     ('0.00387', '∞')
     """
@@ -313,10 +316,11 @@ def number_format(spec):
         raise ValueError(f"a column format must be a string or a callable, got {spec!r}")
     if spec == "text":
         return lambda v: MISSING if _missing(v) else str(v)
-    m = re.fullmatch(r"(\+?)(int|d(\d{1,2})|s(\d{1,2}))", spec)
-    if m is None or (m.group(4) is not None and int(m.group(4)) < 1):
-        raise ValueError(f"a column format must be 'int', 'd<N>' (N decimals), 's<N>' (N >= 1 significant "
-                         f"digits), one of them with a leading '+', 'text' or a callable, got {spec!r}")
+    m = re.fullmatch(r"(\+?)(int|d(\d{1,2})(?:s(\d))?|s(\d{1,2}))", spec)
+    if m is None or any(g is not None and int(g) < 1 for g in (m.group(4), m.group(5))):
+        raise ValueError(f"a column format must be 'int', 'd<N>' (N decimals), 'd<N>s<M>' (and at least M >= 1 "
+                         f"significant digits), 's<N>' (N >= 1 significant digits), one of them with a leading "
+                         f"'+', 'text' or a callable, got {spec!r}")
     sign = m.group(1)
 
     def fmt(v):
@@ -327,12 +331,13 @@ def number_format(spec):
             return ("-" if x < 0 else sign) + "∞"
         if m.group(2) == "int":
             return f"{round(x):{sign},d}"
-        if m.group(3) is not None:  # fixed decimals, at least two significant digits
+        if m.group(3) is not None:  # fixed decimals, with m.group(4) significant digits at least
             decimals = int(m.group(3))
-            if x != 0:
-                decimals = max(decimals, 1 - math.floor(math.log10(abs(x))))
+            if m.group(4) is not None and x != 0:
+                decimals = max(decimals, int(m.group(4)) - 1 - math.floor(math.log10(abs(x))))
+            x = round(x, decimals) + 0.0  # + 0.0: no "-0.0"
             return f"{x:{sign},.{decimals}f}"
-        sig = int(m.group(4))  # significant digits, written out in full
+        sig = int(m.group(5))  # significant digits, written out in full
         if x == 0:
             return f"{0:{sign}d}"
         decimals = sig - 1 - math.floor(math.log10(abs(x)))
@@ -414,7 +419,7 @@ def table(data, uuid: str | None = None, flags=None, index: bool = False, column
     >>> "1.2" in html and "padding" in html and html.count(FLAG_CSS) == 1
     True
     >>> df = pd.DataFrame({"case": ["max", "UIA"], "weight_g": [26379.44, float("nan")], "day": [87, 135]})
-    >>> html = table(df, "demo2", columns={"weight_g": "d1"}, headers={"weight_g": "weight [g]"}).to_html()
+    >>> html = table(df, "demo2", columns={"weight_g": "d1s2"}, headers={"weight_g": "weight [g]"}).to_html()
     >>> "26,379.4" in html and "weight [g]" in html and ">87<" in html and "nan" not in html
     True
     >>> MISSING_NOTE in html

@@ -89,12 +89,13 @@ def test_table_column_formats_headers_and_missing_values():
     from fishlib.style import MISSING, MISSING_NOTE, number_format, table
 
     # one thousands rule, integers as integers, small values keep two significant digits
-    d1 = number_format("d1")
+    d1 = number_format("d1s2")
     assert [d1(x) for x in (7922.9, 999.95, 0.066, -0.004)] == ["7,922.9", "1,000.0", "0.066", "-0.0040"]
+    assert [number_format("d1")(x) for x in (0.066, -0.04, 1234.56)] == ["0.1", "0.0", "1,234.6"]
     assert number_format("s3")(0.0038712) == "0.00387" and number_format("s3")(498.31) == "498"
     assert number_format("+d1")(-4.24) == "-4.2" and number_format("+int")(3) == "+3"
     assert number_format("int")(float("nan")) == MISSING
-    for bad in ("d", "s0", "%.1f", 3):
+    for bad in ("d", "s0", "d1s0", "%.1f", 3):
         with pytest.raises(ValueError, match="column format"):
             number_format(bad)
     df = pd.DataFrame({"case": ["a", "b"], "food_g": [14830.2, None], "days": [87, 1234]})
