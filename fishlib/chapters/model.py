@@ -47,6 +47,8 @@ def parameter_table(params: Params | None = None) -> str:
     >>> md = parameter_table()
     >>> md.startswith(":::{table}") and "| $h$ | 0.8 |" in md and "`floor`" in md and "unionized" not in md
     True
+    >>> "(issue" in md or "; issue" in md
+    False
     """
     params = Params() if params is None else params
     t = params.table()
@@ -54,6 +56,7 @@ def parameter_table(params: Params | None = None) -> str:
     t["value"] = [f"{v:g}" if isinstance(v, float) else f"`{v}`" for v in t.value]
     t["unit"] = t.unit.map(_unit_md)
     t["meaning"] = t.meaning.str.replace("unionized", "un-ionised")  # the book's one spelling
+    t["source"] = t.source.str.replace(r"\s*\(issue \d+\)|;?\s*issue \d+", "", regex=True)  # no tracker talk
     t = t[["symbol", "value", "unit", "meaning", "source"]]
     head = "| " + " | ".join(t.columns) + " |\n|" + "---|" * len(t.columns) + "\n"
     rows = "".join("| " + " | ".join(map(str, r)) + " |\n" for r in t.itertuples(index=False))
