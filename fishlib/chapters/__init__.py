@@ -39,3 +39,40 @@ def glue(numbers: dict) -> None:
 
     for name, value in numbers.items():
         _glue(name, value, display=False)
+
+
+def table2(ours, caption: str):
+    """A controller chapter's rows of the paper's Table 2 beside ours: RMSE to 0.1 %, food to 1 g, ours and paper.
+
+    The one display of those rows for every controller chapter:
+    :func:`fishlib.results.narrow` of :func:`fishlib.results.beside_paper`, with ``caption``;
+    the food in whole grams with the book's thousands separator (:func:`fishlib.style.number_format`).
+
+    Parameters
+    ----------
+    ours : DataFrame
+        The chapter's rows of :func:`fishlib.results.run_table`'s table.
+    caption : str
+        The table's caption.
+
+    Returns
+    -------
+    pandas.io.formats.style.Styler
+
+    Examples
+    --------
+    >>> from fishlib.controllers import BangBang
+    >>> from fishlib.results import run_table
+    >>> ours, _ = run_table({"Bang-bang": BangBang}, runs=((1, 10),), progress=False)
+    >>> html = table2(ours, "Bang-bang beside the paper.").to_html()
+    >>> "Bang-bang beside the paper." in html and "3,480" in html and "3,500" in html
+    True
+    """
+    from ..results import beside_paper, narrow
+    from ..style import number_format
+
+    if not isinstance(caption, str) or not caption:
+        raise ValueError(f"caption must be a non-empty string, got {caption!r}")
+    shown = narrow(beside_paper(ours, table=2), digits={"rmse_pct": 1, "food_g": 0}, sources=("ours", "paper"))
+    food = [c for c in shown.data.columns if c[0].startswith("food")]
+    return shown.format(number_format("int"), subset=food).set_caption(caption)
