@@ -46,7 +46,8 @@ def table2(ours, caption: str):
 
     The one display of those rows for every controller chapter:
     :func:`fishlib.results.narrow` of :func:`fishlib.results.beside_paper`, with ``caption``;
-    the food in whole grams with the book's thousands separator (:func:`fishlib.style.number_format`).
+    the food in whole grams with the book's thousands separator (:func:`fishlib.style.number_format`),
+    a value the paper does not give as a dash, with the note.
 
     Parameters
     ----------
@@ -69,10 +70,15 @@ def table2(ours, caption: str):
     True
     """
     from ..results import beside_paper, narrow
-    from ..style import number_format
+    from ..style import MISSING_NOTE, number_format
 
     if not isinstance(caption, str) or not caption:
         raise ValueError(f"caption must be a non-empty string, got {caption!r}")
     shown = narrow(beside_paper(ours, table=2), digits={"rmse_pct": 1, "food_g": 0}, sources=("ours", "paper"))
-    food = [c for c in shown.data.columns if c[0].startswith("food")]
-    return shown.format(number_format("int"), subset=food).set_caption(caption)
+    specs = {"deaths": "int", "RMSE [%]": "d1", "food [g]": "int"}  # narrow's headers
+    for col in shown.data.columns:
+        if col[0] in specs:  # a missing paper value: a dash, with the note
+            shown = shown.format(number_format(specs[col[0]]), subset=[col])
+    if shown.data.isna().to_numpy().any():
+        caption = f"{caption} {MISSING_NOTE}"
+    return shown.set_caption(caption)
