@@ -26,8 +26,13 @@ TOC = "format: jb-book\nroot: book/intro\nparts:\n  - caption: A\n    chapters:\
 FILLER = "<p>" + "Prose about fish growth, feeding and water quality. " * 6 + "</p>"
 
 
+# Images no wider than their column, as the book's theme makes them (else a figure would
+# overflow every page at 400 px).
+THEME_CSS = "<style>img { max-width: 100%; height: auto; }</style>"
+
+
 def page(body: str, head: str = "") -> str:
-    return (f"<!DOCTYPE html><html><head><title>t</title>{head}</head>"
+    return (f"<!DOCTYPE html><html><head><title>t</title>{THEME_CSS}{head}</head>"
             f"<body><main>{body}{FILLER}</main></body></html>")
 
 
@@ -273,8 +278,9 @@ def test_clean_site_passes_every_readability_rule(clean_run):
     assert {p: r["errors"] + r["readability"] for p, r in report.items() if r["errors"] + r["readability"]} == {}
     assert code == 0 and "error:" not in out
     assert report["book/runtime.html"]["warnings"] == []
-    assert any(m.startswith("source code wider than its column at 1400 px: 1 block(s)")
-               for m in report["book/wide.html"]["info"])
+    for width in (1400, 400):
+        assert any(m.startswith(f"source code wider than its column at {width} px: 1 block(s)")
+                   for m in report["book/wide.html"]["info"])
     measured = report["book/figures.html"]["figures"]
     assert [f["px"] for f in measured] == [12.5, 12.5]
     assert report["book/explorer.html"]["figures"] == []
@@ -293,16 +299,24 @@ def test_every_page_is_screenshot_at_both_widths(clean_run):
             assert int.from_bytes(data[16:20], "big") == width and int.from_bytes(data[20:24], "big") >= check_site.HEIGHT
 
 
-# Each page breaks exactly one rule; the finding the check must report for it.
+# Each page breaks exactly one rule; the findings the check must report for it (one per
+# window width where the rule breaks: an overflow at 1400 px is one at 400 px too).
 DEFECTS = {
     "intro": ("<h1>Intro</h1>", None),
     "small-text": (CAPTIONED.format(png="fig.png", style=' style="width:375px"'),  # 12.5 px halved
                    "smallest text 6.2 px on screen < 9 px (shown 375 of 750 px)"),
     "table-overflow": ('<div style="width:300px;overflow-x:auto"><table><tr><td style="white-space:nowrap">'
-                       + "wide " * 200 + "</td></tr></table></div>", "overflow at 1400 px: <div> holding a table"),
+                       + "wide " * 200 + "</td></tr></table></div>",
+                       ("overflow at 1400 px: <div> holding a table", "overflow at 400 px: <div> holding a table")),
     "output-overflow": ('<div class="cell_output"><pre style="overflow-x:auto">' + "x" * 2000 + "</pre></div>",
-                        "overflow at 1400 px: <pre>"),
-    "page-overflow": ('<div style="width:3000px">wide</div>', "the page itself (sideways scrolling)"),
+                        ("overflow at 1400 px: <pre>", "overflow at 400 px: <pre>")),
+    "page-overflow": ('<div style="width:3000px">wide</div>',
+                      ("overflow at 1400 px: the page itself (sideways scrolling)",
+                       "overflow at 400 px: the page itself (sideways scrolling)")),
+    # an unbreakable inline code 600 px wide (the glossary's case): fits at 1400 px, not at 400
+    "narrow-overflow": ('<p>Term: <code style="white-space:nowrap;display:inline-block;width:600px">'
+                        "a_very_long_identifier</code></p>",
+                        "overflow at 400 px: the page itself (sideways scrolling)"),
     "regression": ('<div class="cell"><div class="cell_input"><pre># NBVAL_CHECK_OUTPUT\nshow()</pre></div></div>',
                    "NBVAL_CHECK_OUTPUT shows 1 time(s)"),
     "alt-file-name": (CAPTIONED.format(png="fig.png", style="").replace('alt="Weight over the season"',
@@ -349,15 +363,16 @@ def test_each_seeded_readability_defect_is_found(defects_run):
     assert code == 1
     for name, (_, expected) in DEFECTS.items():
         found = report[f"book/{name}.html"]["readability"]
-        assert (found == []) if expected is None else (len(found) == 1 and expected in found[0]), (name, found)
+        expected = () if expected is None else (expected,) if isinstance(expected, str) else expected
+        assert len(found) == len(expected) and all(e in f for e, f in zip(expected, found)), (name, found)
         assert report[f"book/{name}.html"]["errors"] == [], name
     assert [m.split(":")[0] for m in report["book/empty.html"]["readability"]] == ["empty page"]
     assert [m.split(":")[0] for m in report["genindex.html"]["readability"]] == ["empty index"]
     # a figure without the font-size chunks is a warning, not a failure
     unmeasured = report["book/unmeasured.html"]
     assert unmeasured["readability"] == [] and any(w.startswith("unmeasured figure") for w in unmeasured["warnings"])
-    # 400 px overflow is information only
-    assert any("overflow at 400 px" in m for m in report["book/table-overflow.html"]["info"])
+    # 400 px overflow is a finding as at 1400 px; only long source lines are information there
+    assert not any("overflow at 400 px" in m for m in report["book/table-overflow.html"]["info"])
 
 
 @needs_chromium

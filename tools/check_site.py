@@ -29,7 +29,8 @@ Two passes over ``_build/html``:
    - no table and no code output wider than its column: ``scrollWidth - clientWidth`` of every
      table, ``.cell_output`` and output ``pre``, of their containers up to the section, and of
      every scrolling or clipping box of the article, at most :data:`OVERFLOW_TOLERANCE_PX`;
-     the page itself must not scroll sideways. At 400 px the same is reported as information;
+     the page itself must not scroll sideways. The same holds at 400 px (a phone): there too
+     only source code (cell inputs, literal blocks, which scroll in their own box) is information;
    - regression-test cells hidden: the text :data:`REGRESSION_MARK` nowhere in the page;
    - every figure image (in a cell output or a ``<figure>``) has alt text that is not a file
      name and, where the figure has a caption, is contained in the caption;
@@ -78,7 +79,7 @@ NO_CONTENT_PAGES = {"search.html"}
 INDEX_PAGE = "genindex.html"
 
 WIDE = 1400  #: the window the readability rules hold at (px)
-NARROW = 400  #: the phone-sized window: screenshots, and overflow as information
+NARROW = 400  #: the phone-sized window: screenshots, and the overflow rule again
 HEIGHT = 900
 MAX_SHOT_PX = 16000  #: screenshots are cut at this height (Chromium's texture limit is 16384)
 
@@ -688,7 +689,7 @@ async def check_page(tab: Tab, site: str, page_path: str, timeout: float,
     """Open one page of the site in ``tab`` and probe it.
 
     The page is loaded and probed at :data:`WIDE` px, then made :data:`NARROW` px wide for its
-    screenshot and the overflow information, then wide again for the explorer's check.
+    screenshot and the overflow rule at that width, then wide again for the explorer's check.
     """
     from playwright.async_api import Error as PlaywrightError
     from playwright.async_api import TimeoutError as PlaywrightTimeout
@@ -748,10 +749,12 @@ async def check_page(tab: Tab, site: str, page_path: str, timeout: float,
         if pending:
             report.info.append(f"not ready within {READY_CAP_S / 2:g} s at {NARROW} px "
                                f"(waiting on {pending}); measured as it was")
-        narrow = sum(await overflow(page), [])
-        if narrow:
-            report.info.append(f"overflow at {NARROW} px: {len(narrow)} box(es), e.g. "
-                               + max(narrow, key=lambda m: int(re.findall(r" is (\d+) px wider", m)[-1])))
+        narrow, narrow_source = await overflow(page)
+        report.readability += [f"overflow at {NARROW} px: {o}" for o in narrow]
+        if narrow_source:  # source code scrolls in its own box, as at the wide window
+            report.info.append(f"source code wider than its column at {NARROW} px: {len(narrow_source)} "
+                               "block(s), e.g. "
+                               + max(narrow_source, key=lambda m: int(re.findall(r" is (\d+) px wider", m)[-1])))
         if screenshots is not None:
             await screenshot(tab, shot_path(screenshots / str(NARROW), page_path), NARROW)
     except PlaywrightError as e:
