@@ -163,11 +163,20 @@ tex:
 	  DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq --no-install-recommends $(TEX_PACKAGES) >/dev/null; \
 	fi
 
-# The whole book as one PDF (not part of `make test`): _build/latex/book.pdf.
-pdf: $(STAMP) tex
+# The whole book as one PDF (not part of `make test`): _build/latex/book.pdf. It executes the
+# chapters with the book's environment and caches (book-inputs, NB_ENV), so after `make book`
+# nothing runs again. It fails on a LaTeX error (jupyter-book exits non-zero) and on any
+# reference or citation LaTeX could not resolve (its log after latexmk's last pass); it prints
+# the page count and the time taken.
+LATEX_LOG := _build/latex/book.log
+UNDEFINED := LaTeX Warning: (Reference|Citation|Hyper reference) .* undefined|There were undefined references
+pdf: $(STAMP) tex book-inputs
 	rm -rf _build/latex
-	FISHLIB_PROGRESS=off $(BIN)/jupyter-book build . --builder pdflatex
-	@echo "PDF: _build/latex/book.pdf"
+	@start=$$(date +%s); \
+	$(NB_ENV) $(BIN)/jupyter-book build . --builder pdflatex || exit 1; \
+	if grep -E "$(UNDEFINED)" $(LATEX_LOG); then echo "pdf: undefined references (above)"; exit 1; fi; \
+	pages=$$(grep -o "Output written on book.pdf ([0-9]* pages" $(LATEX_LOG) | grep -o "[0-9]* pages"); \
+	echo "PDF: _build/latex/book.pdf, $$pages, $$(( $$(date +%s) - start )) s"
 
 lab: $(STAMP)
 	$(BIN)/jupyter lab book/

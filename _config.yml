@@ -43,6 +43,12 @@ sphinx:
     html_js_files: [explorer.js]
     html_css_files: [explorer.css, book.css]
     mathjax_path: mathjax/tex-mml-chtml.js
+    # Every figure where its cell put it ([H], the float package Sphinx loads), not floating:
+    # a float inside an exercise's solution (a framed box sphinx-exercise does not mark as one,
+    # as Sphinx marks its admonitions) stops LaTeX with "Not in outer par mode"; and a figure
+    # belongs beside the code that drew it.
+    latex_elements:
+      figure_align: H
 
 html:
   use_repository_button: false
