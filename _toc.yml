@@ -33,6 +33,7 @@ parts:
   - caption: Run it yourself
     chapters:
       - file: book/run
-  - caption: Status
+  # The build's own record (run times, versions): an appendix, not a chapter of the book
+  - caption: Appendix
     chapters:
       - file: book/status
