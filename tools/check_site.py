@@ -29,8 +29,11 @@ Two passes over ``_build/html``:
    - no table and no code output wider than its column: ``scrollWidth - clientWidth`` of every
      table, ``.cell_output`` and output ``pre``, of their containers up to the section, and of
      every scrolling or clipping box of the article, at most :data:`OVERFLOW_TOLERANCE_PX`;
-     the page itself must not scroll sideways. The same holds at 400 px (a phone): there too
-     only source code (cell inputs, literal blocks, which scroll in their own box) is information;
+     the page itself must not scroll sideways. At 400 px (a phone) only the page is held to
+     it: the document must not scroll sideways and no element may end past the window outside
+     a scrolling box of its own (the message names the elements that push the page); a table,
+     an output or source code that scrolls inside its own box is information there, counted
+     per page in the JSON (``scrolling``). Source code is information at 1400 px too;
    - regression-test cells hidden: the text :data:`REGRESSION_MARK` nowhere in the page;
    - every figure image (in a cell output or a ``<figure>``) has alt text that is not a file
      name and, where the figure has a caption, is contained in the caption;
@@ -79,7 +82,7 @@ NO_CONTENT_PAGES = {"search.html"}
 INDEX_PAGE = "genindex.html"
 
 WIDE = 1400  #: the window the readability rules hold at (px)
-NARROW = 400  #: the phone-sized window: screenshots, and the overflow rule again
+NARROW = 400  #: the phone-sized window: screenshots, and the page must not scroll sideways
 HEIGHT = 900
 MAX_SHOT_PX = 16000  #: screenshots are cut at this height (Chromium's texture limit is 16384)
 
@@ -146,7 +149,9 @@ class PageReport:
     errors: list[str] = field(default_factory=list)
     warnings: list[str] = field(default_factory=list)
     readability: list[str] = field(default_factory=list)  # errors or warnings (--readability)
-    info: list[str] = field(default_factory=list)  # printed, never fatal (400 px overflow)
+    info: list[str] = field(default_factory=list)  # printed, never fatal (boxes scrolling at 400 px)
+    # boxes that scroll in their own box, per window width: {"400": {"boxes": n, "source": m}}
+    scrolling: dict[str, dict[str, int]] = field(default_factory=dict)
     figures: list[dict] = field(default_factory=list)  # text measurements, for the summary
     seconds: float = 0.0
 
@@ -441,9 +446,26 @@ OVERFLOW_PROBE = r"""
   const boxes = [...found.keys()].filter(el => ![...found.keys()].some(o => o !== el && el.contains(o)));
   const out = boxes.map(el => ({what: describe(el), by: found.get(el), width: el.clientWidth,
                                 source: source(el)}));
+  // what pushes the page wider: the outermost elements ending past the window's right edge
+  // that no scrolling or clipping box of their own holds (html and body clip for the window;
+  // fixed elements do not widen the page)
+  const edge = document.documentElement.clientWidth;
+  const held = el => {
+    for (let a = el; a && a !== document.body && a !== document.documentElement; a = a.parentElement) {
+      const st = getComputedStyle(a);
+      if (st.position === "fixed" || (a !== el && st.overflowX !== "visible")) return true;
+    }
+    return false;
+  };
+  const past = [...document.body.querySelectorAll("*")]
+    .map(el => [el, el.getBoundingClientRect().right - edge])
+    .filter(([el, d]) => d > tol && !(el.parentElement && el.parentElement.closest("mjx-container")) && !held(el));
+  const pushers = past.filter(([el]) => !past.some(([o]) => o !== el && o.contains(el)))
+    .map(([el, d]) => ({what: describe(el), by: Math.round(d)}));
   const page = document.documentElement.scrollWidth - window.innerWidth;
-  if (page > tol) out.push({what: "the page itself (sideways scrolling)", by: page,
-                            width: window.innerWidth, source: false});
+  if (page > tol || pushers.length)
+    out.push({what: "the page itself (sideways scrolling)", by: Math.max(page, 0), width: window.innerWidth,
+              source: false, page: true, scrolls: page > tol, pushers});
   return out;
 }
 """
@@ -629,12 +651,34 @@ def readability(result: dict, page_path: str, fetch, report: PageReport) -> None
                                   "add {index} entries for the main terms, or drop the index)")
 
 
-async def overflow(page) -> tuple[list[str], list[str]]:
-    """(boxes wider than their column, source-code blocks wider than theirs), as messages."""
+MAX_PUSHERS = 3  #: elements named as pushing the page wider, per page
+
+
+def _page_message(o: dict) -> str:
+    """The page's own overflow, with the elements that push it (each: how far past the edge)."""
+    named = "; ".join(f"{p['what']} ends {p['by']} px past the window"
+                      for p in sorted(o["pushers"], key=lambda p: -p["by"])[:MAX_PUSHERS])
+    more = len(o["pushers"]) - MAX_PUSHERS
+    named += f" (and {more} more)" if more > 0 else ""
+    if not o["scrolls"]:  # html or body clip: the page does not scroll, the reader loses the text
+        return f"the page cuts off what ends past its {o['width']} px window: {named}"
+    return (f"{o['what']} is {o['by']} px wider than its {o['width']} px box"
+            + (f", pushed by {named}" if named else ""))
+
+
+async def overflow(page, cut_off: bool = True) -> tuple[list[str], list[str], list[str]]:
+    """(boxes wider than their column, source-code blocks wider than theirs, the page's own), as messages.
+
+    The page's own overflow (at most one message) is the document scrolling sideways, or an
+    element ending past the window that no box of its own scrolls or clips (that last only
+    with ``cut_off``: html or body clipping it); the message names the elements that push it.
+    """
     found = await page.evaluate(OVERFLOW_PROBE, OVERFLOW_TOLERANCE_PX)
-    say = [f"{o['what']} is {o['by']} px wider than its {o['width']} px box" for o in found]
-    return ([m for m, o in zip(say, found) if not o["source"]],
-            [m for m, o in zip(say, found) if o["source"]])
+    boxes = [o for o in found if not o.get("page")]
+    say = [f"{o['what']} is {o['by']} px wider than its {o['width']} px box" for o in boxes]
+    return ([m for m, o in zip(say, boxes) if not o["source"]],
+            [m for m, o in zip(say, boxes) if o["source"]],
+            [_page_message(o) for o in found if o.get("page") and (o["scrolls"] or cut_off)])
 
 
 async def check_explorer(page, events: PageEvents, site: str, report: PageReport,
@@ -689,7 +733,7 @@ async def check_page(tab: Tab, site: str, page_path: str, timeout: float,
     """Open one page of the site in ``tab`` and probe it.
 
     The page is loaded and probed at :data:`WIDE` px, then made :data:`NARROW` px wide for its
-    screenshot and the overflow rule at that width, then wide again for the explorer's check.
+    screenshot and the page's own overflow at that width, then wide again for the explorer's check.
     """
     from playwright.async_api import Error as PlaywrightError
     from playwright.async_api import TimeoutError as PlaywrightTimeout
@@ -715,7 +759,7 @@ async def check_page(tab: Tab, site: str, page_path: str, timeout: float,
     try:
         result = await page.evaluate(PAGE_PROBE)
         details = await page.evaluate(READABILITY_PROBE)
-        wide, wide_source = await overflow(page)
+        wide, wide_source, wide_page = await overflow(page, cut_off=False)  # the rule as it was
     except PlaywrightError as e:
         report.errors.append(f"page probe failed: {e.message.splitlines()[0]}")
     else:
@@ -730,7 +774,7 @@ async def check_page(tab: Tab, site: str, page_path: str, timeout: float,
         for snippet in raw_myst(result["text"]):
             report.errors.append(f"raw MyST in rendered text: {snippet!r}")
         readability(details, page_path, fetch, report)
-        report.readability += [f"overflow at {WIDE} px: {o}" for o in wide]
+        report.readability += [f"overflow at {WIDE} px: {o}" for o in wide + wide_page]
         if wide_source:  # long source lines scroll; not a rule, but worth a look
             report.info.append(f"source code wider than its column at {WIDE} px: {len(wide_source)} "
                                f"block(s), e.g. {wide_source[0]}")
@@ -749,12 +793,18 @@ async def check_page(tab: Tab, site: str, page_path: str, timeout: float,
         if pending:
             report.info.append(f"not ready within {READY_CAP_S / 2:g} s at {NARROW} px "
                                f"(waiting on {pending}); measured as it was")
-        narrow, narrow_source = await overflow(page)
-        report.readability += [f"overflow at {NARROW} px: {o}" for o in narrow]
-        if narrow_source:  # source code scrolls in its own box, as at the wide window
+        narrow, narrow_source, narrow_page = await overflow(page)
+        # on a phone only the page must not scroll sideways; a table or an output that
+        # scrolls in its own box is information, as source code is at both widths
+        report.readability += [f"overflow at {NARROW} px: {o}" for o in narrow_page]
+        report.scrolling[str(NARROW)] = {"boxes": len(narrow), "source": len(narrow_source)}
+        widest = lambda ms: max(ms, key=lambda m: int(re.findall(r" is (\d+) px wider", m)[-1]))  # noqa: E731
+        if narrow:
+            report.info.append(f"scrolls in its own box at {NARROW} px: {len(narrow)} table(s) or "
+                               f"output(s), e.g. {widest(narrow)}")
+        if narrow_source:
             report.info.append(f"source code wider than its column at {NARROW} px: {len(narrow_source)} "
-                               "block(s), e.g. "
-                               + max(narrow_source, key=lambda m: int(re.findall(r" is (\d+) px wider", m)[-1])))
+                               f"block(s), e.g. {widest(narrow_source)}")
         if screenshots is not None:
             await screenshot(tab, shot_path(screenshots / str(NARROW), page_path), NARROW)
     except PlaywrightError as e:
@@ -899,6 +949,7 @@ def main(argv: list[str] | None = None) -> int:
             old = reports.setdefault(page, PageReport(page))
             for name in ("errors", "warnings", "readability", "info", "figures"):
                 getattr(old, name).extend(getattr(r, name))
+            old.scrolling.update(r.scrolling)
             old.seconds = r.seconds
 
     return summarise(reports, to_open, args, time.monotonic() - t0)
