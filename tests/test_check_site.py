@@ -254,6 +254,11 @@ CLEAN_PAGES = {
             # MathJax's own parts clip by design (stretchy delimiters): judged by their container
             '<p><span class="math"><mjx-container style="display:inline-block"><mjx-ext style="display:inline-block;'
             'width:10px;overflow:hidden;white-space:nowrap">' + "-" * 500 + "</mjx-ext></mjx-container></span></p>",
+    # a table and an output 600 px wide, each scrolling in its own box: they fit at 1400 px
+    # and scroll inside their boxes at 400 px, which on a phone is information, not a finding
+    "phone-table": '<div style="overflow-x:auto"><table style="width:600px"><tr><td>a</td><td>b</td></tr>'
+                   '</table></div><div class="cell_output"><pre style="overflow-x:auto">'
+                   '<span style="display:inline-block;width:600px">z</span></pre></div>',
     "runtime": RUNTIME_CLEAN,
     "explorer": "",
 }
@@ -281,6 +286,10 @@ def test_clean_site_passes_every_readability_rule(clean_run):
     for width in (1400, 400):
         assert any(m.startswith(f"source code wider than its column at {width} px: 1 block(s)")
                    for m in report["book/wide.html"]["info"])
+    phone = report["book/phone-table.html"]
+    assert phone["scrolling"] == {"400": {"boxes": 2, "source": 0}}
+    assert any(m.startswith("scrolls in its own box at 400 px: 2 table(s) or output(s)") for m in phone["info"])
+    assert report["book/wide.html"]["scrolling"] == {"400": {"boxes": 0, "source": 1}}
     measured = report["book/figures.html"]["figures"]
     assert [f["px"] for f in measured] == [12.5, 12.5]
     assert report["book/explorer.html"]["figures"] == []
@@ -300,16 +309,15 @@ def test_every_page_is_screenshot_at_both_widths(clean_run):
 
 
 # Each page breaks exactly one rule; the findings the check must report for it (one per
-# window width where the rule breaks: an overflow at 1400 px is one at 400 px too).
+# window width where the rule breaks: at 400 px only the page's own overflow is a finding).
 DEFECTS = {
     "intro": ("<h1>Intro</h1>", None),
     "small-text": (CAPTIONED.format(png="fig.png", style=' style="width:375px"'),  # 12.5 px halved
                    "smallest text 6.2 px on screen < 9 px (shown 375 of 750 px)"),
     "table-overflow": ('<div style="width:300px;overflow-x:auto"><table><tr><td style="white-space:nowrap">'
-                       + "wide " * 200 + "</td></tr></table></div>",
-                       ("overflow at 1400 px: <div> holding a table", "overflow at 400 px: <div> holding a table")),
+                       + "wide " * 200 + "</td></tr></table></div>", "overflow at 1400 px: <div> holding a table"),
     "output-overflow": ('<div class="cell_output"><pre style="overflow-x:auto">' + "x" * 2000 + "</pre></div>",
-                        ("overflow at 1400 px: <pre>", "overflow at 400 px: <pre>")),
+                        "overflow at 1400 px: <pre>"),
     "page-overflow": ('<div style="width:3000px">wide</div>',
                       ("overflow at 1400 px: the page itself (sideways scrolling)",
                        "overflow at 400 px: the page itself (sideways scrolling)")),
@@ -317,6 +325,9 @@ DEFECTS = {
     "narrow-overflow": ('<p>Term: <code style="white-space:nowrap;display:inline-block;width:600px">'
                         "a_very_long_identifier</code></p>",
                         "overflow at 400 px: the page itself (sideways scrolling)"),
+    # the same when the page clips it (no sideways scrolling, the end of the code is lost)
+    "clipped-overflow": ('<style>body { overflow-x: hidden; }</style><p>Term: <code style="white-space:nowrap;'
+                         'display:inline-block;width:600px">a_very_long_identifier</code></p>', "overflow at 400 px: "),
     "regression": ('<div class="cell"><div class="cell_input"><pre># NBVAL_CHECK_OUTPUT\nshow()</pre></div></div>',
                    "NBVAL_CHECK_OUTPUT shows 1 time(s)"),
     "alt-file-name": (CAPTIONED.format(png="fig.png", style="").replace('alt="Weight over the season"',
@@ -371,8 +382,13 @@ def test_each_seeded_readability_defect_is_found(defects_run):
     # a figure without the font-size chunks is a warning, not a failure
     unmeasured = report["book/unmeasured.html"]
     assert unmeasured["readability"] == [] and any(w.startswith("unmeasured figure") for w in unmeasured["warnings"])
-    # 400 px overflow is a finding as at 1400 px; only long source lines are information there
-    assert not any("overflow at 400 px" in m for m in report["book/table-overflow.html"]["info"])
+    # at 400 px the message names what pushes the page
+    for name in ("narrow-overflow", "clipped-overflow"):
+        assert "<code> 'a_very_long_identifier' ends " in report[f"book/{name}.html"]["readability"][0], name
+    # a table or an output scrolling in its own box is a finding at 1400 px, information at 400 px
+    for name in ("table-overflow", "output-overflow"):
+        assert report[f"book/{name}.html"]["scrolling"]["400"]["boxes"] == 1, name
+        assert any(m.startswith("scrolls in its own box at 400 px: 1 ") for m in report[f"book/{name}.html"]["info"])
 
 
 @needs_chromium
