@@ -50,6 +50,8 @@ sphinx:
     latex_elements:
       figure_align: H
 
+# No repository address yet: when the book is published, add `repository: {url: ...}` here
+# (README and book/run.md point readers to it) and turn the repository button on.
 html:
   use_repository_button: false
   home_page_in_navbar: true
