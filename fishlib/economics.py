@@ -1,18 +1,27 @@
 """The farmer's objective: the profit of a season, from a :class:`fishlib.simulate.Result`.
 
 ``profit = fish price x harvested biomass - feed price x feed fed - electricity price x energy of the
-water actions``, with the margin per kg harvested and the FCR in grams of feed (issue 22).
+water actions``, with the margin per kg harvested (issue 22), for any season:
+:func:`economic_summary` is a summary-like dict beside the summary's RMSE, food and FCR.
 
-* **Feed** is counted in grams of feed (issue 18): each day the farmer feeds f x the satiation
-  intake of the fitted fish, :func:`fishlib.physiology.daily_feed` with the joint fit's intake
-  (:func:`fishlib.joint_fit.joint_params` and :func:`fishlib.joint_fit.joint_feed` by default),
-  at the morning weight, the water the fish met and the fish alive that morning. The paper's
-  R f w accounting is not used here.
-* **Energy** of the water actions (a controller that sets T or DO, MPC2): :func:`water_energy_kwh`,
-  zero when the water the fish met is the scenario's own. Heating (or cooling) the water a pond
-  exchanges each day by |T - T_ambient| costs rho c_p V q |dT| (water's heat capacity, 4186 J/kg/K);
-  raising DO costs the oxygen added to that water over the aerator's efficiency. Lowering UIA
-  (water exchange, pumping) is not priced: no pumping-energy figure is sourced here.
+Every quantity is the season's own, read from its :class:`~fishlib.simulate.Result`; nothing
+is refitted or recomputed from another model:
+
+* **Feed** is the summary's feed in grams of feed (issue 18), the stock's: each day the
+  farmer feeds f x the satiation intake of the fish alive that morning
+  (:func:`fishlib.physiology.daily_feed` with the model the season ran, the accounting of
+  ``summary["feed_g"]``). Decision: the stock's grams (what the farmer buys), not
+  ``summary["feed_g"] x n_fish``: the summary's figure is per average fish (each day's stock
+  feed over the fish alive that morning), so times the fish stocked it would bill dead fish.
+  :func:`feed_fed_g` rebuilds the daily stock feed from the trajectory with the season's model
+  and refuses (ValueError) if its per-fish sum is not the summary's ``feed_g``: the same
+  numbers, to rounding, or an error saying which model to give.
+* **Energy** is the pond's (:class:`fishlib.pond.Pond`): ``summary["energy_kwh"]`` of a season
+  run with ``simulate(..., pond=Pond())``, heater or cooler (thermal kWh) plus aerators
+  (electrical kWh), the base aeration every farm runs included. Exchange (m3) is not priced:
+  no pumping-energy figure is sourced. A season without a pond has no energy model: it costs
+  0 kWh if its water is the site's (the scenario's, or ``ambient``), and a season that set the
+  water without a pond (MPC2 in the paper's loop) is refused with a ValueError, never priced at 0.
 * **Prices** (:class:`Prices`, Thai baht, the country of the Dampin pond) with sourced defaults
   (:meth:`Prices.thailand`):
 
@@ -30,17 +39,14 @@ water actions``, with the margin per kg harvested and the FCR in grams of feed (
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from .checks import check_instance, check_int, check_real
+from .checks import check_instance, check_int, check_profile, check_real
 from .params import Params
-from .physiology import Feed, daily_feed, fcr
-
-#: Water: density (kg/m^3) and specific heat (J/kg/K), the textbook values at 25-30 degC.
-RHO_WATER, CP_WATER = 1000.0, 4186.0
-J_PER_KWH = 3.6e6
+from .physiology import daily_feed
 
 
 @dataclass(frozen=True)
@@ -74,115 +80,10 @@ class Prices:
         return cls(round(85.0 / 1.15, 1), round(0.5834 * 101988.0 / (1.47 * 1425.0), 1), 4.18, "THB")
 
 
-@dataclass(frozen=True)
-class Pond:
-    """What the water actions act on: ``volume_m3``, the fraction treated a day and the aerator's efficiency.
-
-    ``exchange_per_day`` of the ``volume_m3`` is heated or aerated each day; the aerator
-    transfers ``aeration_kg_o2_per_kwh``.
-
-    No default is sourced: the Dampin cage held 1 fish/m^2 and nothing states the water a heater
-    or aerator would treat, so every field must be given.
-
-    Examples
-    --------
-    >>> Pond(1.0, 0.1, 1.5).volume_m3
-    1.0
-    """
-
-    volume_m3: float
-    exchange_per_day: float
-    aeration_kg_o2_per_kwh: float
-
-    def __post_init__(self):
-        check_real("Pond.volume_m3", self.volume_m3, 0.0, lo_open=True)
-        check_real("Pond.exchange_per_day", self.exchange_per_day, 0.0, 1.0)
-        check_real("Pond.aeration_kg_o2_per_kwh", self.aeration_kg_o2_per_kwh, 0.0, lo_open=True)
-
-
 def _result(result):
     from .simulate import Result
 
     return check_instance("result", result, Result, "a fishlib.simulate.Result")
-
-
-def _ambient(result, ambient):
-    sc = result.scenario
-    if ambient is None:
-        return np.asarray(sc.T, float), np.asarray(sc.DO, float)
-    if not isinstance(ambient, dict) or not {"T", "DO"} <= set(ambient):
-        raise ValueError(f"ambient must be None or a dict with daily 'T' and 'DO' arrays, got {ambient!r:.80}")
-    out = []
-    for k in ("T", "DO"):
-        a = np.asarray(ambient[k], float)
-        if a.shape != (sc.n_days,) or not np.isfinite(a).all():
-            raise ValueError(f"ambient[{k!r}] must be {sc.n_days} finite values, got shape {a.shape}")
-        out.append(a)
-    return tuple(out)
-
-
-def water_energy_kwh(result, pond: Pond | None = None, ambient: dict | None = None) -> np.ndarray:
-    """Daily energy (kWh, for the water of ``pond``) of the season's water actions.
-
-    For each day: heating or cooling ``rho c_p V q |T - T_ambient|`` plus aeration
-    ``V q max(DO - DO_ambient, 0) / 1000 / SAE`` (DO in g/m^3), in kWh; ``V``, ``q`` and SAE
-    from ``pond``, the ambient water the scenario's own profiles unless ``ambient`` gives the
-    water the site would have had. Every day without an action costs exactly 0; a season with
-    actions needs a ``pond`` (ValueError otherwise, never a silent zero).
-
-    Examples
-    --------
-    >>> from fishlib import case, simulate
-    >>> from fishlib.controllers import BangBang
-    >>> float(water_energy_kwh(simulate(case(1), BangBang())).sum())  # no water action: no energy
-    0.0
-    """
-    result = _result(result)
-    T_amb, DO_amb = _ambient(result, ambient)
-    tr = result.trajectory
-    dT = np.abs(tr["T"].to_numpy(float) - T_amb)
-    dDO = np.maximum(tr["DO"].to_numpy(float) - DO_amb, 0.0)
-    off = tr["alive"].to_numpy() == 0        # no fish, no action (simulate leaves the ambient water there)
-    dT[off], dDO[off] = 0.0, 0.0
-    if not (dT.any() or dDO.any()):
-        return np.zeros(len(tr))
-    if pond is None:
-        raise ValueError("the season changed the water (T or DO differ from the ambient): give a Pond to price it")
-    check_instance("pond", pond, Pond, "a fishlib.economics.Pond")
-    water_m3 = pond.volume_m3 * pond.exchange_per_day
-    heat = RHO_WATER * CP_WATER * water_m3 * dT / J_PER_KWH
-    aer = water_m3 * dDO / 1000.0 / pond.aeration_kg_o2_per_kwh
-    return heat + aer
-
-
-def feed_fed_g(result, params: Params | None = None, feed: Feed | None = None, harvest_day: int | None = None):
-    """Grams of feed fed each day up to ``harvest_day``: :func:`fishlib.physiology.daily_feed` (see the module).
-
-    ``params`` and ``feed`` are the fish whose intake the farmer feeds by (default: the joint
-    fit, :func:`fishlib.joint_fit.joint_params`, :func:`fishlib.joint_fit.joint_feed`).
-
-    Examples
-    --------
-    >>> from fishlib import case, simulate
-    >>> from fishlib.controllers import Constant
-    >>> float(feed_fed_g(simulate(case(1, n_fish=1), Constant(0.0))).sum())  # unfed
-    0.0
-    """
-    result = _result(result)
-    if (params is None) != (feed is None):
-        raise ValueError("params and feed go together: give both (a fish and how its intake reads in feed) or neither")
-    if params is None:
-        from .joint_fit import joint_feed, joint_params
-
-        params, feed = joint_params(), joint_feed()
-    check_instance("params", params, Params, "a fishlib Params")
-    check_instance("feed", feed, Feed, "a fishlib.physiology.Feed")
-    tr = result.trajectory
-    n = _harvest(result, harvest_day)
-    out = np.zeros(len(tr))
-    rows = tr.iloc[:n]
-    out[:n] = daily_feed(rows["f"], rows["weight_g"], rows["alive"], rows["T"], rows["DO"], rows["UIA"], params, feed)
-    return out
 
 
 def _harvest(result, harvest_day) -> int:
@@ -190,8 +91,89 @@ def _harvest(result, harvest_day) -> int:
     return n_days if harvest_day is None else check_int("harvest_day", harvest_day, 1, n_days)
 
 
+def _ambient(result, ambient):
+    sc = result.scenario
+    if ambient is None:
+        return {k: np.asarray(getattr(sc, k), float) for k in ("T", "DO", "UIA")}
+    if not isinstance(ambient, dict) or set(ambient) != {"T", "DO", "UIA"}:
+        raise ValueError(f"ambient must be None or a dict of daily 'T', 'DO', 'UIA' arrays, got {ambient!r:.80}")
+    return {k: check_profile(f"ambient[{k!r}]", ambient[k], sc.n_days) for k in ("T", "DO", "UIA")}
+
+
+def energy_kwh(result, harvest_day: int | None = None, ambient: dict | None = None) -> np.ndarray:
+    """Daily energy (kWh) of the season's water actions up to ``harvest_day`` (0 after it).
+
+    A season run in a pond: ``(|heat_w| + aeration_w) x 24 h`` of each day, the pond's own
+    accounting; over the whole season it sums to ``summary["energy_kwh"]``. A season without
+    a pond: zeros if the water the fish met is ``ambient`` (default the scenario's profiles;
+    give the drawn water of a forecast-error season), a ValueError otherwise (the water was
+    set without an energy model).
+
+    Examples
+    --------
+    >>> from fishlib import case, simulate
+    >>> from fishlib.controllers import BangBang
+    >>> from fishlib.pond import Pond
+    >>> sc = case(1).first_days(10)
+    >>> float(energy_kwh(simulate(sc, BangBang())).sum())   # the paper's loop: the site's water, no action
+    0.0
+    >>> r = simulate(sc, BangBang(), pond=Pond())
+    >>> round(float(energy_kwh(r).sum()), 3), round(r.summary["energy_kwh"], 3)   # 2 W of base aeration
+    (0.48, 0.48)
+    """
+    result = _result(result)
+    n = _harvest(result, harvest_day)
+    tr = result.trajectory
+    out = np.zeros(len(tr))
+    if "energy_kwh" in result.summary:
+        out[:n] = (np.abs(tr["heat_w"].to_numpy(float)) + tr["aeration_w"].to_numpy(float))[:n] * 24.0 / 1000.0
+        return out
+    amb = _ambient(result, ambient)
+    fed = tr["alive"].to_numpy() > 0          # an empty pond's water is the site's (simulate leaves it)
+    for k in ("T", "DO", "UIA"):
+        met = tr[k].to_numpy(float)
+        if not np.allclose(met[fed], amb[k][fed], rtol=1e-12, atol=1e-12):
+            raise ValueError(f"the season changed the water ({k} is not the site's) without a pond: run it with "
+                             "simulate(..., pond=fishlib.pond.Pond()) to price its energy, or give ambient= the "
+                             "water the site had")
+    return out
+
+
+def feed_fed_g(result, params: Params | None = None, harvest_day: int | None = None) -> np.ndarray:
+    """Grams of feed the whole stock was fed each day up to ``harvest_day`` (0 after it).
+
+    :func:`fishlib.physiology.daily_feed` of the trajectory (f, morning weight, fish alive,
+    the water met) with ``params``, the model the season ran (default the scenario's, what
+    :func:`fishlib.simulate` uses without ``params``): the feed behind ``summary["feed_g"]``.
+    ValueError if the per-fish sum over the season is not the summary's (another model ran it).
+
+    Examples
+    --------
+    >>> from fishlib import case, simulate
+    >>> from fishlib.controllers import Constant
+    >>> r = simulate(case(1, n_fish=2).first_days(20), Constant(1.0))
+    >>> g = feed_fed_g(r)
+    >>> bool(np.isclose(g.sum() / 2, r.summary["feed_g"])), float(feed_fed_g(r, harvest_day=1)[1:].sum())
+    (True, 0.0)
+    """
+    result = _result(result)
+    p = result.scenario.params if params is None else check_instance("params", params, Params, "a fishlib Params")
+    n = _harvest(result, harvest_day)
+    tr = result.trajectory
+    cols = [tr[k].to_numpy(float) for k in ("f", "weight_g", "alive", "T", "DO", "UIA")]
+    stock = daily_feed(*cols, p)
+    alive = cols[2]
+    per_fish = float(np.divide(stock, alive, out=np.zeros_like(stock), where=alive > 0).sum())
+    want = float(result.summary["feed_g"])
+    if not math.isclose(per_fish, want, rel_tol=1e-9, abs_tol=1e-9):
+        raise ValueError(f"params: the trajectory's feed with this model is {per_fish:.6g} g per fish, the summary's "
+                         f"feed_g {want:.6g}: give params= the model the season ran with (simulate's params)")
+    stock[n:] = 0.0
+    return stock
+
+
 def harvest_biomass_g(result, harvest_day: int | None = None) -> float:
-    """Biomass (g) at the end of ``harvest_day`` (default: the season's last day).
+    """Biomass (g) at the end of ``harvest_day`` (default: the season's last day, ``summary["final_biomass_g"]``).
 
     Examples
     --------
@@ -208,77 +190,56 @@ def harvest_biomass_g(result, harvest_day: int | None = None) -> float:
     return float(result.trajectory["biomass_g"].iloc[n])   # the morning after day n
 
 
-@dataclass(frozen=True)
-class Profit:
-    """One season's economics: money in ``currency``, biomass in kg, feed in kg.
-
-    ``margin_per_kg`` is the profit per kg harvested (NaN if nothing is harvested); ``fcr`` is
-    kg feed per kg biomass gained (inf without gain).
-
-    Examples
-    --------
-    >>> Profit(10.0, 4.0, 0.0, 6.0, 0.6, 0.5, 0.1, 1.0, 10.0, "THB").profit
-    6.0
-    """
-
-    revenue: float
-    feed_cost: float
-    energy_cost: float
-    profit: float
-    margin_per_kg: float
-    fcr: float
-    feed_kg: float
-    energy_kwh: float
-    harvest_kg: float
-    currency: str
-
-    def as_dict(self) -> dict:
-        """The fields as a dict (a table row)."""
-        return dict(self.__dict__)
+#: The economic keys of a season (:func:`economic_summary`), beside the summary's RMSE, food and FCR.
+ECONOMIC_KEYS = ("profit", "revenue", "feed_cost", "energy_cost", "margin_per_kg", "harvest_kg", "feed_kg",
+                 "energy_kwh")
 
 
-def profit(result, prices: Prices | None = None, *, params: Params | None = None, feed: Feed | None = None,
-           harvest_day: int | None = None, pond: Pond | None = None, ambient: dict | None = None) -> Profit:
-    """The profit of a season (module docstring) at ``prices`` (default :meth:`Prices.thailand`).
+def economic_summary(result, prices: Prices | None = None, *, harvest_day: int | None = None,
+                     params: Params | None = None, ambient: dict | None = None) -> dict:
+    """The season's economics as a summary-like dict (:data:`ECONOMIC_KEYS`), money in ``prices.currency``.
 
-    Parameters
-    ----------
-    result : fishlib.simulate.Result
-    prices : Prices
-    params, feed : Params and Feed, optional
-        The fish the farmer feeds by (default the joint fit's), see :func:`feed_fed_g`.
-    harvest_day : int, optional
-        Day (1..n_days) at whose end the fish are sold; default the last.
-    pond, ambient : see :func:`water_energy_kwh`.
-
-    Returns
-    -------
-    Profit
+    ``profit = fish price x harvest kg - feed price x feed kg - electricity price x kWh``;
+    ``margin_per_kg`` is the profit per kg harvested (NaN when nothing is harvested: no margin
+    exists, and a table shows the gap). Harvest: the end of ``harvest_day`` (default the last day).
+    ``params``: the model the season ran (see :func:`feed_fed_g`); ``ambient``: see :func:`energy_kwh`.
 
     Examples
     --------
     >>> from fishlib import case, simulate
     >>> from fishlib.controllers import BangBang
-    >>> p = profit(simulate(case(1), BangBang()))
-    >>> round(p.revenue, 2), round(p.feed_cost, 2), p.energy_cost  # THB for 10 fish
-    (323.19, 172.56, 0.0)
+    >>> from fishlib.pond import Pond
+    >>> from fishlib.params import Params
+    >>> e = economic_summary(simulate(case(1, params=Params.calibrated()), BangBang(), pond=Pond()))
+    >>> {k: round(e[k], 2) for k in ("revenue", "feed_cost", "energy_cost", "profit")}   # THB, 10 fish
+    {'revenue': 286.42, 'feed_cost': 292.76, 'energy_cost': 67.42, 'profit': -73.76}
     """
     result = _result(result)
     prices = Prices.thailand() if prices is None else check_instance("prices", prices, Prices, "a fishlib Prices")
-    n = _harvest(result, harvest_day)
-    feed_g = float(feed_fed_g(result, params, feed, harvest_day).sum())
-    kwh = float(water_energy_kwh(result, pond, ambient)[:n].sum())
-    harvest_g = harvest_biomass_g(result, harvest_day)
-    stocked_g = float(result.trajectory["biomass_g"].iloc[0])
-    revenue = prices.fish_per_kg * harvest_g / 1000.0
-    feed_cost = prices.feed_per_kg * feed_g / 1000.0
+    feed_kg = float(feed_fed_g(result, params, harvest_day).sum()) / 1000.0
+    kwh = float(result.summary["energy_kwh"]) if harvest_day is None and "energy_kwh" in result.summary else \
+        float(energy_kwh(result, harvest_day, ambient).sum())
+    harvest_kg = harvest_biomass_g(result, harvest_day) / 1000.0
+    revenue = prices.fish_per_kg * harvest_kg
+    feed_cost = prices.feed_per_kg * feed_kg
     energy_cost = prices.electricity_per_kwh * kwh
     net = revenue - feed_cost - energy_cost
-    return Profit(revenue=revenue, feed_cost=feed_cost, energy_cost=energy_cost, profit=net,
-                  margin_per_kg=net / (harvest_g / 1000.0) if harvest_g > 0 else float("nan"),
-                  fcr=fcr(feed_g, harvest_g - stocked_g), feed_kg=feed_g / 1000.0, energy_kwh=kwh,
-                  harvest_kg=harvest_g / 1000.0, currency=prices.currency)
+    return {"profit": net, "revenue": revenue, "feed_cost": feed_cost, "energy_cost": energy_cost,
+            "margin_per_kg": net / harvest_kg if harvest_kg > 0 else float("nan"), "harvest_kg": harvest_kg,
+            "feed_kg": feed_kg, "energy_kwh": kwh}
 
 
-__all__ = ["Prices", "Pond", "Profit", "profit", "feed_fed_g", "water_energy_kwh", "harvest_biomass_g", "RHO_WATER",
-           "CP_WATER"]
+def profit(result, prices: Prices | None = None, **options) -> float:
+    """The season's profit (``economic_summary(result, prices, **options)["profit"]``).
+
+    Examples
+    --------
+    >>> from fishlib import case, simulate
+    >>> from fishlib.controllers import Constant
+    >>> round(profit(simulate(case(1, n_fish=1).first_days(10), Constant(0.0))), 4)  # unfed: the fish, less lost weight
+    0.4546
+    """
+    return economic_summary(result, prices, **options)["profit"]
+
+
+__all__ = ["Prices", "ECONOMIC_KEYS", "economic_summary", "profit", "feed_fed_g", "energy_kwh", "harvest_biomass_g"]
