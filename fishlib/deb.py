@@ -736,6 +736,36 @@ class DEBPlant(Plant):
         return f"DEBPlant(cv0={self.cv0:g}, e0={self.e0:g})"
 
 
+#: The DEB parameters a DEB plant box varies (:func:`deb_plants`): the ones that set growth and
+#: maintenance (kap, near 1, is left: +-10 % would leave (0, 1]).
+DEB_BOX_NAMES = ("z", "v", "p_M", "E_G", "T_A")
+
+
+def deb_plants(n: int, rel: float = 0.10, params: Params | None = None, seed=0, cv0: float = 0.0) -> list:
+    """``n`` :class:`DEBPlant` fish: :data:`DEB_BOX_NAMES` each uniform in +-``rel`` around the AmP entry.
+
+    The structural-error plants of the farmer's study (issue 22): another theory's fish, whose
+    own parameters are as uncertain as the box plants' (+-10 %, the robustness study's
+    :data:`fishlib.robustness.BOX_REL`; an assumption, the entry gives no standard errors).
+    ``params`` gives the water limits and deaths rule (default ``Params.for_cases()``);
+    ``seed`` an int, SeedSequence or Generator.
+
+    Examples
+    --------
+    >>> fish = deb_plants(2, seed=0)
+    >>> [round(float(f.deb.z / DEBParams.amp().z), 3) for f in fish]
+    [1.027, 1.083]
+    """
+    from .plants import _rng
+
+    n = check_int("n", n, 1)
+    rel = check_real("rel", rel, 0.0, 0.5)
+    base = DEBParams.amp()
+    u = _rng(seed).uniform(-1.0, 1.0, size=(n, len(DEB_BOX_NAMES)))
+    return [DEBPlant(base.replace(**{k: getattr(base, k) * (1.0 + rel * x) for k, x in zip(DEB_BOX_NAMES, row)}),
+                     params=params, cv0=cv0) for row in u]
+
+
 __all__ = ["DEBParams", "read_parameters", "amp_f", "temp_factor", "wet_weight", "length", "satiation_feed", "Growth",
            "grow", "von_bertalanffy", "trial_fit", "fast_loss", "gain_ratio", "maintenance_ration", "farm_fcr",
-           "physiology_checks", "DEBPlant", "FEED_ENERGY_J_G", "DEB_FILE"]
+           "physiology_checks", "DEBPlant", "FEED_ENERGY_J_G", "DEB_FILE", "deb_plants", "DEB_BOX_NAMES"]

@@ -1,0 +1,264 @@
+"""The farmer's study (issue 22): which feeding earns the most by harvest, and how sure can we be?
+
+Every controller of the book, the farmer's baselines and the economic MPC, scored by profit
+(:func:`fishlib.economics.economic_summary`, Thai prices) and by tracking (RMSE), on one
+season and four kinds of plant and weighing, every choice stated:
+
+* **Season** (:func:`farmer_scenario`): the robustness study's redesigned nominal setting
+  (issue 20): the calibrated preset (:meth:`fishlib.Params.calibrated`), Case 1 with 10 fish,
+  the Case water tuned for that fish (:func:`fishlib.results.calibrated_water`), the reachable
+  reference (:func:`fishlib.scenarios.reachable_reference`), 336 days, and every season in the
+  pond (:class:`fishlib.pond.Pond` with its defaults: the water is the pond's answer, energy
+  billed). Harvest: the season's last day. Every controller's model is the preset.
+* **Cells** (distribution, plant, setting), :func:`cells`:
+
+  - ``("nominal", 0, "exact")``: the model itself, the true mean weight every morning (one season);
+  - ``("nominal", k, "noisy weighing")``: the model, weighed by a sample of 5 fish every 7 days
+    with the data's spread (:class:`fishlib.measurement.Sampling`), k = 0..n-1 the seeds;
+  - ``("box", k, "exact")``: model error, plant k of :func:`fishlib.plants.box_plants` (h, rho,
+    m, n, k_min, j, T_opt each uniform in +-10 % around the preset);
+  - ``("DEB", k, "exact")``: structural error, DEB fish k of :func:`fishlib.deb.deb_plants`
+    (the Add-my-Pet standard model, its growth parameters +-10 %); the controllers keep the
+    book's model.
+* **Controllers** (:func:`farmer_controllers`): bang-bang, PID (clamping anti-windup), MPC1,
+  the economic MPC (:class:`fishlib.controllers.economic.EconomicMPC1`), the feeding table, open
+  loop at full ration, and Q-learning trained on the nominal model (the tracking agent of the
+  book, :func:`fishlib.results.trained_agent`, saved beside the table so that rows can be
+  rechecked without training).
+* **Common random numbers**: every cell has one SeedSequence, ``[seed, distribution, setting,
+  k]``, shared by all controllers, so differences between controllers are paired
+  (:func:`fishlib.robustness.paired_differences`).
+
+The table (:func:`run_farmer`) has one row per (distribution, plant, setting, controller): the
+season's summary (:data:`fishlib.simulate.SUMMARY_KEYS` and the pond's energy) and its
+economics (:data:`fishlib.economics.ECONOMIC_KEYS`). ``python -m fishlib.farmer`` (``make
+farmer``) writes it to ``data/farmer_study.parquet`` and ``.json``; :func:`check_rows`
+recomputes rows of it exactly.
+"""
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .checks import check_choice, check_int
+from .params import Params
+
+DATA = Path(__file__).resolve().parent.parent / "data"
+STUDY_PATH = DATA / "farmer_study.parquet"
+AGENT_PATH = DATA / "farmer_qlearning.npz"
+#: (distribution, setting) pairs of the study, in order
+GROUPS = (("nominal", "exact"), ("nominal", "noisy weighing"), ("box", "exact"), ("DEB", "exact"))
+DISTRIBUTIONS = ("nominal", "box", "DEB")
+SETTINGS = ("exact", "noisy weighing")
+CONTROLLERS = ("bang-bang", "PID", "MPC1", "Economic MPC", "feeding table", "open loop", "Q-learning")
+BOX_REL = 0.10
+#: relative tolerance of :func:`check_rows` on real columns (counts compare exactly)
+CHECK_RTOL = 1e-9
+
+
+def farmer_scenario(days: int | None = None):
+    """The farmer's nominal season: the redesigned robustness study's (module docstring).
+
+    Examples
+    --------
+    >>> sc = farmer_scenario()
+    >>> sc.name, sc.n_fish, sc.n_days, sc.params == Params.calibrated()
+    ('Case 1', 10, 336, True)
+    """
+    from .results import calibrated_water
+    from .scenarios import case
+
+    p = Params.calibrated()
+    sc = case(1, n_fish=10, water=calibrated_water(p), params=p, reference="reachable")
+    return sc if days is None else sc.first_days(check_int("days", days, 1, sc.n_days))
+
+
+def farmer_controllers(agent=None) -> dict:
+    """Label -> controller (the Q-learning agent only when ``agent``, a trained QLearning, is given).
+
+    Examples
+    --------
+    >>> list(farmer_controllers())
+    ['bang-bang', 'PID', 'MPC1', 'Economic MPC', 'feeding table', 'open loop']
+    """
+    from .controllers import MPC1, PID, BangBang, FeedingTable, OpenLoop, QLearning
+    from .controllers.economic import EconomicMPC1
+
+    out = {"bang-bang": BangBang(), "PID": PID(anti_windup="clamping"), "MPC1": MPC1(),
+           "Economic MPC": EconomicMPC1(), "feeding table": FeedingTable(), "open loop": OpenLoop(1.0)}
+    if agent is not None:
+        if not isinstance(agent, QLearning):
+            raise ValueError(f"agent must be None or a trained fishlib QLearning, got {type(agent).__name__}")
+        out["Q-learning"] = agent
+    return out
+
+
+def cells(n: int) -> list[tuple[str, int, str]]:
+    """The study's (distribution, plant, setting) cells with ``n`` plants or seeds per group.
+
+    Examples
+    --------
+    >>> cells(2)
+    [('nominal', 0, 'exact'), ('nominal', 0, 'noisy weighing'), ('nominal', 1, 'noisy weighing'), ('box', 0, 'exact'), ('box', 1, 'exact'), ('DEB', 0, 'exact'), ('DEB', 1, 'exact')]
+    """
+    n = check_int("n", n, 1)
+    return [(d, k, s) for d, s in GROUPS for k in range(1 if (d, s) == ("nominal", "exact") else n)]
+
+
+def _plant(distribution: str, k: int, n: int, seed: int):
+    """Plant k of n of a distribution (the whole draw is redone: cheap, and the same draw)."""
+    from .deb import deb_plants
+    from .plants import box_plants
+
+    p = Params.calibrated()
+    ss = np.random.SeedSequence([seed, DISTRIBUTIONS.index(distribution)])
+    if distribution == "nominal":
+        return p
+    if distribution == "box":
+        return box_plants(n, BOX_REL, base=p, seed=ss)[k]
+    return deb_plants(n, BOX_REL, params=p, seed=ss)[k]
+
+
+def cell_seed(distribution: str, k: int, setting: str, seed: int = 0) -> np.random.SeedSequence:
+    """The SeedSequence of a cell, shared by every controller (common random numbers).
+
+    Examples
+    --------
+    >>> cell_seed("box", 3, "exact").entropy
+    [0, 1, 0, 3]
+    """
+    check_choice("distribution", distribution, DISTRIBUTIONS)
+    check_choice("setting", setting, SETTINGS)
+    return np.random.SeedSequence([check_int("seed", seed, 0), DISTRIBUTIONS.index(distribution),
+                                   SETTINGS.index(setting), check_int("k", k, 0)])
+
+
+def run_cell(scenario, distribution: str, k: int, setting: str, controller, n: int, seed: int = 0) -> dict:
+    """One season of one cell: its summary and its economics as one dict.
+
+    Examples
+    --------
+    >>> from fishlib.controllers import BangBang
+    >>> row = run_cell(farmer_scenario(days=30), "box", 0, "exact", BangBang(), n=2)
+    >>> round(row["rmse_pct"], 3), round(row["profit"], 3)
+    (2.286, 7.129)
+    """
+    from .economics import economic_summary
+    from .measurement import Sampling
+    from .plants import PopulationPlant
+    from .pond import Pond
+    from .simulate import children, simulate
+
+    plant = _plant(distribution, k, n, seed)
+    if isinstance(plant, Params):
+        plant = PopulationPlant(plant)
+    measurement = Sampling(k=5, every=7) if setting == "noisy weighing" else None
+    _, sim_ss = children(cell_seed(distribution, k, setting, seed), 2)
+    r = simulate(scenario, controller, plant=plant, measurement=measurement, seed=sim_ss, pond=Pond())
+    return {**r.summary, **economic_summary(r)}
+
+
+def run_farmer(n: int = 30, seed: int = 0, agent=None, days: int | None = None, progress: bool = True,
+               controllers: dict | None = None) -> tuple[pd.DataFrame, dict]:
+    """Run every cell under every controller; returns (table, info).
+
+    ``controllers`` defaults to :func:`farmer_controllers` of ``agent``; ``days`` shortens the
+    season (a quick run of the pipeline). ``info`` holds the configuration and the seconds per
+    controller.
+
+    Examples
+    --------
+    >>> from fishlib.controllers import BangBang
+    >>> df, info = run_farmer(n=2, days=10, progress=False, controllers={"bang-bang": BangBang()})
+    >>> len(df), list(df.columns[:4]), info["n"]
+    (7, ['distribution', 'plant', 'setting', 'controller'], 2)
+    """
+    import copy
+    import warnings
+
+    from .progress import tqdm
+
+    n = check_int("n", n, 1)
+    sc = farmer_scenario(days)
+    ctrls = farmer_controllers(agent) if controllers is None else controllers
+    todo = [(c, lab) for c in cells(n) for lab in ctrls]
+    rows, seconds = [], dict.fromkeys(ctrls, 0.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")   # solver failures are counted in failed_solves, not printed
+        for (d, k, s), lab in tqdm(todo, desc="farmer study", disable=not progress):
+            t0 = time.process_time()
+            out = run_cell(sc, d, k, s, copy.copy(ctrls[lab]), n, seed)
+            seconds[lab] += time.process_time() - t0
+            rows.append({"distribution": d, "plant": k, "setting": s, "controller": lab, **out})
+    info = {"n": n, "seed": seed, "days": sc.n_days, "controllers": {k: repr(v) for k, v in ctrls.items()},
+            "cpu_seconds": seconds, "groups": [list(g) for g in GROUPS]}
+    return pd.DataFrame(rows), info
+
+
+def load_agent(path=None):
+    """The study's Q-learning agent (``data/farmer_qlearning.npz``), or None if it is not there."""
+    from .controllers import QLearning
+
+    path = AGENT_PATH if path is None else Path(path)
+    return QLearning.load(path) if path.is_file() else None
+
+
+def check_rows(df: pd.DataFrame, rows, info: dict, agent=None) -> pd.DataFrame:
+    """Recompute ``rows`` (index labels of ``df``) and compare them with the table.
+
+    Returns one row per recomputed season: its labels, the largest relative difference over
+    the real columns, whether the counts match, and ``ok``. Exact to :data:`CHECK_RTOL`.
+    """
+    import warnings
+
+    sc = farmer_scenario(None if info["days"] == 336 else info["days"])
+    ctrls = farmer_controllers(agent)
+    out = []
+    for i in rows:
+        row = df.loc[i]
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            new = run_cell(sc, row["distribution"], int(row["plant"]), row["setting"], ctrls[row["controller"]],
+                           info["n"], info["seed"])
+        worst, counts = 0.0, True
+        for key, val in new.items():
+            old = row[key]
+            if isinstance(val, (int, np.integer)):
+                counts &= int(old) == int(val)
+            elif np.isfinite(val) or np.isfinite(old):
+                worst = max(worst, abs(val - old) / max(abs(old), 1e-12))
+        out.append({"distribution": row["distribution"], "plant": int(row["plant"]), "setting": row["setting"],
+                    "controller": row["controller"], "max_rel_diff": worst, "counts_equal": counts,
+                    "ok": counts and worst <= CHECK_RTOL})
+    return pd.DataFrame(out)
+
+
+def main(argv=None) -> int:
+    """``python -m fishlib.farmer [--n 30] [--episodes 4096] [--out data/farmer_study.parquet]``."""
+    from .results import trained_agent
+    from .sweep import save_study
+
+    ap = argparse.ArgumentParser(description="the farmer's study (issue 22)")
+    ap.add_argument("--n", type=int, default=30)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--episodes", type=int, default=4096)
+    ap.add_argument("--out", default=str(STUDY_PATH))
+    a = ap.parse_args(argv)
+    t0 = time.process_time()
+    agent = trained_agent(farmer_scenario(), a.episodes, a.seed, progress=True)
+    train_s = time.process_time() - t0
+    out = Path(a.out)
+    agent.save(out.with_name("farmer_qlearning.npz"), overwrite=True)
+    df, info = run_farmer(a.n, a.seed, agent)
+    info.update(episodes=a.episodes, train_cpu_seconds=train_s)
+    save_study(df, out, info)
+    print(f"wrote {out} ({len(df)} rows)")
+    return 0
+
+
+if __name__ == "__main__":   # pragma: no cover
+    raise SystemExit(main())
