@@ -204,3 +204,12 @@ prose: $(STAMP)
 STUDY_ARGS ?= --plants 500 --dask 2 --overwrite
 study: $(STAMP)
 	FISHLIB_PROGRESS=text $(BIN)/python -m fishlib.robustness $(STUDY_ARGS)
+
+# The farmer's study (issue 22, book/farmer.ipynb): every controller scored by profit and tracking on
+# the nominal plant, noisy weighing, box model error and DEB fish, 30 plants or seeds each, every season
+# in the pond; trains the Q-learning agent (data/farmer_qlearning.npz) and writes
+# data/farmer_study.parquet and its .json. About half an hour on one shared core (see data/README.md).
+.PHONY: farmer
+FARMER_ARGS ?= --n 30
+farmer: $(STAMP)
+	FISHLIB_PROGRESS=text $(BIN)/python -m fishlib.farmer $(FARMER_ARGS)

@@ -18,6 +18,7 @@ parts:
     chapters:
       - file: book/results
       - file: book/robustness
+      - file: book/farmer
       - file: book/conclusions
   - caption: Explorer
     chapters:

@@ -237,6 +237,135 @@ def check_rows(df: pd.DataFrame, rows, info: dict, agent=None) -> pd.DataFrame:
     return pd.DataFrame(out)
 
 
+def feed_per_gain(w, T: float = 29.7, params: Params | None = None, DO: float = 8.0, UIA: float = 0.0):
+    """Grams of feed per gram of net growth of a fish of ``w`` g fed to satiation (the model's, default the preset).
+
+    ``satiation_intake / individual_rate(f=1)``: the day's FCR of one fish; inf where the fish
+    does not grow. The model's economics in one curve: with catabolism ``k w**n`` rising faster
+    than anabolism ``w**m`` (n > m), a bigger fish pays more feed for each gram.
+
+    Examples
+    --------
+    >>> [round(float(x), 2) for x in feed_per_gain([5.0, 50.0, 300.0])]
+    [1.25, 1.41, 2.81]
+    """
+    from . import model
+    from .physiology import Feed, satiation_intake
+
+    p = Params.calibrated() if params is None else params
+    w = np.asarray(w, float)
+    feed = satiation_intake(w, T, p, Feed.of(p), DO, UIA)
+    gain = model.individual_rate(w, 1.0, T, DO, UIA, p)
+    return np.where(gain > 0, feed / np.where(gain > 0, gain, 1.0), np.inf)
+
+
+def ranking(df: pd.DataFrame, metrics=("profit", "rmse_pct")) -> pd.DataFrame:
+    """Mean of each metric per (distribution, setting, controller), with its rank in the group.
+
+    Profit ranks high first; every other metric (RMSE, feed) low first. Columns: distribution,
+    setting, controller, n, then ``<metric>`` and ``<metric>_rank`` per metric.
+
+    Examples
+    --------
+    >>> df = pd.DataFrame({"distribution": "box", "plant": [0, 1, 0, 1], "setting": "exact",
+    ...                    "controller": ["a", "a", "b", "b"], "profit": [1.0, 3.0, 5.0, 1.0]})
+    >>> ranking(df, ("profit",))[["controller", "profit", "profit_rank"]].to_dict("records")
+    [{'controller': 'b', 'profit': 3.0, 'profit_rank': 1}, {'controller': 'a', 'profit': 2.0, 'profit_rank': 2}]
+    """
+    from .checks import check_instance
+
+    check_instance("df", df, pd.DataFrame, "a pandas DataFrame (the study's table)")
+    missing = [c for c in ("distribution", "setting", "controller", *metrics) if c not in df.columns]
+    if missing:
+        raise ValueError(f"df lacks the columns {missing}")
+    keys = ["distribution", "setting", "controller"]
+    out = df.groupby(keys, sort=False)[list(metrics)].mean().reset_index()
+    out.insert(3, "n", df.groupby(keys, sort=False).size().to_numpy())
+    for m in metrics:
+        out[f"{m}_rank"] = out.groupby(["distribution", "setting"])[m].rank(
+            ascending=m != "profit", method="min").astype(int)
+    first = metrics[0]
+    return out.sort_values(["distribution", "setting", f"{first}_rank"], kind="stable",
+                           key=lambda s: s.map({d: i for i, d in enumerate(DISTRIBUTIONS)}) if s.name == "distribution"
+                           else s).reset_index(drop=True)
+
+
+#: How the chapter names the study's groups (distribution, setting).
+GROUP_LABELS = {("nominal", "exact"): "nominal plant", ("nominal", "noisy weighing"): "noisy weighing",
+                ("box", "exact"): "model error (box)", ("DEB", "exact"): "structural error (DEB)"}
+
+
+def rank_table(df: pd.DataFrame, metric: str = "profit") -> tuple[pd.DataFrame, pd.DataFrame]:
+    """(means, ranks) of ``metric``: one row per controller, one column per group (:data:`GROUP_LABELS`).
+
+    Examples
+    --------
+    >>> df = pd.DataFrame({"distribution": "box", "plant": [0, 0], "setting": "exact",
+    ...                    "controller": ["MPC1", "PID"], "profit": [1.0, 2.0]})
+    >>> means, ranks = rank_table(df)
+    >>> ranks.to_dict()
+    {'model error (box)': {'PID': 1, 'MPC1': 2}}
+    """
+    r = ranking(df, (metric,))
+    r["group"] = [GROUP_LABELS[(d, s)] for d, s in zip(r["distribution"], r["setting"])]
+    groups = [g for g in GROUP_LABELS.values() if g in set(r["group"])]
+    order = [c for c in CONTROLLERS if c in set(r["controller"])]
+    means = r.pivot(index="controller", columns="group", values=metric).loc[order, groups]
+    ranks = r.pivot(index="controller", columns="group", values=f"{metric}_rank").loc[order, groups]
+    means.columns.name = ranks.columns.name = None
+    means.index.name = ranks.index.name = None
+    return means, ranks
+
+
+def paired(df: pd.DataFrame, baseline: str = "MPC1", metrics=("profit", "rmse_pct"), n_boot: int = 2000,
+           seed: int = 0) -> pd.DataFrame:
+    """:func:`fishlib.robustness.paired_differences` against ``baseline``, with a ``group`` label column.
+
+    Examples
+    --------
+    >>> df = pd.DataFrame({"distribution": "box", "plant": [0, 1, 0, 1], "setting": "exact",
+    ...                    "controller": ["MPC1", "MPC1", "PID", "PID"], "profit": [1.0, 2.0, 2.0, 4.0]})
+    >>> paired(df, metrics=("profit",), n_boot=100)[["group", "controller", "mean_diff"]].to_dict("records")
+    [{'group': 'model error (box)', 'controller': 'PID', 'mean_diff': 1.5}]
+    """
+    from .robustness import paired_differences
+
+    out = paired_differences(df, metrics=metrics, baseline=baseline, n_boot=n_boot, seed=seed)
+    out.insert(0, "group", [GROUP_LABELS[(d, s)] for d, s in zip(out["distribution"], out["setting"])])
+    return out
+
+
+def feed_per_gain_figure(prices=None, params: Params | None = None, w_max: float = 450.0):
+    """:func:`feed_per_gain` over the weights of a season against the break-even FCR of ``prices``.
+
+    Break-even: fish price / feed price (kg feed a kg of fish may cost and still pay for its
+    feed). Sized for the book's column; call ``fishlib.style.use()`` first.
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> fig = feed_per_gain_figure()
+    >>> round(float(fig.axes[0].lines[2].get_ydata()[0]), 3)   # 73.9 / 28.4
+    2.602
+    >>> plt.close(fig)
+    """
+    import matplotlib.pyplot as plt
+
+    from .checks import check_real
+    from .economics import Prices
+
+    prices = Prices.thailand() if prices is None else prices
+    w = np.linspace(1.0, check_real("w_max", w_max, 10.0, 5000.0), 300)
+    fig, ax = plt.subplots(figsize=(7.5, 2.8))
+    for T, ls in ((29.7, "-"), (26.0, "--")):
+        ax.plot(w, feed_per_gain(w, T, params), ls=ls, label=f"feed per gram grown at full ration, {T:g} °C")
+    ax.axhline(prices.fish_per_kg / prices.feed_per_kg, color="k", lw=1, ls=":",
+               label="break-even: fish price / feed price")
+    ax.set(xlabel="Mean weight [g]", ylabel="g feed per g grown", ylim=(0.0, 5.0))
+    ax.legend(loc="upper left", frameon=False)
+    return fig
+
+
 def main(argv=None) -> int:
     """``python -m fishlib.farmer [--n 30] [--episodes 4096] [--out data/farmer_study.parquet]``."""
     from .results import trained_agent
