@@ -6,8 +6,8 @@ import pytest
 
 from fishlib import simulate
 from fishlib.economics import economic_summary
-from fishlib.ppo import INFO_PATH, LEVELS, POLICY_PATH, FarmerEnv, PPOFarmer, farmer_observation
 from fishlib.pond import Pond
+from fishlib.ppo import INFO_PATH, LEVELS, POLICY_PATH, FarmerEnv, PPOFarmer, farmer_observation
 
 
 def policy(o):
