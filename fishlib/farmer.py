@@ -211,9 +211,12 @@ def check_rows(df: pd.DataFrame, rows, info: dict, agent=None) -> pd.DataFrame:
     """Recompute ``rows`` (index labels of ``df``) and compare them with the table.
 
     Returns one row per recomputed season: its labels, the largest relative difference over
-    the real columns, whether the counts match, and ``ok``. Exact to :data:`CHECK_RTOL`.
+    the real columns (not the solve times, :data:`fishlib.sweep.TIMING_COLUMNS`), whether the
+    counts match, and ``ok``. Exact to :data:`CHECK_RTOL`.
     """
     import warnings
+
+    from .sweep import TIMING_COLUMNS
 
     sc = farmer_scenario(None if info["days"] == 336 else info["days"])
     ctrls = farmer_controllers(agent)
@@ -226,6 +229,8 @@ def check_rows(df: pd.DataFrame, rows, info: dict, agent=None) -> pd.DataFrame:
                            info["n"], info["seed"])
         worst, counts = 0.0, True
         for key, val in new.items():
+            if key in TIMING_COLUMNS:   # wall time: never the same twice
+                continue
             old = row[key]
             if isinstance(val, (int, np.integer)):
                 counts &= int(old) == int(val)

@@ -33,7 +33,12 @@ def test_same_seed_same_table_and_common_numbers():
 
 
 def test_check_rows_is_exact_and_catches_a_change():
+    from fishlib.controllers import MPC1
+
     df, info = small(n=1)
+    mpc, _ = farmer.run_farmer(n=1, days=20, progress=False, controllers={"MPC1": MPC1()})
+    ok = farmer.check_rows(mpc, [0, 3], info)      # solve times differ run to run: not compared
+    assert ok.ok.all() and (mpc.solve_time_s > 0).all()
     ctrls = farmer.farmer_controllers()
     assert set(df.controller) <= set(ctrls)
     rows = list(df.index[df.controller.isin(["bang-bang", "open loop"])][:3])
