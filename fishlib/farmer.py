@@ -162,13 +162,32 @@ def run_cell(scenario, distribution: str, k: int, setting: str, controller, n: i
     return {**r.summary, **economic_summary(r)}
 
 
+def _run_chunk(days, todo, ctrls, n, seed):
+    """Seasons of ``todo`` [((distribution, k, setting), label)]: (rows, CPU seconds per label)."""
+    import copy
+    import warnings
+
+    sc = farmer_scenario(days)
+    rows, seconds = [], dict.fromkeys(ctrls, 0.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")   # solver failures are counted in failed_solves, not printed
+        for (d, k, s), lab in todo:
+            t0 = time.process_time()
+            out = run_cell(sc, d, k, s, copy.copy(ctrls[lab]), n, seed)
+            seconds[lab] += time.process_time() - t0
+            rows.append({"distribution": d, "plant": k, "setting": s, "controller": lab, **out})
+    return rows, seconds
+
+
 def run_farmer(n: int = 30, seed: int = 0, agent=None, days: int | None = None, progress: bool = True,
-               controllers: dict | None = None) -> tuple[pd.DataFrame, dict]:
+               controllers: dict | None = None, workers: int = 1) -> tuple[pd.DataFrame, dict]:
     """Run every cell under every controller; returns (table, info).
 
     ``controllers`` defaults to :func:`farmer_controllers` of ``agent``; ``days`` shortens the
-    season (a quick run of the pipeline). ``info`` holds the configuration and the seconds per
-    controller.
+    season (a quick run of the pipeline). ``workers`` > 1 runs the seasons in that many local
+    processes (the cells dealt out in turn); every cell has its own seed, so the table is the
+    same row for row whatever ``workers`` (only the solve times differ). ``info`` holds the
+    configuration and the CPU seconds per controller.
 
     Examples
     --------
@@ -177,23 +196,33 @@ def run_farmer(n: int = 30, seed: int = 0, agent=None, days: int | None = None, 
     >>> len(df), list(df.columns[:4]), info["n"]
     (7, ['distribution', 'plant', 'setting', 'controller'], 2)
     """
-    import copy
-    import warnings
-
     from .progress import tqdm
 
     n = check_int("n", n, 1)
+    workers = check_int("workers", workers, 1, 64)
     sc = farmer_scenario(days)
     ctrls = farmer_controllers(agent) if controllers is None else controllers
     todo = [(c, lab) for c in cells(n) for lab in ctrls]
-    rows, seconds = [], dict.fromkeys(ctrls, 0.0)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")   # solver failures are counted in failed_solves, not printed
-        for (d, k, s), lab in tqdm(todo, desc="farmer study", disable=not progress):
-            t0 = time.process_time()
-            out = run_cell(sc, d, k, s, copy.copy(ctrls[lab]), n, seed)
-            seconds[lab] += time.process_time() - t0
-            rows.append({"distribution": d, "plant": k, "setting": s, "controller": lab, **out})
+    chunks = [todo[w::workers] for w in range(workers)] if workers > 1 else [todo]
+    seconds = dict.fromkeys(ctrls, 0.0)
+    rows = []
+    if workers == 1:
+        for item in tqdm(todo, desc="farmer study", disable=not progress):
+            r, sec = _run_chunk(days, [item], ctrls, n, seed)
+            rows += r
+            seconds[item[1]] += sec[item[1]]
+    else:
+        from concurrent.futures import ProcessPoolExecutor
+
+        with ProcessPoolExecutor(workers) as ex:
+            futures = [ex.submit(_run_chunk, days, chunk, ctrls, n, seed) for chunk in chunks]
+            for fut in tqdm(futures, desc="farmer study", disable=not progress):
+                r, sec = fut.result()
+                rows += r
+                for k, v in sec.items():
+                    seconds[k] += v
+        order = {(c, lab): i for i, (c, lab) in enumerate(todo)}
+        rows.sort(key=lambda r: order[((r["distribution"], r["plant"], r["setting"]), r["controller"])])
     info = {"n": n, "seed": seed, "days": sc.n_days, "controllers": {k: repr(v) for k, v in ctrls.items()},
             "cpu_seconds": seconds, "groups": [list(g) for g in GROUPS]}
     return pd.DataFrame(rows), info
@@ -372,7 +401,7 @@ def feed_per_gain_figure(prices=None, params: Params | None = None, w_max: float
 
 
 def main(argv=None) -> int:
-    """``python -m fishlib.farmer [--n 30] [--episodes 4096] [--out data/farmer_study.parquet]``."""
+    """``python -m fishlib.farmer [--n 30] [--episodes 4096] [--workers 1] [--out data/farmer_study.parquet]``."""
     from .results import trained_agent
     from .sweep import save_study
 
@@ -381,13 +410,14 @@ def main(argv=None) -> int:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--episodes", type=int, default=4096)
     ap.add_argument("--out", default=str(STUDY_PATH))
+    ap.add_argument("--workers", type=int, default=1)
     a = ap.parse_args(argv)
     t0 = time.process_time()
     agent = trained_agent(farmer_scenario(), a.episodes, a.seed, progress=True)
     train_s = time.process_time() - t0
     out = Path(a.out)
     agent.save(out.with_name("farmer_qlearning.npz"), overwrite=True)
-    df, info = run_farmer(a.n, a.seed, agent)
+    df, info = run_farmer(a.n, a.seed, agent, workers=a.workers)
     info.update(episodes=a.episodes, train_cpu_seconds=train_s)
     save_study(df, out, info)
     print(f"wrote {out} ({len(df)} rows)")

@@ -91,3 +91,12 @@ def test_feed_per_gain_at_a_known_point():
 def test_bad_input(call, match):
     with pytest.raises(ValueError, match=match):
         call()
+
+
+def test_workers_give_the_same_table():
+    from fishlib.controllers import MPC1
+
+    c = {"bang-bang": BangBang(), "MPC1": MPC1()}
+    a, _ = farmer.run_farmer(n=2, days=15, progress=False, controllers=c)
+    b, _ = farmer.run_farmer(n=2, days=15, progress=False, controllers=c, workers=2)
+    pd.testing.assert_frame_equal(a.drop(columns="solve_time_s"), b.drop(columns="solve_time_s"))
