@@ -229,7 +229,13 @@ def run_farmer(n: int = 30, seed: int = 0, agent=None, days: int | None = None, 
 
 
 def load_agent(path=None):
-    """The study's Q-learning agent (``data/farmer_qlearning.npz``), or None if it is not there."""
+    """The study's Q-learning agent (``data/farmer_qlearning.npz``), or None if it is not there.
+
+    Examples
+    --------
+    >>> load_agent().Q.shape[1], load_agent("no/such/agent.npz") is None
+    (2, True)
+    """
     from .controllers import QLearning
 
     path = AGENT_PATH if path is None else Path(path)
@@ -242,6 +248,13 @@ def check_rows(df: pd.DataFrame, rows, info: dict, agent=None) -> pd.DataFrame:
     Returns one row per recomputed season: its labels, the largest relative difference over
     the real columns (not the solve times, :data:`fishlib.sweep.TIMING_COLUMNS`), whether the
     counts match, and ``ok``. Exact to :data:`CHECK_RTOL`.
+
+    Examples
+    --------
+    >>> from fishlib.controllers import BangBang
+    >>> df, info = run_farmer(n=1, days=10, progress=False, controllers={"bang-bang": BangBang()})
+    >>> check_rows(df, [0, 2], info)[["distribution", "setting", "ok"]].to_dict("records")
+    [{'distribution': 'nominal', 'setting': 'exact', 'ok': True}, {'distribution': 'box', 'setting': 'exact', 'ok': True}]
     """
     import warnings
 
@@ -401,7 +414,17 @@ def feed_per_gain_figure(prices=None, params: Params | None = None, w_max: float
 
 
 def main(argv=None) -> int:
-    """``python -m fishlib.farmer [--n 30] [--episodes 4096] [--workers 1] [--out data/farmer_study.parquet]``."""
+    """``python -m fishlib.farmer [--n 30] [--episodes 4096] [--workers 1] [--out data/farmer_study.parquet]``.
+
+    Every value is checked before the training starts.
+
+    Examples
+    --------
+    >>> main(["--n", "0"])
+    Traceback (most recent call last):
+    ...
+    ValueError: n must be an integer in [1, inf], got 0
+    """
     from .results import trained_agent
     from .sweep import save_study
 
@@ -412,6 +435,9 @@ def main(argv=None) -> int:
     ap.add_argument("--out", default=str(STUDY_PATH))
     ap.add_argument("--workers", type=int, default=1)
     a = ap.parse_args(argv)
+    check_int("n", a.n, 1)
+    check_int("episodes", a.episodes, 1)
+    check_int("workers", a.workers, 1, 64)
     t0 = time.process_time()
     agent = trained_agent(farmer_scenario(), a.episodes, a.seed, progress=True)
     train_s = time.process_time() - t0

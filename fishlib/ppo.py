@@ -194,14 +194,21 @@ def train(total_timesteps: int = 400_000, seed: int = 0, n_envs: int = 4, progre
     """Train PPO on :class:`FarmerEnv` with domain randomisation; returns (model, info).
 
     ``info``: the seed, the settings, environment steps, CPU seconds and the training curve
-    (episode returns, in the order the episodes ended).
+    (episode returns, in the order the episodes ended). Needs Stable-Baselines3 (an extra).
+
+    Examples
+    --------
+    >>> train(0)
+    Traceback (most recent call last):
+    ...
+    ValueError: total_timesteps must be an integer in [1, inf], got 0
     """
+    total_timesteps = check_int("total_timesteps", total_timesteps, 1)
+    n_envs, seed = check_int("n_envs", n_envs, 1), check_int("seed", seed, 0)
     from stable_baselines3 import PPO
     from stable_baselines3.common.env_util import make_vec_env
-    from stable_baselines3.common.monitor import Monitor  # noqa: F401  (make_vec_env wraps each env in it)
 
-    total_timesteps = check_int("total_timesteps", total_timesteps, 1)
-    venv = make_vec_env(FarmerEnv, n_envs=check_int("n_envs", n_envs, 1), seed=check_int("seed", seed, 0))
+    venv = make_vec_env(FarmerEnv, n_envs=n_envs, seed=seed)
     model = PPO("MlpPolicy", venv, seed=seed, device="cpu", verbose=0, **PPO_SETTINGS)
     t0 = time.process_time()
     model.learn(total_timesteps=total_timesteps, progress_bar=False)
@@ -215,15 +222,25 @@ def train(total_timesteps: int = 400_000, seed: int = 0, n_envs: int = 4, progre
 
 
 def main(argv=None) -> int:
-    """``python -m fishlib.ppo [--steps N] [--seed S]``: train and write data/ppo_farmer.{zip,json}."""
-    import argparse
+    """``python -m fishlib.ppo [--steps N] [--seed S]``: train and write data/ppo_farmer.{zip,json}.
 
-    import torch
+    Examples
+    --------
+    >>> main(["--steps", "0"])
+    Traceback (most recent call last):
+    ...
+    ValueError: total_timesteps must be an integer in [1, inf], got 0
+    """
+    import argparse
 
     ap = argparse.ArgumentParser(description="PPO for the farmer (issue 22)")
     ap.add_argument("--steps", type=int, default=400_000)
     ap.add_argument("--seed", type=int, default=0)
     a = ap.parse_args(argv)
+    check_int("total_timesteps", a.steps, 1)
+    check_int("seed", a.seed, 0)
+    import torch
+
     torch.set_num_threads(1)
     model, info = train(a.steps, a.seed)
     model.save(POLICY_PATH)
@@ -234,7 +251,13 @@ def main(argv=None) -> int:
 
 
 def replay_profits(model, cells=(("nominal", 0, "exact"), ("box", 3, "exact"), ("nominal", 2, "noisy weighing"))):
-    """The profit (THB) of ``model`` as :class:`PPOFarmer` in a few cells of the farmer's study (for the replay test)."""
+    """The profit (THB) of ``model`` as :class:`PPOFarmer` in a few cells of the farmer's study (for the replay test).
+
+    Examples
+    --------
+    >>> [round(c["profit"], 2) for c in replay_profits(lambda obs: 10, cells=[("nominal", 0, "exact")])]  # full ration
+    [-75.49]
+    """
     from .farmer import farmer_scenario, run_cell
 
     sc = farmer_scenario()
@@ -243,10 +266,21 @@ def replay_profits(model, cells=(("nominal", 0, "exact"), ("box", 3, "exact"), (
 
 
 def load(path=None):
-    """The committed policy (``data/ppo_farmer.zip``) as a Stable-Baselines3 PPO on the CPU."""
+    """The committed policy (``data/ppo_farmer.zip``) as a Stable-Baselines3 PPO on the CPU.
+
+    Examples
+    --------
+    >>> load("no/such/policy.zip")
+    Traceback (most recent call last):
+    ...
+    FileNotFoundError: no PPO policy at no/such/policy.zip (make ppo writes data/ppo_farmer.zip)
+    """
+    path = Path(POLICY_PATH if path is None else path)
+    if not path.is_file():
+        raise FileNotFoundError(f"no PPO policy at {path} (make ppo writes data/ppo_farmer.zip)")
     from stable_baselines3 import PPO
 
-    return PPO.load(POLICY_PATH if path is None else path, device="cpu")
+    return PPO.load(path, device="cpu")
 
 
 __all__ = ["FarmerEnv", "PPOFarmer", "farmer_observation", "train", "load", "replay_profits", "LEVELS"]
