@@ -217,7 +217,7 @@ farmer: $(STAMP)
 # PPO for the farmer (issue 22, fishlib/ppo.py): trains Stable-Baselines3 PPO (requirements-extra.txt) on the
 # farmer's season with domain randomisation and writes data/ppo_farmer.zip and data/ppo_farmer.json.
 .PHONY: ppo
-PPO_ARGS ?= --steps 400000
+PPO_ARGS ?= --steps 215040
 ppo: $(STAMP)
 	$(BIN)/python -m pip install --quiet -r requirements-extra.txt
 	$(BIN)/python -m fishlib.ppo $(PPO_ARGS)
