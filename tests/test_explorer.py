@@ -91,7 +91,7 @@ def test_survivor_jump_at_the_severe_spike():
 def test_grid_keys_shapes_and_values(small):
     runs, grid = small
     assert set(grid) == {"days", "reference", "n_days", "levels", "spike_heights", "spike_k1", "spike_days", "n_fish",
-                         "controllers", "colors", "sets_water", "note", "runs", "index"}
+                         "controllers", "colors", "sets_water", "note", "runs", "index", "water"}
     assert grid["controllers"] == ["Bang-bang", "PID"] and grid["n_days"] == 336 and grid["sets_water"] == []
     assert grid["spike_k1"] == [18.0, 80.0] and grid["spike_days"] == [30, 75]
     assert grid["days"][0] == 1 and grid["days"][-1] == 336 and len(grid["days"]) == 169  # every 2nd + last
@@ -126,6 +126,12 @@ def test_grid_keys_shapes_and_values(small):
     s = ex.grid_summary(grid, level=0, spike=2, fish=1)
     assert list(ex.grid_summary(grid, 0, 2).n_fish) == [1, 1, 10, 10]
     assert ex.default_indices(grid) == dict(level=0, height=0, day=1, spike=2, fish=1)
+    # the water of each setting: the scenario's daily UIA, the spike on its day
+    for i, level in enumerate(runs.levels):
+        for s_, (day, height) in enumerate(runs.spikes):
+            uia = ex.scenario_for(uia_level=level, spike_day=day or 75, spike_height=height).UIA
+            np.testing.assert_allclose(grid["water"][i][s_], uia, atol=5e-5 + 1e-12)
+    assert max(grid["water"][0][2]) == grid["water"][0][2][74] == round(PAPER, 4)  # day 75, the paper's spike
     assert list(s.controller) == ["Bang-bang", "PID"] and (s.deaths == 1).all()
 
 
@@ -154,6 +160,10 @@ def test_mpc2_season_is_shared_across_spikes():
     fresh = simulate(case(3, n_fish=25, spike_day=75, spike_height=SEVERE), MPC2())
     _same(shared, fresh)
     assert fresh.summary["deaths"] == 0 and ex.survivor_jump(fresh) is None
+    # the page gets the water MPC2 set (the feeding controllers' seasons carry none: theirs is the setting's)
+    season = ex.precompute_grid(runs)["runs"]["MPC2"][0]
+    np.testing.assert_allclose(season["uia"], shared.trajectory.UIA.to_numpy(), atol=5e-5 + 1e-12)
+    assert max(season["uia"]) < 0.06 < SEVERE  # below the critical value: the spike never reaches its fish
 
 
 @pytest.mark.parametrize("kw, name", [
@@ -185,7 +195,8 @@ def test_html_is_markup_and_data_only(small):
     assert {k: v for k, v in payload.items() if k != "labels"} == grid
     # the page's panels carry the figures' labels (fishlib.plots), not a copy of them
     assert payload["labels"] == {"day": plots.DAY, "weight_g": plots.LABELS["weight_g"], "f": plots.LABELS["f"],
-                                 "alive": plots.LABELS["alive"], "reference": plots.REFERENCE_LABEL}
+                                 "alive": plots.LABELS["alive"], "reference": plots.REFERENCE_LABEL,
+                                 "UIA": plots.LABELS["UIA"], "water": "the setting's water"}
     assert html == ex.static_explorer_html(grid)  # deterministic: the same notebook output every build
     with pytest.raises(ValueError, match="runs"):
         ex.static_explorer_html({k: v for k, v in grid.items() if k != "runs"})

@@ -93,7 +93,7 @@ def test_default_setting_is_drawn_to_scale(browser, site):
     for k, c in enumerate(grid["controllers"]):
         assert row(page, k) == expected_row(grid, c, d["level"], d["spike"], d["fish"])
     assert legend(page) == [plots.REFERENCE_LABEL, "Bang-bang", "PID"]
-    for k, col in (("w", "weight_g"), ("f", "f"), ("a", "alive")):  # the figures' labels, from the page's data
+    for k, col in (("w", "weight_g"), ("f", "f"), ("a", "alive"), ("u", "UIA")):  # the figures' labels, from the page's data
         text = page.locator(f"svg.fx-svg-{k}").text_content()
         assert plots.LABELS[col] in text and plots.DAY in text
     # the weight line: one point per stored day, and heights in proportion to the weights
@@ -105,7 +105,7 @@ def test_default_setting_is_drawn_to_scale(browser, site):
     for i in (40, len(w) - 1):
         assert (bottom - w[i][1]) / (bottom - ref[i][1]) == pytest.approx(run["w"][i] / grid["reference"][i], rel=0.02)
     # the spike's dotted line sits on day 75 of each panel; fish alive steps from 10 to 9 there
-    assert page.locator("line.fx-spike").count() == 3
+    assert page.locator("line.fx-spike").count() == 4
     alive = points(page, "polyline.fx-a0")
     assert len({y for _, y in alive}) == 2 and page.locator(".fx-note").is_hidden()
     assert errors == []
@@ -164,6 +164,56 @@ def test_legend_and_table_follow_the_checkboxes(browser, site):
     assert legend(page) == [plots.REFERENCE_LABEL, "PID"]
     assert errors == []
     page.close()
+
+
+def test_water_panel_draws_the_settings_uia(browser, site):
+    page, grid, errors = open_page(browser, site)
+    d = ex.default_indices(grid)
+    water = grid["water"][d["level"]][d["spike"]]
+    pts = points(page, "svg.fx-svg-u polyline.fx-u")
+    assert len(pts) == grid["n_days"]
+    top = min(pts, key=lambda p: p[1])  # the highest point on screen is the spike's day
+    assert pts.index(top) == grid["spike_days"][d["day"]] - 1 == water.index(max(water))
+    move(page, "height", "Home")  # no spike: the water's peak falls to the profile's own
+    assert max(grid["water"][d["level"]][0]) < max(water)
+    assert page.locator("svg.fx-svg-u line.fx-spike").count() == 0
+    assert errors == []
+    page.close()
+
+
+def test_link_keeps_the_setting_and_csv_holds_the_seasons_shown(browser, site):
+    page, grid, errors = open_page(browser, site)
+    d = ex.default_indices(grid)
+    move(page, "fish", "ArrowLeft")  # 1 fish
+    page.locator(".fx-boxes input[type=checkbox]").nth(1).uncheck()  # PID off
+    link = page.locator(".fx-link").get_attribute("href")
+    assert link == f"#fx={d['level']}.{d['height'] + 1}.{d['day']}.0.10"
+    assert page.evaluate("window.location.hash") == link  # the address follows the reader
+    with page.expect_download() as dl:
+        page.locator(".fx-csv").click()
+    lines = Path(dl.value.path()).read_text().splitlines()
+    assert lines[1] == "day,reference_g,UIA_mg_L,Bang-bang weight_g,Bang-bang f,Bang-bang alive"
+    assert len(lines) == 2 + grid["n_days"]
+    run = ex.grid_run(grid, "Bang-bang", d["level"], d["spike"], 0)
+    water = grid["water"][d["level"]][d["spike"]]
+    day1, spike_day = lines[2].split(","), lines[1 + grid["spike_days"][d["day"]]].split(",")
+    assert day1[0] == "1" and float(day1[1]) == grid["reference"][0] and float(day1[2]) == water[0]
+    assert float(day1[3]) == run["w"][0] and float(day1[4]) == run["f"][0] / 100 and day1[5] == "1"
+    assert float(spike_day[2]) == max(water) and lines[3].split(",")[1] == ""  # day 2: no weight stored
+    page.close()
+    # the link opens the same setting in a fresh page
+    path, _ = site
+    fresh = browser.new_page(viewport={"width": 1400, "height": 900})
+    fresh.goto(path.as_uri() + link)
+    fresh.wait_for_selector(".fishlib-explorer[data-ready='1']", timeout=10_000)
+    assert fresh.locator(".fx-v-fish").inner_text() == "1"
+    assert fresh.locator("tr.fx-row").nth(1).is_hidden()
+    assert row(fresh, 0) == expected_row(grid, "Bang-bang", d["level"], d["spike"], 0)
+    fresh.goto(path.as_uri() + "#fx=9.9.9.9.1")  # out of range: each slider clamps to its end
+    fresh.wait_for_timeout(100)
+    assert fresh.locator(".fx-v-fish").inner_text() == str(grid["n_fish"][-1])
+    fresh.close()
+    assert errors == []
 
 
 @pytest.mark.parametrize("width", [1400, 400])

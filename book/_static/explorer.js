@@ -2,15 +2,21 @@
  *
  * Served with every page; fills each .fishlib-explorer it finds from the grid of seasons in its
  * <script type="application/json" class="fx-data">, computed when the book was built. Sliders
- * pick grid indices, checkboxes pick controllers; each change redraws three SVG panels (weight
- * against the reference, feeding, fish alive), the legend, the table and the survivors' note.
+ * pick grid indices, checkboxes pick controllers; each change redraws four SVG panels (weight
+ * against the reference, feeding, fish alive, the water's UIA), the legend, the table and the
+ * survivors' note.
  * The panels are drawn in CSS pixels (viewBox = rendered size), so text keeps FONT px at any
  * width; they are redrawn when their width changes. Nothing is fetched.
+ *
+ * The setting is also kept in the page's address (#fx=level.height.day.fish.controllers, one
+ * digit per controller), so a link reproduces it: "Link to this setting" is that address, and
+ * "Download CSV" saves the seasons shown (one row per day; the weight on the days the page
+ * draws it) as a file made in the browser.
  */
 (function () {
   "use strict";
   var FONT = 13;                                   // px, every label of the panels
-  var HEIGHT = {w: 300, f: 210, a: 210};           // px, panel heights
+  var HEIGHT = {w: 300, f: 210, a: 210, u: 210};   // px, panel heights
   var M = {l: 58, r: 12, t: 10, b: 42};            // px, margins around each plot
 
   function esc(s) {
@@ -30,7 +36,7 @@
               fish: q("input[name=fish]")};
     var boxes = root.querySelectorAll(".fx-boxes input[type=checkbox]");
     var rows = root.querySelectorAll("tr.fx-row");
-    var svg = {w: q("svg.fx-svg-w"), f: q("svg.fx-svg-f"), a: q("svg.fx-svg-a")};
+    var svg = {w: q("svg.fx-svg-w"), f: q("svg.fx-svg-f"), a: q("svg.fx-svg-a"), u: q("svg.fx-svg-u")};
     var allDays = [];
     for (var d = 1; d <= D.n_days; d++) { allDays.push(d); }
 
@@ -42,6 +48,66 @@
               spikeDay: hi === 0 ? null : D.spike_days[di]};
     }
     function run(c, s) { return D.runs[c][D.index[c][s.level][s.spike][s.fish]]; }
+
+    // the address fragment: slider indices and one 0/1 per controller; only the first explorer of a page uses it
+    var first = root === document.querySelector(".fishlib-explorer");
+    function hashOf() {
+      var on = "";
+      for (var k = 0; k < boxes.length; k++) { on += boxes[k].checked ? "1" : "0"; }
+      return "fx=" + [sl.level.value, sl.height.value, sl.day.value, sl.fish.value, on].join(".");
+    }
+    function fromHash() {
+      var m = /(?:^#|&)fx=(\d+)\.(\d+)\.(\d+)\.(\d+)\.([01]+)/.exec(window.location.hash);
+      if (!first || !m) { return; }
+      var names = ["level", "height", "day", "fish"];
+      for (var i = 0; i < 4; i++) {   // out-of-range values are clamped by the range inputs themselves
+        sl[names[i]].value = m[i + 1];
+      }
+      for (var k = 0; k < boxes.length && k < m[5].length; k++) { boxes[k].checked = m[5][k] === "1"; }
+    }
+    var share = document.createElement("p");
+    share.className = "fx-share";
+    share.innerHTML = "<a class='fx-link' href='#'>Link to this setting</a> \u00b7 " +
+                      "<a class='fx-csv' href='#' download='fishlib-explorer.csv'>Download CSV</a> " +
+                      "<span class='fx-hint'>(the seasons shown, one row per day)</span>";
+    q(".fx-table").insertAdjacentElement("afterend", share);
+    q(".fx-csv").addEventListener("click", function () { this.href = csvUrl(); });
+
+    // the seasons shown as CSV: day, reference, then weight, feeding and fish alive per controller
+    function csv() {
+      var s = setting(), water = D.water[s.level][s.spike], head = ["day", "reference_g", "UIA_mg_L"], cols = [], k, i, d;
+      for (k = 0; k < D.controllers.length; k++) {
+        if (!boxes[k].checked) { continue; }
+        var c = D.controllers[k], r = run(c, s), alive = [], w = {}, j = 0;
+        for (d = 1; d <= D.n_days; d++) {   // the alive list holds (day, count) at each change
+          while (j + 1 < r.alive.length && r.alive[j + 1][0] <= d) { j++; }
+          alive.push(r.alive[j][1]);
+        }
+        for (i = 0; i < D.days.length; i++) { w[D.days[i]] = r.w[i]; }
+        cols.push({w: w, f: r.f, alive: alive, uia: r.uia || null});
+        head.push(c + " weight_g", c + " f", c + " alive");
+        if (r.uia) { head.push(c + " UIA_mg_L"); }
+      }
+      var ref = {}, lines = ["# fishlib explorer: UIA mean " + D.levels[s.level] + " mg/L; " +
+        (s.height < 0 ? "no spike" : "spike " + D.spike_heights[s.height] + " mg/L on day " + s.spikeDay) +
+        "; " + D.n_fish[s.fish] + " fish", head.join(",")];
+      for (i = 0; i < D.days.length; i++) { ref[D.days[i]] = D.reference[i]; }
+      for (d = 1; d <= D.n_days; d++) {
+        var row = [d, d in ref ? ref[d] : "", water[d - 1]];
+        for (k = 0; k < cols.length; k++) {
+          row.push(d in cols[k].w ? cols[k].w[d] : "", cols[k].f[d - 1] / 100, cols[k].alive[d - 1]);
+          if (cols[k].uia) { row.push(cols[k].uia[d - 1]); }
+        }
+        lines.push(row.join(","));
+      }
+      return lines.join("\n") + "\n";
+    }
+    var url = null;
+    function csvUrl() {
+      if (url) { URL.revokeObjectURL(url); }
+      url = URL.createObjectURL(new Blob([csv()], {type: "text/csv"}));
+      return url;
+    }
 
     // one panel: axes with ticks and labels, then the series (polylines) and legend entries
     function panel(name, ymax, ystep, ylabel, series, spikeDay, legend) {
@@ -115,6 +181,9 @@
       var astep = n <= 5 ? 1 : Math.max(1, Math.floor(niceStep(n, 4))), atop = astep * Math.ceil(n / astep);
       var W = [{cls: "fx-ref", x: D.days, y: D.reference, color: "currentColor", width: 1.5, dash: "6,4"}];
       var F = [], A = [], legend = [{label: D.labels.reference, color: "currentColor", dash: "6,4"}];
+      var water = D.water[s.level][s.spike], umax = Math.max.apply(null, water);
+      var U = [{cls: "fx-u", x: allDays, y: water, color: "currentColor", width: 1.5, dash: "6,4"}];
+      var ulegend = [{label: D.labels.water, color: "currentColor", dash: "6,4"}];
       var jumps = {};
       for (k = 0; k < D.controllers.length; k++) {
         c = D.controllers[k];
@@ -134,6 +203,11 @@
                 width: 1, step: true});
         A.push({cls: "fx-a fx-a" + k, x: ax, y: an, color: D.colors[k], width: 2, step: true});
         legend.push({label: c, color: D.colors[k]});
+        if (r.uia) {   // a controller that sets the water: its own UIA
+          U.push({cls: "fx-u fx-u" + k, x: allDays, y: r.uia, color: D.colors[k], width: 2});
+          ulegend.push({label: c, color: D.colors[k]});
+          umax = Math.max(umax, Math.max.apply(null, r.uia));
+        }
         if (r.jump) {   // grouped by what the spike did; one jump per controller
           var key = "The day-" + r.jump.day + " spike leaves " + r.jump.after + " of " + r.jump.before +
                     " fish, and their mean weight jumps overnight: ";
@@ -146,13 +220,22 @@
       panel("w", wtop, wstep, D.labels.weight_g, W, s.spikeDay, legend);   // fishlib.plots' labels
       panel("f", 1, 0.25, D.labels.f, F, s.spikeDay, null);
       panel("a", atop, astep, D.labels.alive, A, s.spikeDay, null);
+      var ustep = niceStep(umax * 1.05, 4), utop = ustep * Math.ceil(umax * 1.05 / ustep);
+      panel("u", utop, ustep, D.labels.UIA, U, s.spikeDay, ulegend);
       var note = q(".fx-note");
       note.hidden = notes.length === 0;
       note.innerHTML = notes.length ? "<b>Few survivors.</b> " + notes.join(" ") + " " + esc(D.note) : "";
+      q(".fx-link").setAttribute("href", "#" + hashOf());
+    }
+    function changed() {   // a reader's change: redraw, and keep the address in step (no history entry)
+      redraw();
+      if (first && window.history && window.history.replaceState) {
+        window.history.replaceState(null, "", "#" + hashOf());
+      }
     }
 
-    for (var name in sl) { sl[name].addEventListener("input", redraw); }
-    for (var b = 0; b < boxes.length; b++) { boxes[b].addEventListener("change", redraw); }
+    for (var name in sl) { sl[name].addEventListener("input", changed); }
+    for (var b = 0; b < boxes.length; b++) { boxes[b].addEventListener("change", changed); }
     var width = -1;
     function resized() {   // the panels are drawn in pixels: redraw when the width changes
       var w = root.getBoundingClientRect().width;
@@ -160,6 +243,8 @@
     }
     if (window.ResizeObserver) { new ResizeObserver(resized).observe(root); }
     window.addEventListener("resize", resized);
+    window.addEventListener("hashchange", function () { fromHash(); redraw(); });
+    fromHash();
     redraw();
     q(".fx-nojs").hidden = true;
     root.setAttribute("data-ready", "1");

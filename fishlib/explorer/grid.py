@@ -170,13 +170,13 @@ SUMMARY_KEYS = ("deaths", "n_fish", "rmse_pct", "food_g", "final_weight_g", "fai
 _DIGITS = {"rmse_pct": 2, "food_g": 1, "final_weight_g": 1}
 
 
-def _run_json(r: Result, idx: np.ndarray) -> dict:
+def _run_json(r: Result, idx: np.ndarray, own_water: bool = False) -> dict:
     t = r.trajectory
     alive = t["alive"].to_numpy()
     change = np.flatnonzero(np.diff(alive)) + 1
     steps = [[int(t["day"].iloc[0]), int(alive[0])]] + [[int(t["day"].iloc[c]), int(alive[c])] for c in change]
     jump = survivor_jump(r)
-    return {
+    out = {
         "w": [round(float(x), 1) for x in t["weight_g"].to_numpy()[idx]],
         "f": [int(round(100 * float(x))) for x in t["f"]],          # percent, daily
         "alive": steps,                                               # [day, fish] where it changes
@@ -184,6 +184,14 @@ def _run_json(r: Result, idx: np.ndarray) -> dict:
         "jump": None if jump is None else {**jump, "w_before": round(jump["w_before"], 1),
                                            "w_after": round(jump["w_after"], 1)},
     }
+    if own_water:   # the water this controller set itself, daily (the others see the setting's water)
+        out["uia"] = _daily_uia(t["UIA"])
+    return out
+
+
+def _daily_uia(uia) -> list:
+    """A season's daily UIA (mg/L) for the page, to 4 decimals (the critical value is 0.06 mg/L)."""
+    return [round(float(x), 4) for x in np.asarray(uia, float)]
 
 
 def precompute_grid(runs: GridRuns | None = None, **grid_options) -> dict:
@@ -197,7 +205,10 @@ def precompute_grid(runs: GridRuns | None = None, **grid_options) -> dict:
     of controller c once; ``index[c][i][s][k]`` is the position in it of the season at
     level i, flat spike s and fish k. A season holds ``w`` (g at ``days``), ``f`` (daily
     feeding in percent), ``alive`` ([day, fish] wherever the count changes), ``s`` (the
-    summary) and ``jump`` (:func:`survivor_jump`, or None).
+    summary) and ``jump`` (:func:`survivor_jump`, or None); a season of a controller that sets
+    the water itself also holds ``uia``, the daily UIA it set (mg/L). ``water[i][s]`` is the
+    daily UIA of level i and flat spike s, the water every other controller sees (the
+    temperature and oxygen are the Case water's in every setting).
 
     Examples
     --------
@@ -206,6 +217,8 @@ def precompute_grid(runs: GridRuns | None = None, **grid_options) -> dict:
     >>> grid = precompute_grid(runs)
     >>> grid["n_days"], len(grid["days"]), grid["spike_k1"], grid["index"]  # k1 in %/day
     (336, 169, [18.0], {'Bang-bang': [[[0], [1]]]})
+    >>> len(grid["water"][0][1]), round(max(grid["water"][0][1]), 3)  # daily UIA with the day-75 spike
+    (336, 0.654)
     """
     if runs is None:
         runs = run_grid(**grid_options)
@@ -227,8 +240,12 @@ def precompute_grid(runs: GridRuns | None = None, **grid_options) -> dict:
                     r = runs.results[(c, i, s, k)]
                     if id(r) not in seen:
                         seen[id(r)] = len(seasons[c])
-                        seasons[c].append(_run_json(r, idx))
+                        seasons[c].append(_run_json(r, idx, own_water=sets_water(CONTROLLERS[c])))
         index[c] = [[[seen[id(runs.results[(c, i, s, k)])] for k in range(F)] for s in range(S)] for i in range(L)]
+    # the water of each setting (level i, flat spike s), as the feeding controllers see it
+    water = [[_daily_uia(scenario_for(uia_level=level, spike_day=SPIKE_DAY if day is None else day,
+                                      spike_height=height).UIA) for day, height in runs.spikes]
+             for level in runs.levels]
     return {
         "days": [int(d) for d in t["day"].to_numpy()[idx]],
         "reference": [round(float(x), 1) for x in t["reference_g"].to_numpy()[idx]],
@@ -244,6 +261,7 @@ def precompute_grid(runs: GridRuns | None = None, **grid_options) -> dict:
         "note": SURVIVOR_NOTE,
         "runs": seasons,
         "index": index,
+        "water": water,
     }
 
 

@@ -17,14 +17,15 @@ from .grid import default_indices
 
 #: The panels' labels, written into the page's data for the script: the same as every figure's.
 LABELS = {"day": plots.DAY, "weight_g": plots.LABELS["weight_g"], "f": plots.LABELS["f"],
-          "alive": plots.LABELS["alive"], "reference": plots.REFERENCE_LABEL}
+          "alive": plots.LABELS["alive"], "reference": plots.REFERENCE_LABEL, "UIA": plots.LABELS["UIA"],
+          "water": "the setting's water"}
 
 #: The asset files, relative to the repository root (the page test loads them from here).
 ASSET_DIR = Path(__file__).resolve().parents[2] / "book" / "_static"
 ASSETS = ("explorer.js", "explorer.css")
 
 _KEYS = ("days", "reference", "n_days", "levels", "spike_heights", "spike_k1", "spike_days", "n_fish",
-         "controllers", "colors", "sets_water", "note", "runs", "index")
+         "controllers", "colors", "sets_water", "note", "runs", "index", "water")
 _HEADERS = ("controller", "deaths", "RMSE [%]", "food [g/fish]", "final weight [g]", "failed solves")
 
 
@@ -78,7 +79,8 @@ def static_explorer_html(grid: dict) -> str:
                    + "<td></td>" * (len(_HEADERS) - 1) + "</tr>"
                    for k, (c, col) in enumerate(zip(grid["controllers"], grid["colors"])))
     panels = (("w", "Mean weight of the fish alive against the measured reference over the season"),
-              ("f", "Relative feeding over the season"), ("a", "Fish alive over the season"))
+              ("f", "Relative feeding over the season"), ("a", "Fish alive over the season"),
+              ("u", "Unionized ammonia over the season: the setting's water, and the water MPC2 sets"))
     svgs = "".join(f"<svg class='fx-svg fx-svg-{k}' role='img' aria-label='{label}'></svg>" for k, label in panels)
     return f"""<div class="fishlib-explorer">
 <p class="fx-nojs"><i>This explorer is drawn by the book's script (explorer.js), which has not run here: the
