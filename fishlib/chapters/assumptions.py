@@ -12,7 +12,9 @@ import pandas as pd
 #: Human headers with units for the columns of the chapter's tables.
 HEADERS = {"rmse_pct": "RMSE [%]", "food_g": "food [g]", "final_weight_g": "final weight [g]",
            "first f = 1 stretch ends": "f = 1 until day", "n_fish": "fish", "DO_mg_L": "DO [mg/L]",
-           "T_amp_degC": "swing A [°C]", "E_kcal_per_g": "E [kcal/g]", "value": "value"}
+           "T_amp_degC": "swing A [°C]", "E_kcal_per_g": "E [kcal/g]", "value": "value",
+           "sigma (DO_min=0.3, DO_crit=1)": "σ (DO_min = 0.3, DO_crit = 1 mg/L)",
+           "sigma as printed (DO_min=1, DO_crit=0.3)": "σ as printed (DO_min = 1, DO_crit = 0.3 mg/L)"}
 #: Columns whose values are whole numbers (days, fish, deaths), printed without decimals.
 INTEGERS = ("first f = 1 stretch ends", "first day f < 1", "n_fish", "floor", "round", "accumulate",
             "deaths_floor", "deaths_accumulate")

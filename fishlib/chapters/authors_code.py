@@ -125,8 +125,8 @@ def limits_table1() -> pd.DataFrame:
     from ..params import Params
 
     book = Params()
-    return ev.table1_readings({"book (24-33-40 degC)": (book, None),
-                               "their limits (27.64-29.7-31.76)": (ev.code_t_limits_params(book), None)})
+    return ev.table1_readings({"book (24-33-40 °C)": (book, None),
+                               "their limits (27.64-29.7-31.76 °C)": (ev.code_t_limits_params(book), None)})
 
 
 def rho_table1(rho: float) -> pd.DataFrame:
@@ -147,7 +147,7 @@ def spike_grid() -> tuple[pd.DataFrame, pd.DataFrame]:
 
     spikes = ev.spike_table()
     wide = spikes.pivot_table(index=["width_days", "height_mg_L"], columns="n_fish", values=["deaths", "rmse_pct"])
-    wide.columns = [f"{m} ({n} fish)" for m, n in wide.columns]
+    wide.columns = [f"{'RMSE [%]' if m == 'rmse_pct' else m} ({n} fish)" for m, n in wide.columns]
     for n in (10, 25):
         wide[f"deaths ({n} fish)"] = wide[f"deaths ({n} fish)"].astype(int)
     return spikes, wide.reset_index()
