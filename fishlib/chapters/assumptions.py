@@ -34,9 +34,9 @@ def display(frame: pd.DataFrame, uuid: str, decimals: int = 2):
     from ..style import table
 
     decimals = check_int("decimals", decimals, 0, 10)
-    fmt = {HEADERS.get(c, c): ("{:.0f}" if c in INTEGERS else f"{{:.{decimals}f}}")
+    fmt = {c: ("int" if c in INTEGERS else f"d{decimals}")
            for c in frame.columns if pd.api.types.is_numeric_dtype(frame[c]) and not pd.api.types.is_bool_dtype(frame[c])}
-    return table(frame.rename(columns=HEADERS), uuid, formatter=fmt)
+    return table(frame, uuid, columns=fmt, headers={c: HEADERS[c] for c in frame.columns if c in HEADERS})
 
 
 def effect_numbers(effects: pd.DataFrame) -> dict:
@@ -106,8 +106,8 @@ def rules_display(rules: pd.DataFrame):
     view.columns = ["case", "controller", "fish", "deaths (floor)", "deaths (acc.)", "RMSE [%] (floor)",
                     "RMSE [%] (acc.)", "food [g] (floor)", "food [g] (acc.)"]
     view = view.assign(case=view["case"].str.replace("Case ", ""))  # short cells: the column says "case"
-    fmt = {c: "{:.0f}" if c.startswith(("deaths", "fish")) else "{:.1f}" for c in view.columns[2:]}
-    return table(view, "assumptions_rules", formatter=fmt)
+    fmt = {c: "int" if c.startswith(("deaths", "fish")) else "d1" for c in view.columns[2:]}
+    return table(view, "assumptions_rules", columns=fmt)
 
 
 def deviation_numbers(rules: pd.DataFrame) -> dict:

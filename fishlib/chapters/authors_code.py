@@ -6,9 +6,6 @@ reading was not run, with a note) and gathers the numbers its prose cites.
 """
 from __future__ import annotations
 
-import math
-
-import numpy as np
 import pandas as pd
 
 #: Human headers with units for the columns of the chapter's tables.
@@ -20,19 +17,9 @@ HEADERS = {"n_fish": "fish", "rmse_pct": "RMSE [%]", "food_g": "food [g]", "food
            "dev vs paper (%)": "dev. from paper [%]"}
 #: Columns whose values are whole numbers.
 INTEGERS = ("n_fish", "deaths", "width_days", "period_days", "switch_day", "deaths (10 fish)", "deaths (25 fish)")
-#: The note under a table with a dash.
-NOT_RUN = "— : not run (MPC² runs in the book's Case water only)."
+#: The note under a table with a dash (:data:`fishlib.style.MISSING`).
+NOT_RUN = "– : not run (MPC² runs in the book's Case water only)."
 _RUN = ("Case 1", "Bang-bang", 10)
-
-
-def _sig(decimals: int):
-    """``decimals`` decimals, more for a small value so that it keeps two significant digits (the paper's 0.066 g)."""
-    def fmt(x) -> str:
-        if not isinstance(x, (int, float, np.number)) or not math.isfinite(x):
-            return "—"
-        d = decimals if x == 0 else max(decimals, 1 - math.floor(math.log10(abs(x))))
-        return f"{x:.{d}f}"
-    return fmt
 
 
 def show(frame: pd.DataFrame, uuid: str, caption: str, decimals: int = 2):
@@ -43,20 +30,17 @@ def show(frame: pd.DataFrame, uuid: str, caption: str, decimals: int = 2):
     >>> df = pd.DataFrame({"case": ["Case 3"], "n_fish": [10], "book": [7.106], "paper": [0.066],
     ...                    "x": [float("nan")]})
     >>> html = show(df, "demo", "RMSE [%]").to_html()
-    >>> ">10<" in html and "0.066" in html and "—" in html and NOT_RUN in html
+    >>> ">10<" in html and "0.066" in html and "–" in html and NOT_RUN in html
     True
     """
     from ..checks import check_int
     from ..style import table
 
     decimals = check_int("decimals", decimals, 0, 10)
-    shown = frame.rename(columns=HEADERS)
-    fmt = {}
-    for c, new in zip(frame.columns, shown.columns):
-        if pd.api.types.is_numeric_dtype(frame[c]) and not pd.api.types.is_bool_dtype(frame[c]):
-            fmt[new] = (lambda x: "—" if pd.isna(x) else f"{x:.0f}") if c in INTEGERS else _sig(decimals)
-    has_nan = bool(frame.select_dtypes("number").isna().to_numpy().any())
-    return table(shown, uuid, formatter=fmt).set_caption(caption + (f" {NOT_RUN}" if has_nan else ""))
+    fmt = {c: "int" if c in INTEGERS else f"d{decimals}s2" for c in frame.columns
+           if pd.api.types.is_numeric_dtype(frame[c]) and not pd.api.types.is_bool_dtype(frame[c])}
+    return table(frame, uuid, columns=fmt, headers={c: HEADERS[c] for c in frame.columns if c in HEADERS},
+                 caption=caption, na_note=NOT_RUN)
 
 
 def readings() -> dict:

@@ -21,13 +21,13 @@ def summary_table(summary: pd.DataFrame, uuid: str, caption: str):
     >>> df = pd.DataFrame({"controller": ["Bang-bang"], "n_fish": [10], "deaths": [1], "rmse_pct": [17.304],
     ...                    "food_g": [3426.6], "final_weight_g": [438.2], "failed_solves": [0]})
     >>> html = summary_table(df, "demo", "Default setting").to_html()
-    >>> "RMSE [%]" in html and "17.30" in html and "3426.6" in html
+    >>> "RMSE [%]" in html and "17.30" in html and "3,426.6" in html
     True
     """
     from ..style import table
 
-    fmt = {"RMSE [%]": "{:.2f}", "food [g]": "{:.1f}", "final weight [g]": "{:.1f}"}
-    return table(summary.rename(columns=HEADERS), uuid, formatter=fmt).set_caption(caption)
+    return table(summary, uuid, columns={"rmse_pct": "d2", "food_g": "d1", "final_weight_g": "d1"},
+                 headers={c: HEADERS[c] for c in summary.columns if c in HEADERS}, caption=caption)
 
 
 def numbers(grid: dict, runs) -> dict:

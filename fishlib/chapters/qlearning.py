@@ -224,9 +224,8 @@ def versus_display(vs: pd.DataFrame):
             ("reward per day", "QL"): vs.reward, ("reward per day", "BB"): vs["reward bang-bang"]}
     shown = pd.DataFrame({k: v.to_numpy() for k, v in cols.items()})
     shown.columns = pd.MultiIndex.from_tuples(shown.columns)
-    fmt = {c: {"RMSE [%]": "{:.2f}", "food [g]": "{:.0f}", "reward per day": "{:.5f}"}[c[0]]
-           for c in shown.columns if c[0]}
-    return table(shown, formatter=fmt)
+    fmt = {c: {"RMSE [%]": "d2", "food [g]": "int", "reward per day": "d5"}[c[0]] for c in shown.columns if c[0]}
+    return table(shown, columns=fmt)
 
 
 def versus_numbers(vs: pd.DataFrame) -> dict:
@@ -255,8 +254,8 @@ def ablation_display(abl: pd.DataFrame):
     shown.columns = pd.MultiIndex.from_tuples([("RMSE [%]" if m == "rmse_pct" else "reward per day", c)
                                                for m, c in abl.columns])
     shown.index.name = None
-    fmt = {c: "{:.2f}" if c[0] == "RMSE [%]" else "{:.4f}" for c in shown.columns}
-    return table(shown, formatter=fmt, index=True)
+    fmt = {c: "d2" if c[0] == "RMSE [%]" else "d4" for c in shown.columns}
+    return table(shown, columns=fmt, index=True)
 
 
 def ablation_numbers(abl: pd.DataFrame, longer: pd.DataFrame, all_three: str) -> dict:
@@ -284,5 +283,5 @@ def grid_display(both: pd.DataFrame):
     shown = both.copy()
     shown.columns = pd.MultiIndex.from_tuples([("", "case"), ("variable grid", "RMSE [%]"), ("variable grid", "food [g]"),
                                                ("uniform grid", "RMSE [%]"), ("uniform grid", "food [g]")])
-    fmt = {c: "{:.2f}" if c[1] == "RMSE [%]" else "{:.0f}" for c in shown.columns if c[0]}
-    return table(shown, formatter=fmt)
+    fmt = {c: "d2" if c[1] == "RMSE [%]" else "int" for c in shown.columns if c[0]}
+    return table(shown, columns=fmt)

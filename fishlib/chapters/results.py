@@ -5,8 +5,6 @@ come from :func:`fishlib.results.book_tables` (computed once per build and cache
 """
 from __future__ import annotations
 
-import math
-
 import pandas as pd
 
 #: Food of bang-bang, PID and MPC² counts as agreeing with the paper within this relative deviation.
@@ -31,37 +29,14 @@ def at(df: pd.DataFrame, case: str, controller: str, n_fish: int, metric: str) -
     return float(rows[metric].iloc[0])
 
 
-def significant(decimals: int = 1, digits: int = 2):
-    """A cell formatter: ``decimals`` decimals, more for a small number so that it keeps ``digits`` significant digits.
-
-    The paper's Table 1 prints 0.066 g beside 7922.9 g: one decimal for both would print "0.1".
-
-    Examples
-    --------
-    >>> fmt = significant(1, 2)
-    >>> fmt(7922.9), fmt(2.5), fmt(0.066), fmt(0.0), fmt(float("nan"))
-    ('7922.9', '2.5', '0.066', '0.0', '')
-    """
-    from ..checks import check_int
-
-    decimals, digits = check_int("decimals", decimals, 0, 10), check_int("digits", digits, 1, 10)
-
-    def fmt(x) -> str:
-        if x is None or not math.isfinite(x):
-            return ""
-        d = decimals if x == 0 else max(decimals, digits - 1 - math.floor(math.log10(abs(x))))
-        return f"{x:.{d}f}"
-
-    return fmt
-
-
 def table1_display(table1: pd.DataFrame):
     """Table 1 beside the paper for the page: one decimal, the paper's small weights to two significant digits."""
     from ..results import narrow
+    from ..style import number_format
 
     st = narrow(table1, digits=1)
     weights = [c for c in st.data.columns if c[0] == "weight [g]" and c[1] != "dev"]
-    return st.format(significant(1, 2), subset=weights)
+    return st.format(number_format("d1s2"), subset=weights)
 
 
 def numbers(tables: dict, table2: pd.DataFrame, table3: pd.DataFrame) -> dict:
@@ -138,7 +113,7 @@ def feed_display(feed: pd.DataFrame):
     from ..style import table
 
     shown = feed.rename(columns={"n_fish": "fish", "food_g": "food R f w [g]", "feed_g": "feed [g]", "fcr": "FCR"})
-    return table(shown, "rc-feed", formatter={"food R f w [g]": "{:.1f}", "feed [g]": "{:.1f}", "FCR": "{:.2f}"})
+    return table(shown, "rc-feed", columns={"food R f w [g]": "d1", "feed [g]": "d1", "FCR": "d2"})
 
 
 def calibrated_numbers() -> dict:
