@@ -40,7 +40,15 @@ def display(frame: pd.DataFrame, uuid: str, decimals: int = 2):
 
 
 def effect_numbers(effects: pd.DataFrame) -> dict:
-    """What the text reads off :func:`fishlib.assumptions.season_effects` (one season per reading)."""
+    """What the text reads off :func:`fishlib.assumptions.season_effects` (one season per reading).
+
+    Examples
+    --------
+    >>> from fishlib import assumptions
+    >>> x = effect_numbers(assumptions.season_effects())  # doctest: +SKIP
+    >>> x["as_yang_switch"]  # doctest: +SKIP
+    92
+    """
     from ..model import mortality
     from ..params import Params
     from ..scenarios import case
@@ -67,6 +75,12 @@ def rules_numbers(rules: pd.DataFrame) -> dict:
     """The deaths rules: the spike windows, the toxic season, and what accumulate changes in Tables 1-3.
 
     ``rules`` is :func:`fishlib.assumptions.deaths_rule_tables`.
+
+    Examples
+    --------
+    >>> from fishlib import assumptions
+    >>> rules_numbers(assumptions.deaths_rule_tables())["toxic_day1"]  # doctest: +SKIP
+    9
     """
     from .. import assumptions, model, scenarios, simulate
     from ..controllers import BangBang
@@ -98,7 +112,18 @@ def rules_numbers(rules: pd.DataFrame) -> dict:
 
 
 def rules_display(rules: pd.DataFrame):
-    """Tables 2-3's closed-loop runs under both deaths rules, for the page."""
+    """Tables 2-3's closed-loop runs under both deaths rules, for the page.
+
+    Examples
+    --------
+    >>> rules = pd.DataFrame({"table": [1, 2], "case": ["Maximum case", "Case 1"], "controller": ["open loop", "PID"],
+    ...                       "n_fish": [10, 10], "deaths_floor": [0, 0], "deaths_accumulate": [0, 1],
+    ...                       "rmse_pct_floor": [None, 26.02], "rmse_pct_accumulate": [None, 26.3],
+    ...                       "food_g_floor": [None, 3154.8], "food_g_accumulate": [None, 3100.0]})
+    >>> html = rules_display(rules).to_html()
+    >>> "3,154.8" in html and "Maximum" not in html  # Table 1's open-loop rows are left out
+    True
+    """
     from ..style import table
 
     view = rules[rules.table > 1][["case", "controller", "n_fish", "deaths_floor", "deaths_accumulate",
@@ -115,6 +140,10 @@ def deviation_numbers(rules: pd.DataFrame) -> dict:
 
     Runs the PID chapter's seasons and MPC²'s (cheap, or cached) and reads ``rules``
     (:func:`fishlib.assumptions.deaths_rule_tables`) for Q-learning's and bang-bang's seasons.
+
+    Examples
+    --------
+    >>> deviation_numbers(rules)["as_pid25_dev"]  # doctest: +SKIP
     """
     from .. import evidence as ev
     from ..controllers import MPC2, PID, BangBang
@@ -173,7 +202,12 @@ def deviation_numbers(rules: pd.DataFrame) -> dict:
 
 
 def calibrated_numbers() -> dict:
-    """The calibrated preset: its catabolism exponent, full-ration weights, feed energy, the starvation losses."""
+    """The calibrated preset: its catabolism exponent, full-ration weights, feed energy, the starvation losses.
+
+    Examples
+    --------
+    >>> calibrated_numbers()["as_feed_kcal"]  # doctest: +SKIP
+    """
     from .. import calibration, physiology, results, simulate
     from ..controllers import Constant
     from ..params import Params

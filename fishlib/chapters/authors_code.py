@@ -49,6 +49,12 @@ def readings() -> dict:
     Their growth and their limits also run in water re-calibrated by the book's rule (bang-bang
     first cuts on day 135), without MPC². Returns a dict: ``rho``, ``water_code``, ``water_tlim``,
     ``runs`` (one long table, :func:`fishlib.evidence.readings_table`) and ``results``.
+
+    Examples
+    --------
+    >>> data = readings()  # doctest: +SKIP
+    >>> sorted(data)  # doctest: +SKIP
+    ['results', 'rho', 'runs', 'water_code', 'water_tlim']
     """
     from .. import evidence as ev
     from ..calibration import calibrate_case_water
@@ -86,14 +92,29 @@ def cell(runs: pd.DataFrame, reading: str, case: str, controller: str, n_fish: i
 
 
 def by_reading(runs: pd.DataFrame, labels, metric: str) -> pd.DataFrame:
-    """``metric`` with one column per reading of ``labels`` and the paper's (:func:`fishlib.evidence.side_by_side`)."""
+    """``metric`` with one column per reading of ``labels`` and the paper's (:func:`fishlib.evidence.side_by_side`).
+
+    Examples
+    --------
+    >>> runs = pd.DataFrame(dict(reading=["book", "x"], table=[2, 2], case=["Case 1"] * 2, controller=["PID"] * 2,
+    ...                         n_fish=[10, 10], rmse_pct=[26.0, 8.5]))
+    >>> by_reading(runs, ["book", "x"], "rmse_pct").columns.tolist()
+    ['case', 'controller', 'n_fish', 'book', 'x', 'paper']
+    """
     from .. import evidence as ev
 
     return ev.side_by_side(runs[runs.reading.isin(list(labels))], metric)
 
 
 def growth_table1() -> pd.DataFrame:
-    """Table 1 with their growth function, and with each of its two departures alone."""
+    """Table 1 with their growth function, and with each of its two departures alone.
+
+    Examples
+    --------
+    >>> t = growth_table1().set_index("case")
+    >>> bool(t.loc["Time-varying DO", "sigma = v = 1"] == t.loc["Maximum case", "sigma = v = 1"])  # DO no longer acts
+    True
+    """
     from .. import evidence as ev
     from ..params import Params
 
@@ -104,7 +125,13 @@ def growth_table1() -> pd.DataFrame:
 
 
 def limits_table1() -> pd.DataFrame:
-    """Table 1 with the book's temperature limits and with theirs."""
+    """Table 1 with the book's temperature limits and with theirs.
+
+    Examples
+    --------
+    >>> limits_table1().columns.tolist()
+    ['case', 'book (24-33-40 °C)', 'their limits (27.64-29.7-31.76 °C)', 'paper']
+    """
     from .. import evidence as ev
     from ..params import Params
 
@@ -114,7 +141,14 @@ def limits_table1() -> pd.DataFrame:
 
 
 def rho_table1(rho: float) -> pd.DataFrame:
-    """Table 1 at ρ = 1 and at ``rho``, with the deviation of the latter from the paper (%)."""
+    """Table 1 at ρ = 1 and at ``rho``, with the deviation of the latter from the paper (%).
+
+    Examples
+    --------
+    >>> t = rho_table1(0.5).set_index("case")
+    >>> bool(t.loc["Maximum case", "rho = 0.500"] < t.loc["Maximum case", "book (rho = 1)"])
+    True
+    """
     from .. import evidence as ev
     from ..params import Params
 
@@ -126,7 +160,14 @@ def rho_table1(rho: float) -> pd.DataFrame:
 
 
 def spike_grid() -> tuple[pd.DataFrame, pd.DataFrame]:
-    """Bang-bang in Case 3 with a widened spike: the long table and one row per (width, height)."""
+    """Bang-bang in Case 3 with a widened spike: the long table and one row per (width, height).
+
+    Examples
+    --------
+    >>> spikes, wide = spike_grid()  # doctest: +SKIP
+    >>> wide.columns.tolist()[:3]  # doctest: +SKIP
+    ['width_days', 'height_mg_L', 'deaths (10 fish)']
+    """
     from .. import evidence as ev
 
     spikes = ev.spike_table()
@@ -139,7 +180,13 @@ def spike_grid() -> tuple[pd.DataFrame, pd.DataFrame]:
 
 def numbers(data: dict, t1_code: pd.DataFrame, t1_rho: pd.DataFrame, ration: pd.DataFrame, penalty: pd.DataFrame,
             ql: pd.DataFrame, spikes: pd.DataFrame, prof: pd.DataFrame) -> dict:
-    """Every number the page's prose cites, from the tables the page shows."""
+    """Every number the page's prose cites, from the tables the page shows.
+
+    Examples
+    --------
+    >>> numbers(data, t1_code, t1_rho, ration, penalty, ql, spikes, prof)["ac_decisions"]  # doctest: +SKIP
+    48
+    """
     from .. import evidence as ev
     from ..model import uia_for_mortality
     from ..params import Params

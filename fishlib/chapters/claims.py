@@ -3,7 +3,13 @@ from __future__ import annotations
 
 
 class ClaimError(RuntimeError):
-    """A sentence of a chapter no longer agrees with the numbers it describes."""
+    """A sentence of a chapter no longer agrees with the numbers it describes.
+
+    Examples
+    --------
+    >>> issubclass(ClaimError, RuntimeError)
+    True
+    """
 
 
 def claim(holds, text: str) -> None:

@@ -31,7 +31,15 @@ def summary_table(summary: pd.DataFrame, uuid: str, caption: str):
 
 
 def numbers(grid: dict, runs) -> dict:
-    """The numbers the page's prose cites: the grid's axes and what chosen seasons of it show."""
+    """The numbers the page's prose cites: the grid's axes and what chosen seasons of it show.
+
+    Examples
+    --------
+    >>> from fishlib.explorer import precompute_grid, run_grid
+    >>> runs = run_grid()  # doctest: +SKIP
+    >>> numbers(precompute_grid(runs), runs)["explorer_n_settings"]  # doctest: +SKIP
+    28
+    """
     from ..explorer import default_indices, grid_run, spike_index
     from ..params import Params
 

@@ -65,7 +65,17 @@ def food_savings(table: pd.DataFrame) -> pd.DataFrame:
 
 
 def saving_numbers(table: pd.DataFrame) -> dict:
-    """The food, tracking and deaths the section "Results beside the paper" cites."""
+    """The food, tracking and deaths the section "Results beside the paper" cites.
+
+    Examples
+    --------
+    >>> from fishlib.results import paper_table
+    >>> t = paper_table(2).query("controller in ['Bang-bang', 'MPC1']")
+    >>> saving_numbers(t.assign(food_g=t.food_g.where(t.controller == "Bang-bang", 0.9 * t.food_g)))
+    Traceback (most recent call last):
+    ...
+    fishlib.chapters.claims.ClaimError: the chapter says "MPC¹ saves food in every run, less than the paper reports", which no longer holds
+    """
     from ..results import paper_table
 
     food = food_savings(table)
@@ -91,7 +101,16 @@ def saving_numbers(table: pd.DataFrame) -> dict:
 
 
 def lambda_sweep(table: pd.DataFrame, lams=LAMS) -> pd.DataFrame:
-    """MPC¹ over a λ grid in Case 1 (ten fish), with its food saving against bang-bang of ``table`` (%)."""
+    """MPC¹ over a λ grid in Case 1 (ten fish), with its food saving against bang-bang of ``table`` (%).
+
+    Examples
+    --------
+    >>> from fishlib.controllers import BangBang
+    >>> from fishlib.results import run_table
+    >>> t, _ = run_table({"Bang-bang": BangBang}, runs=((1, 10),), progress=False)
+    >>> lambda_sweep(t, lams=(0.002,)).round(0).values.tolist()  # lam, RMSE %, food g, saving %, failed
+    [[0.0, 16.0, 3134.0, 10.0, 0.0]]
+    """
     from .. import case
     from ..controllers import MPC1
     from ..studies import controller_sweep
@@ -119,7 +138,16 @@ def lambda_for_saving(sweep: pd.DataFrame, saving_pct: float) -> float:
 
 
 def lambda_numbers(sweep: pd.DataFrame, lam_paper: float, lam_default: float = 0.002) -> dict:
-    """The trade-off curve's numbers the text cites: the flat part, the largest λ, the paper's λ."""
+    """The trade-off curve's numbers the text cites: the flat part, the largest λ, the paper's λ.
+
+    Examples
+    --------
+    >>> sweep = pd.DataFrame({"lam": [1e-3, 1e-2, 1e-1], "rmse_pct": [16.0, 16.5, 70.0],
+    ...                       "saving_pct": [5.0, 25.0, 87.0]})
+    >>> x = lambda_numbers(sweep, lam_paper=0.005)
+    >>> x["mpc1_flat_lam"], x["mpc1_lam_ratio"], x["mpc1_max_lam_saving"]
+    (0.01, 2.5, 87.0)
+    """
     flat = sweep[sweep.rmse_pct <= sweep.rmse_pct.min() + FLAT_RMSE]
     claim(lam_paper < flat.lam.max(), "the paper's λ is still on the flat part of the curve")
     return {"mpc1_lam_paper": float(lam_paper), "mpc1_lam_ratio": float(lam_paper / lam_default),
@@ -130,7 +158,13 @@ def lambda_numbers(sweep: pd.DataFrame, lam_paper: float, lam_default: float = 0
 
 
 def solver_study(runs=((1, 10), (3, 10), (3, 25))) -> pd.DataFrame:
-    """Both solvers on each run: failed solves, iterations per daily solve, food and RMSE."""
+    """Both solvers on each run: failed solves, iterations per daily solve, food and RMSE.
+
+    Examples
+    --------
+    >>> solver_study(runs=((1, 1),))[["solver", "failed"]].values.tolist()  # doctest: +SKIP
+    [['sqpmethod', 0], ['ipopt', 0]]
+    """
     from .. import case, simulate
     from ..controllers import MPC1
 
@@ -147,7 +181,16 @@ def solver_study(runs=((1, 10), (3, 10), (3, 25))) -> pd.DataFrame:
 
 
 def solver_numbers(solvers: pd.DataFrame) -> dict:
-    """Iterations of each solver and how far apart their seasons end (food in g, RMSE in points)."""
+    """Iterations of each solver and how far apart their seasons end (food in g, RMSE in points).
+
+    Examples
+    --------
+    >>> solvers = pd.DataFrame({"solver": ["sqpmethod", "ipopt"], "failed": [0, 0], "iter median": [1.0, 5.0],
+    ...                         "iter max": [2, 8], "food_g": [3134.16, 3134.15], "rmse_pct": [16.372, 16.372]})
+    >>> x = solver_numbers(solvers)
+    >>> x["mpc1_solver_food_gap"], x["mpc1_food_sqp_c1"], x["mpc1_food_ipopt_c1"]
+    ('0.01', '3134.2', '3134.2')
+    """
     sqp, ipo = solvers[solvers.solver == "sqpmethod"], solvers[solvers.solver == "ipopt"]
     food_gap = float(np.max(np.abs(sqp.food_g.to_numpy() - ipo.food_g.to_numpy())))
     rmse_gap = float(np.max(np.abs(sqp.rmse_pct.to_numpy() - ipo.rmse_pct.to_numpy())))

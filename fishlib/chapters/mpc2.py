@@ -99,6 +99,14 @@ def numbers(table: pd.DataFrame, results: dict) -> dict:
 
     ``table`` and ``results`` are ``run_table({"MPC2": MPC2}, runs=((3, 10), (3, 25)))``;
     MPC¹'s Case 3 season is run here for the comparison in the text.
+
+    Examples
+    --------
+    >>> from fishlib.controllers import MPC2
+    >>> from fishlib.results import run_table
+    >>> table, results = run_table({"MPC2": MPC2}, runs=((3, 10), (3, 25)), progress=False)  # doctest: +SKIP
+    >>> numbers(table, results)["mpc2_first_cut_10"]  # doctest: +SKIP
+    '84'
     """
     from .. import case
     from ..controllers import MPC1, MPC2
@@ -126,7 +134,12 @@ def numbers(table: pd.DataFrame, results: dict) -> dict:
 
 
 def figure(results: dict, n: int):
-    """Fig. 7 of the paper: MPC²'s Case 3 season with ``n`` fish, the uncontrolled water in grey."""
+    """Fig. 7 of the paper: MPC²'s Case 3 season with ``n`` fish, the uncontrolled water in grey.
+
+    Examples
+    --------
+    >>> fig = figure(results, 10)  # doctest: +SKIP
+    """
     from .. import case
     from ..plots import closed_loop_grid
 
@@ -137,7 +150,13 @@ def figure(results: dict, n: int):
 
 
 def target_sweep() -> pd.DataFrame:
-    """One MPC² choice changed at a time (:data:`SWEEP_VARIANTS`), Case 3 with ten fish."""
+    """One MPC² choice changed at a time (:data:`SWEEP_VARIANTS`), Case 3 with ten fish.
+
+    Examples
+    --------
+    >>> target_sweep().variant.tolist()[:2]  # doctest: +SKIP
+    ['default', 'T_d = 28 °C']
+    """
     from .. import case
     from ..controllers import MPC2
     from ..studies import controller_sweep
@@ -171,7 +190,13 @@ def smoothing_error(eps: float = SMOOTH_EPS) -> float:
 
 
 def smoothing_study(eps: float = SMOOTH_EPS, n_days: int = 120) -> pd.DataFrame:
-    """Both solvers, exact and smoothed kinks, default bounds and DO targeted at its kink (Case 3, 10 fish)."""
+    """Both solvers, exact and smoothed kinks, default bounds and DO targeted at its kink (Case 3, 10 fish).
+
+    Examples
+    --------
+    >>> smoothing_study(n_days=3)[["setting", "solver", "failed"]].values.tolist()[:2]
+    [['default bounds', 'sqpmethod', 0], ['default bounds', 'sqpmethod', 0]]
+    """
     from .. import case, simulate
     from ..controllers import MPC2
 
@@ -191,7 +216,13 @@ def smoothing_study(eps: float = SMOOTH_EPS, n_days: int = 120) -> pd.DataFrame:
 
 
 def retry_study(n_days: int = 60, horizon: int = 10) -> pd.DataFrame:
-    """The SQP alone, with its IPOPT retry, and IPOPT alone: Case 1, one fish, a long horizon."""
+    """The SQP alone, with its IPOPT retry, and IPOPT alone: Case 1, one fish, a long horizon.
+
+    Examples
+    --------
+    >>> retry_study(n_days=3, horizon=3)["failed"].tolist()
+    [0, 0, 0]
+    """
     from .. import case, simulate
     from ..controllers import MPC2
     from ..controllers.mpc import SolverFailureWarning
@@ -210,7 +241,16 @@ def retry_study(n_days: int = 60, horizon: int = 10) -> pd.DataFrame:
 
 
 def solver_numbers(eps: float, err: float, retry: pd.DataFrame) -> dict:
-    """The glue values of the solver sections, from :func:`smoothing_error` and :func:`retry_study`."""
+    """The glue values of the solver sections, from :func:`smoothing_error` and :func:`retry_study`.
+
+    Examples
+    --------
+    >>> retry = pd.DataFrame({"failed": [48, 0, 0], "iter median": [30.0, 4.0, 4.0], "rmse_pct": [21.3, 0.286, 0.286]},
+    ...                      index=["SQP alone", "SQP + IPOPT retry", "IPOPT alone"])
+    >>> x = solver_numbers(1e-3, 5e-4, retry)
+    >>> x["mpc2_sqp_alone_failed"], x["mpc2_retry_rmse"], x["mpc2_smooth_err"]
+    (48, '0.29', '5.0e-04')
+    """
     from ..controllers.mpc import MPC2_SQP_MAX_ITER
 
     return {"mpc2_smooth_err": f"{err:.1e}", "mpc2_smooth_eps": f"{eps:g}", "mpc2_sqp_cap": MPC2_SQP_MAX_ITER,

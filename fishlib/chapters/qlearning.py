@@ -55,7 +55,16 @@ def setup_numbers(episodes: int) -> dict:
 
 
 def table_numbers(agent) -> dict:
-    """The shape of a trained table: states, actions, population cells."""
+    """The shape of a trained table: states, actions, population cells.
+
+    Examples
+    --------
+    >>> from fishlib.results import train_tables
+    >>> trained = train_tables({"Q-learning": {}}, runs=((1, 1),), episodes=16, progress=False)
+    >>> table, seasons, agents = trained["Q-learning"]
+    >>> table_numbers(agents[("Case 1", "Q-learning", 1)])
+    {'ql_n_states': '90', 'ql_n_actions': '2', 'ql_n_pop': '3'}
+    """
     return {"ql_n_states": f"{agent.Q.shape[0]}", "ql_n_actions": f"{agent.Q.shape[1]}",
             "ql_n_pop": f"{agent.grid.n_pop}"}
 
@@ -65,6 +74,16 @@ def worked_update(agent, result, days=range(150, 336)) -> dict:
 
     :func:`fishlib.controllers.qlearning.td_example` of that day, checked against the
     training code's own :func:`~fishlib.controllers.qlearning.td_update` on a copy of the table.
+
+    Examples
+    --------
+    >>> from fishlib.results import train_tables
+    >>> trained = train_tables({"Q-learning": {}}, runs=((1, 1),), episodes=16, progress=False)
+    >>> table, seasons, agents = trained["Q-learning"]
+    >>> a = agents[("Case 1", "Q-learning", 1)]
+    >>> ex = worked_update(a, seasons[("Case 1", "Q-learning", 1)], days=range(2, 336))
+    >>> ex["s"] != ex["s_next"]
+    True
     """
     from ..controllers.qlearning import td_example, td_update
 
@@ -78,7 +97,18 @@ def worked_update(agent, result, days=range(150, 336)) -> dict:
 
 
 def update_numbers(ex: dict, agent) -> dict:
-    """The worked update's numbers as the prose prints them, and the learning rate of the last round."""
+    """The worked update's numbers as the prose prints them, and the learning rate of the last round.
+
+    Examples
+    --------
+    >>> from fishlib.results import train_tables
+    >>> trained = train_tables({"Q-learning": {}}, runs=((1, 1),), episodes=16, progress=False)
+    >>> table, seasons, agents = trained["Q-learning"]
+    >>> a = agents[("Case 1", "Q-learning", 1)]
+    >>> ex = worked_update(a, seasons[("Case 1", "Q-learning", 1)], days=range(2, 336))
+    >>> sorted(update_numbers(ex, a))[:3]
+    ['ql_alpha_last', 'ql_ex_alpha', 'ql_ex_day']
+    """
     out = {f"ql_ex_{k}": f"{ex[k]:g}" for k in ("day", "f", "alpha")}
     out.update({f"ql_ex_{k}": f"{ex[k]:+.4f}" for k in ("e", "e_next")})
     out.update({f"ql_ex_{k}": f"{ex[k]:+.5f}" for k in ("reward", "q", "q_next_max", "td_error", "q_new")})
@@ -87,7 +117,14 @@ def update_numbers(ex: dict, agent) -> dict:
 
 
 def training_numbers(histories: dict) -> dict:
-    """How closely the learning curves of Cases 1-3 agree (greedy RMSE per round)."""
+    """How closely the learning curves of Cases 1-3 agree (greedy RMSE per round).
+
+    Examples
+    --------
+    >>> h = pd.DataFrame({"greedy_rmse_pct": [20.0, 16.0]})
+    >>> training_numbers({"Case 1": h, "Case 2": h + 0.05, "Case 3": h + 2})
+    {'ql_rounds': '2', 'ql_rounds_12': '2', 'ql_rounds_all': '0'}
+    """
     rmse = pd.concat({k: h.greedy_rmse_pct for k, h in histories.items()}, axis=1)
     spread = rmse.max(axis=1) - rmse.min(axis=1)
     return {"ql_rounds": f"{len(rmse)}",
@@ -120,7 +157,18 @@ def visited_range(bounds, levels, pad: float = 0.05) -> tuple[float, float]:
 
 
 def policy_panels(agents: dict) -> tuple[dict, tuple[float, float]]:
-    """The two policies of the policy figure and one error range covering every cell either table visited."""
+    """The two policies of the policy figure and one error range covering every cell either table visited.
+
+    Examples
+    --------
+    >>> from fishlib.results import train_tables
+    >>> trained = train_tables({"Q-learning": {}}, runs=((1, 1),), episodes=16, progress=False)
+    >>> table, seasons, agents = trained["Q-learning"]
+    >>> trained = train_tables({"Q-learning": {}}, runs=((1, 10), (3, 10)), episodes=16, progress=False)
+    >>> panels, xlim = policy_panels(trained["Q-learning"][2])
+    >>> list(panels), xlim[0] < 0 < xlim[1]
+    (['Case 1, all alive', 'Case 3, some lost'], True)
+    """
     ql, ql3 = agents[_RUN_KEY], agents[("Case 3", "Q-learning", 10)]
     # the population index: the last (all alive) for Case 1, 1 (some lost) for Case 3
     panels = {"Case 1, all alive": _policy(ql, -1), "Case 3, some lost": _policy(ql3, 1)}
@@ -150,6 +198,13 @@ def policy_numbers(agents: dict, results: dict) -> dict:
 
     The Case 1 table feeds fully again in cells above the reference that only exploring
     seasons reach; the greedy seasons never go there (their error range is printed beside).
+
+    Examples
+    --------
+    >>> from fishlib.results import train_tables
+    >>> _, seasons, agents = train_tables({"Q-learning": {}}, runs=((1, 10), (3, 10)), episodes=4096)["Q-learning"]  # doctest: +SKIP
+    >>> policy_numbers(agents, seasons)["ql_c1_full_above"]  # doctest: +SKIP
+    '[0.288, 0.356] and [0.43, 0.512]'
     """
     b1, pol1 = _policy(agents[_RUN_KEY], -1)
     full_above = _cells(b1, pol1, lambda lo, hi, f: lo >= 0 and f == 1)
@@ -177,14 +232,32 @@ def policy_numbers(agents: dict, results: dict) -> dict:
 
 
 def food_at_ration(results: dict, R: float = R_CODE) -> list[float]:
-    """Each season's food per fish had the ration been ``R`` (R enters only the food metric, not the growth)."""
+    """Each season's food per fish had the ration been ``R`` (R enters only the food metric, not the growth).
+
+    Examples
+    --------
+    >>> from fishlib.results import train_tables
+    >>> trained = train_tables({"Q-learning": {}}, runs=((1, 1),), episodes=16, progress=False)
+    >>> table, seasons, agents = trained["Q-learning"]
+    >>> food = food_at_ration(seasons, 0.03)
+    >>> round(float(food[0] / table.food_g.iloc[0]), 6)  # R = 0.03 instead of the book's 0.10
+    0.3
+    """
     from ..metrics import food_g
 
     return [food_g(r.trajectory.f, r.trajectory.weight_g, R) for r in results.values()]
 
 
 def ration_numbers(table: pd.DataFrame, results: dict, R: float = R_CODE) -> dict:
-    """Our food at the authors' ration against the paper's, and the ration that would match the paper's food."""
+    """Our food at the authors' ration against the paper's, and the ration that would match the paper's food.
+
+    Examples
+    --------
+    >>> from fishlib.results import train_tables
+    >>> table, seasons, _ = train_tables({"Q-learning": {}}, runs=((1, 10),), episodes=16, progress=False)["Q-learning"]
+    >>> ration_numbers(table, seasons)["ql_R3_pct"]
+    '3'
+    """
     from ..params import Params
     from ..results import paper_table
 
@@ -200,7 +273,16 @@ def ration_numbers(table: pd.DataFrame, results: dict, R: float = R_CODE) -> dic
 
 
 def versus_bangbang(table: pd.DataFrame, results: dict) -> pd.DataFrame:
-    """RMSE, food and mean reward of each Q-learning season beside bang-bang's on the same scenario."""
+    """RMSE, food and mean reward of each Q-learning season beside bang-bang's on the same scenario.
+
+    Examples
+    --------
+    >>> from fishlib.results import train_tables
+    >>> trained = train_tables({"Q-learning": {}}, runs=((1, 1),), episodes=16, progress=False)
+    >>> table, seasons, agents = trained["Q-learning"]
+    >>> list(versus_bangbang(table, seasons).columns)[-3:]
+    ['rmse_pct bang-bang', 'food_g bang-bang', 'reward bang-bang']
+    """
     from ..controllers import BangBang
     from ..results import season
     from ..rl import mean_reward
@@ -215,7 +297,16 @@ def versus_bangbang(table: pd.DataFrame, results: dict) -> pd.DataFrame:
 
 
 def versus_display(vs: pd.DataFrame):
-    """:func:`versus_bangbang` for the page: two-level headers with units (QL: Q-learning, BB: bang-bang)."""
+    """:func:`versus_bangbang` for the page: two-level headers with units (QL: Q-learning, BB: bang-bang).
+
+    Examples
+    --------
+    >>> vs = pd.DataFrame({"case": ["Case 1"], "n_fish": [10], "rmse_pct": [16.3], "food_g": [3500.0],
+    ...                    "reward": [-0.028], "rmse_pct bang-bang": [16.3], "food_g bang-bang": [3500.0],
+    ...                    "reward bang-bang": [-0.028]})
+    >>> "3,500" in versus_display(vs).to_html()
+    True
+    """
     from ..style import table
 
     cols = {("", "case"): vs.case, ("", "fish"): vs.n_fish,
@@ -229,7 +320,16 @@ def versus_display(vs: pd.DataFrame):
 
 
 def versus_numbers(vs: pd.DataFrame) -> dict:
-    """How far the Case 3 table falls short of bang-bang's reward (%) and RMSE (points)."""
+    """How far the Case 3 table falls short of bang-bang's reward (%) and RMSE (points).
+
+    Examples
+    --------
+    >>> vs = pd.DataFrame({"case": ["Case 3", "Case 3"], "n_fish": [10, 25], "rmse_pct": [17.33, 34.37],
+    ...                    "reward": [-0.0313, -0.1197], "rmse_pct bang-bang": [17.30, 34.32],
+    ...                    "reward bang-bang": [-0.0312, -0.1194]})
+    >>> versus_numbers(vs)
+    {'ql_short_c3_10': '0.3', 'ql_short_c3_25': '0.3', 'ql_c3_rmse_gap': '0.03'}
+    """
     short = 100 * (vs["reward bang-bang"] - vs.reward) / vs["reward bang-bang"].abs()
     c3 = vs.case == "Case 3"
     return {"ql_short_c3_10": f"{short[c3 & (vs.n_fish == 10)].iloc[0]:.1f}",
@@ -238,7 +338,15 @@ def versus_numbers(vs: pd.DataFrame) -> dict:
 
 
 def ablation(trained: dict, variants) -> pd.DataFrame:
-    """RMSE and mean reward of each variant (rows) per Case (columns), from :func:`fishlib.results.train_tables`."""
+    """RMSE and mean reward of each variant (rows) per Case (columns), from :func:`fishlib.results.train_tables`.
+
+    Examples
+    --------
+    >>> from fishlib.results import train_tables
+    >>> trained = train_tables({"a": {}, "b": dict(gamma=0.5)}, runs=((1, 1),), episodes=16, progress=False)
+    >>> ablation(trained, ["b", "a"]).index.tolist()
+    ['b', 'a']
+    """
     from ..results import variants_frame
 
     variants = list(variants)
@@ -247,7 +355,15 @@ def ablation(trained: dict, variants) -> pd.DataFrame:
 
 
 def ablation_display(abl: pd.DataFrame):
-    """:func:`ablation` for the page: RMSE [%] and reward per day over the Cases."""
+    """:func:`ablation` for the page: RMSE [%] and reward per day over the Cases.
+
+    Examples
+    --------
+    >>> abl = pd.DataFrame([[16.3, -0.028]], index=["default"],
+    ...                    columns=pd.MultiIndex.from_tuples([("rmse_pct", "Case 1"), ("reward", "Case 1")]))
+    >>> "16.30" in ablation_display(abl).to_html()
+    True
+    """
     from ..style import table
 
     shown = abl.copy()
@@ -262,6 +378,15 @@ def ablation_numbers(abl: pd.DataFrame, longer: pd.DataFrame, all_three: str) ->
     """The RMSE of all three choices together (``abl``), and with a longer horizon or more episodes (``longer``, Case 1).
 
     Both are :func:`ablation` tables; ``all_three`` is the label of the variant with all three choices.
+
+    Examples
+    --------
+    >>> cols = pd.MultiIndex.from_tuples([("rmse_pct", "Case 1"), ("rmse_pct", "Case 3")])
+    >>> abl = pd.DataFrame([[19.42, 22.34]], index=["all"], columns=cols)
+    >>> longer = pd.DataFrame({("rmse_pct", "Case 1"): [28.2, 38.2, 18.7]},
+    ...                       index=["gamma = 0.95", "gamma = 0.99", "twice the episodes"])
+    >>> ablation_numbers(abl, longer, "all")["ql_all3_rmse_c3"]
+    '22.3'
     """
     rm = longer[("rmse_pct", "Case 1")]
     return {"ql_all3_rmse_c1": f"{abl.loc[all_three, ('rmse_pct', 'Case 1')]:.1f}",
@@ -271,13 +396,29 @@ def ablation_numbers(abl: pd.DataFrame, longer: pd.DataFrame, all_three: str) ->
 
 
 def grid_comparison(table: pd.DataFrame, uniform: pd.DataFrame) -> pd.DataFrame:
-    """RMSE and food at ten fish on the variable grid (``table``) and on the uniform grid."""
+    """RMSE and food at ten fish on the variable grid (``table``) and on the uniform grid.
+
+    Examples
+    --------
+    >>> t = pd.DataFrame({"case": ["Case 1", "Case 3"], "n_fish": [10, 25], "rmse_pct": [16.3, 34.4],
+    ...                   "food_g": [3500.0, 3987.3]})
+    >>> grid_comparison(t, t).columns.tolist()
+    ['case', 'rmse_pct variable', 'food_g variable', 'rmse_pct uniform', 'food_g uniform']
+    """
     return table[table.n_fish == 10][["case", "rmse_pct", "food_g"]].merge(
         uniform[["case", "rmse_pct", "food_g"]], on="case", suffixes=(" variable", " uniform"))
 
 
 def grid_display(both: pd.DataFrame):
-    """:func:`grid_comparison` for the page, two-level headers with units."""
+    """:func:`grid_comparison` for the page, two-level headers with units.
+
+    Examples
+    --------
+    >>> both = pd.DataFrame({"case": ["Case 1"], "rmse_pct variable": [16.3], "food_g variable": [3500.0],
+    ...                      "rmse_pct uniform": [16.3], "food_g uniform": [3500.0]})
+    >>> "3,500" in grid_display(both).to_html()
+    True
+    """
     from ..style import table
 
     shown = both.copy()

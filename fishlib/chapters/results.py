@@ -30,7 +30,15 @@ def at(df: pd.DataFrame, case: str, controller: str, n_fish: int, metric: str) -
 
 
 def table1_display(table1: pd.DataFrame):
-    """Table 1 beside the paper for the page: one decimal, the paper's small weights to two significant digits."""
+    """Table 1 beside the paper for the page: one decimal, the paper's small weights to two significant digits.
+
+    Examples
+    --------
+    >>> from fishlib.results import paper_table
+    >>> from fishlib.results import beside_paper
+    >>> "0.066" in table1_display(beside_paper(paper_table(1), table=1)).to_html()  # the paper's UIA row
+    True
+    """
     from ..results import narrow
     from ..style import number_format
 
@@ -44,6 +52,13 @@ def numbers(tables: dict, table2: pd.DataFrame, table3: pd.DataFrame) -> dict:
 
     ``tables`` is :func:`fishlib.results.book_tables`; ``table2`` and ``table3`` are its
     ``table2``/``table3``.
+
+    Examples
+    --------
+    >>> from fishlib.results import paper_table
+    >>> x = numbers({"mpc2_first_cut": {10: 84, 25: 165}}, paper_table(2), paper_table(3))  # the paper against itself
+    >>> x["rs_deaths_agree"], x["rs_deaths_n"], x["rs_food_far"], x["rs_mpc2_cut10"]
+    (12, 12, 'none', 84)
     """
     from ..evidence import CODE_RL
     from ..params import Params
@@ -104,12 +119,29 @@ def numbers(tables: dict, table2: pd.DataFrame, table3: pd.DataFrame) -> dict:
 
 
 def calibrated_feed(tables: dict) -> pd.DataFrame:
-    """Food as the paper counts it, feed in grams and the FCR, per run, on the calibrated model."""
+    """Food as the paper counts it, feed in grams and the FCR, per run, on the calibrated model.
+
+    Examples
+    --------
+    >>> t = pd.DataFrame({"case": ["Case 1"], "controller": ["Bang-bang"], "n_fish": [10], "food_g": [6793.9],
+    ...                   "feed_g": [1069.5], "fcr": [2.68], "rmse_pct": [8.4]})
+    >>> calibrated_feed({"cal2": t, "cal3": t.iloc[:0]}).columns.tolist()
+    ['case', 'controller', 'n_fish', 'food_g', 'feed_g', 'fcr']
+    """
     return pd.concat([tables["cal2"], tables["cal3"]], ignore_index=True)[_KEYS + ["food_g", "feed_g", "fcr"]]
 
 
 def feed_display(feed: pd.DataFrame):
-    """:func:`calibrated_feed` for the page: human headers with units, integers as integers."""
+    """:func:`calibrated_feed` for the page: human headers with units, integers as integers.
+
+    Examples
+    --------
+    >>> t = pd.DataFrame({"case": ["Case 1"], "controller": ["Bang-bang"], "n_fish": [10], "food_g": [6793.87],
+    ...                   "feed_g": [1069.5], "fcr": [2.684]})
+    >>> html = feed_display(t).to_html()
+    >>> "6,793.9" in html and "2.68" in html and "FCR" in html
+    True
+    """
     from ..style import table
 
     shown = feed.rename(columns={"n_fish": "fish", "food_g": "food R f w [g]", "feed_g": "feed [g]", "fcr": "FCR"})
@@ -117,7 +149,13 @@ def feed_display(feed: pd.DataFrame):
 
 
 def calibrated_numbers() -> dict:
-    """The calibrated model in the Cases' water: full-ration weights, the single fit's tuned swing, the first cut."""
+    """The calibrated model in the Cases' water: full-ration weights, the single fit's tuned swing, the first cut.
+
+    Examples
+    --------
+    >>> calibrated_numbers()["rc_first"]  # doctest: +SKIP
+    146
+    """
     from .. import calibration
     from ..params import Params
     from ..results import calibrated_water
@@ -132,7 +170,16 @@ def calibrated_numbers() -> dict:
 
 
 def verdicts(tables: dict) -> dict[str, pd.DataFrame]:
-    """:func:`fishlib.results.conclusions` on the paper's tables, the reproduction's and the calibrated model's."""
+    """:func:`fishlib.results.conclusions` on the paper's tables, the reproduction's and the calibrated model's.
+
+    Examples
+    --------
+    >>> from fishlib.results import paper_table
+    >>> t2, t3 = paper_table(2), paper_table(3)
+    >>> v = verdicts({"table2": t2, "table3": t3, "cal2": t2, "cal3": t3})
+    >>> list(v), bool(v["paper"]["holds"].all())
+    (['paper', 'repro', 'calib'], True)
+    """
     from ..results import conclusions, paper_table
 
     sets = {"paper": (paper_table(2), paper_table(3)), "repro": (tables["table2"], tables["table3"]),
@@ -158,7 +205,17 @@ def verdict_frame(verdicts: dict[str, pd.DataFrame]) -> pd.DataFrame:
 
 
 def conclusion_numbers(verdicts: dict[str, pd.DataFrame], tables: dict) -> dict:
-    """The numbers of the verdict list: each conclusion's value per table set, whether it survives, the calibrated food."""
+    """The numbers of the verdict list: each conclusion's value per table set, whether it survives, the calibrated food.
+
+    Examples
+    --------
+    >>> from fishlib.results import paper_table
+    >>> t2, t3 = paper_table(2), paper_table(3)
+    >>> tables = {"table2": t2, "table3": t3, "cal2": t2.assign(feed_g=1.0, fcr=2.0), "cal3": t3}
+    >>> x = conclusion_numbers(verdicts(tables), tables)
+    >>> x["rc_n_survive"], x["rc_n_conc"], x["rc_c0_verdict"]
+    (7, 7, 'survives')
+    """
     conc = verdict_frame(verdicts)
     survives = conc["holds paper"] & conc["holds calib"]
     out = {}
