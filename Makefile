@@ -204,6 +204,7 @@ test-extra: $(STAMP)
 .PHONY: prose
 prose: $(STAMP)
 	$(BIN)/python tools/check_prose_numbers.py
+	$(BIN)/python tools/check_terms.py
 
 # The robustness study (issues 9 and 20, book/robustness.ipynb): 300 plants per distribution and setting,
 # every controller, on a Dask LocalCluster of 2 workers; writes data/robustness_study.parquet and

@@ -21,8 +21,8 @@ names of its own; its methods' free names are global, as in Python. IPython's li
 shell escapes (``%matplotlib``, ``!ls``) are read as ``pass``; a ``%%time``/``%%capture`` cell as
 its body; another cell magic is reported as not Python.
 
-:data:`PAGES` is the list of notebooks this test holds to the rule (extended as the chapters are
-rewritten); ``python tests/test_displayed_code.py`` reports every notebook of ``book/``.
+:data:`PAGES` is the list of notebooks this test holds to the rule (every notebook of the book);
+``python tests/test_displayed_code.py`` reports every notebook of ``book/``.
 """
 from __future__ import annotations
 
@@ -39,9 +39,8 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 BOOK = ROOT / "book"
 
-#: the notebooks checked (those that pass; each chapter joins when its rewrite lands); every
-#: notebook of book/ is reported by running this file
-PAGES = ["authors_code.ipynb", "robustness.ipynb", "status.ipynb"]
+#: the notebooks checked: every notebook of the book (a new page is held to the rule at once)
+PAGES = sorted(p.name for p in BOOK.glob("*.ipynb"))
 
 HIDDEN_TAGS = {"remove-cell", "remove-input"}
 #: names an IPython kernel defines in every notebook

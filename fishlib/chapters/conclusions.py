@@ -226,4 +226,44 @@ def robustness_numbers(study: pd.DataFrame) -> dict:
     return out
 
 
-__all__ = ["FEEDING_ONLY", "at", "tables", "numbers", "weighing_sentences", "robustness_numbers"]
+def farmer_numbers(study: pd.DataFrame) -> dict:
+    """Glue name -> text for the farmer's answer: the farmer's study's paired profits against MPC1.
+
+    ``fm_eco_nw`` (+ ``_ci``): the economic MPC's profit minus MPC1's under noisy weighing
+    (THB for the pond's 10 fish); ``fm_eco_deb``: the same on the DEB fish; ``fm_open_nw``: the
+    open loop's; ``fm_mpc1_nw``: MPC1's mean profit there.
+
+    Parameters
+    ----------
+    study : DataFrame
+        The committed farmer's study (:data:`fishlib.farmer.STUDY_PATH`).
+
+    Examples
+    --------
+    >>> from fishlib import farmer
+    >>> from fishlib.sweep import load_study
+    >>> n = farmer_numbers(load_study(farmer.STUDY_PATH))  # doctest: +SKIP
+    """
+    from .. import farmer
+    from ..robustness import interval_text
+
+    if not isinstance(study, pd.DataFrame):
+        raise ValueError(f"study must be the farmer's study (a DataFrame), got {type(study).__name__}")
+    p = farmer.paired(study)
+    p = p[p.metric == "profit"]
+
+    def row(distribution, setting, controller):
+        r = p[(p.distribution == distribution) & (p.setting == setting) & (p.controller == controller)].iloc[0]
+        return interval_text(r.mean_diff, r.ci_lo, r.ci_hi, 1).split(" ", 1), float(r.baseline_mean)
+
+    out = {}
+    for key, args in (("fm_eco_nw", ("nominal", "noisy weighing", "Economic MPC")),
+                      ("fm_eco_deb", ("DEB", "exact", "Economic MPC")),
+                      ("fm_open_nw", ("nominal", "noisy weighing", "open loop"))):
+        (mean, ci), base = row(*args)
+        out[key], out[f"{key}_ci"] = mean, ci
+    out["fm_mpc1_nw"] = f"{row('nominal', 'noisy weighing', 'open loop')[1]:.1f}"
+    return out
+
+
+__all__ = ["FEEDING_ONLY", "at", "tables", "numbers", "weighing_sentences", "robustness_numbers", "farmer_numbers"]
