@@ -72,6 +72,30 @@ def test_batch_is_bit_identical_to_one_by_one_and_to_the_python_loop():
     assert np.max(np.abs(Xp - X)) < 1e-9
 
 
+def test_a_morning_at_the_rounding_floor_converges():
+    # Case 1's morning 177 from morning 176's shifted plan (a small cost, J ~ 9e-4): Armijo's test on
+    # J's rounding made the Newton step stall at r ~ 1.09e-10 until max_iter (status 1) before the
+    # full step below the rounding floor was taken untested (fastmpc.ROUNDING_FLOOR)
+    x0 = np.array([0.27423708188742585, 0.2428048049068174, 0.2045983811191924, 0.15529233901856224, 0.1, 0.1])
+    p = np.array([2530.9115655014098, 10.0, 33.35784854066619, 33.59218550933845, 33.77757598693215,
+                  33.91168858062548, 33.9928367467388, 34.019999999999996, 2.4504844339512086,
+                  2.3909157412340143, 2.3117449009293667, 2.21694186955878, 2.111260466978159,
+                  2.0000000000000027, 0.04, 0.04, 0.04, 0.04, 0.04, 0.04, 254.87214285714288,
+                  255.95142857142858, 257.0307142857143, 258.11, 259.18928571428575, 260.2685714285714])
+    params = Params.for_cases()
+    for compiled in (True, False):
+        X, info = NewtonSolver(N, LAM, params, compiled=compiled).solve(x0, p, 0.1, 1.0)
+        assert info["status"][0] == 0 and info["iterations"][0] <= 4 and info["residual"][0] <= 1e-10
+    m = MPC1(horizon=N, lam=LAM)
+    m.params = params
+    F, P, J, *_ = m._build()
+    sol = ca.nlpsol("ipopt", "ipopt", {"x": F, "p": P, "f": J},
+                    {"print_time": 0, "ipopt.print_level": 0, "ipopt.sb": "yes", "ipopt.tol": 1e-12,
+                     "ipopt.bound_relax_factor": 0.0})(x0=x0, p=p, lbx=0.1, ubx=1.0)
+    assert abs(info["cost"][0] - float(sol["f"])) <= 1e-9 * float(sol["f"])
+    assert X[-1, 0] == 0.1 and X[-2, 0] > 0.15   # the last day at its bound, the one before free
+
+
 def test_closed_loop_agrees_with_sqp_and_lockstep_with_one_by_one():
     sc = fl.case(1, n_fish=10).first_days(40)
     a = fl.simulate(sc, MPC1(solver="newton"))

@@ -18,7 +18,13 @@ hand-written driver (:data:`DRIVER`) compiled once per machine:
   exact reduced Hessian, shifted (``+ mu I``) until its Cholesky factor exists; an Armijo
   backtracking search (sigma 1e-4, halving) along the projected path; the sufficient decrease
   allows the rounding of J (``4e-16 |J|``), without which a step from a point just above the
-  tolerance, whose decrease (~1e-20) is below J's last bit, would be refused.
+  tolerance, whose decrease (~1e-20) is below J's last bit, would be refused. Where even that
+  cannot judge (the full step's predicted decrease ``|g^T (x_new - x)|`` at most
+  :data:`ROUNDING_FLOOR` ``|J|``, 64 ulps: the gradient on the free variables is then ~1e-10
+  and the step ~1e-10), the full Newton step is taken without a test: there the quadratic
+  model is exact to rounding, while J's noise made Armijo halve the step 14-29 times and a
+  problem stall at ``r ~ 1.1e-10`` until ``max_iter`` (2 of a season's 256 mornings at a
+  small cost J ~ 1e-3 did, and took two thirds of the batch's time).
 * **Stopping rule:** ``r = max_i |f_i - clip(f_i - g_i)| <= tol`` (default 1e-10; the
   gradient is about 1e-2 here, so this is the first-order optimality measure of a bound-
   constrained NLP, the quantity the SQP's and IPOPT's tolerances bound too). Warm-started
@@ -66,6 +72,11 @@ from .. import model
 from ..batching import LockstepSolver
 from ..checks import check_int, check_real
 
+#: A full Newton step whose predicted decrease ``|g^T (x_new - x)|`` is at most this times ``|J|``
+#: is taken without the line search: 64 ulps, where J's own rounding (a few ulps of |J|) hides any
+#: decrease and Armijo's test only measures noise (module docstring).
+ROUNDING_FLOOR = 64 * np.finfo(float).eps
+
 #: status codes of a solve
 STATUS = {0: "Solve_Succeeded", 1: "Maximum_Iterations_Exceeded", 2: "Line_Search_Failed", 3: "Nonfinite_Value"}
 
@@ -75,6 +86,7 @@ DRIVER = r"""
 #include <string.h>
 #define NX %(N)d
 #define NPAR %(NP)d
+#define ROUNDING_FLOOR %(FLOOR).17g
 
 static int fm_chol(double *A, int n) {            /* in place, lower, row-major n x n */
   for (int j = 0; j < n; ++j) {
@@ -166,6 +178,8 @@ static void fm_one(const double *x0, const double *p, const double *lo, const do
         xn[i] = fr[i] ? fm_clip(x[i] + alpha * d[i], lo[i], hi[i]) : (g[i] > 0.0 ? lo[i] : hi[i]);
         dec += g[i] * (xn[i] - x[i]);
       }
+      /* the full step's predicted decrease below J's rounding: J cannot judge it (module docstring) */
+      if (ls == 0 && fabs(dec) <= ROUNDING_FLOOR * fabs(J)) { ok = 1; break; }
       double Jn = fm_cost(xn, p);
       if (isfinite(Jn) && Jn <= J + 1e-4 * dec + 4e-16 * fabs(J)) { ok = 1; break; }   /* + rounding of J */
     }
@@ -269,7 +283,7 @@ def _build_library(fgh, cost, N, NP, key) -> Path:
     gen.add(cost)
     sizes = "".join(f"#define {fn.name().upper()}_SZ_{k.upper()} {getattr(fn, 'sz_' + k)()}\n"
                     for fn in (fgh, cost) for k in ("arg", "res", "iw", "w"))
-    source = gen.dump() + "\n" + sizes + DRIVER % {"N": N, "NP": NP}
+    source = gen.dump() + "\n" + sizes + DRIVER % {"N": N, "NP": NP, "FLOOR": ROUNDING_FLOOR}
     tag = hashlib.sha256(f"{ca.__version__}|{key!r}|{source}".encode()).hexdigest()[:20]
     cache = Path(os.environ.get("FISHLIB_CACHE", Path.home() / ".cache" / "fishlib"))
     cache.mkdir(parents=True, exist_ok=True)
@@ -434,8 +448,11 @@ class NewtonSolver:
                         break
                     d[free] = np.linalg.solve(Lc.T, np.linalg.solve(Lc, -g[free]))
                 alpha, ok = 1.0, False
-                for _ in range(40):
+                for ls in range(40):
                     xn = np.where(free, np.clip(x + alpha * d, L, U), np.where(g > 0, L, U))
+                    if ls == 0 and abs(float(g @ (xn - x))) <= ROUNDING_FLOOR * abs(J):
+                        ok = True   # the full step's predicted decrease is below J's rounding
+                        break
                     Jn = float(self.cost(xn, p))
                     if np.isfinite(Jn) and Jn <= J + 1e-4 * float(g @ (xn - x)) + 4e-16 * abs(J):
                         ok = True
