@@ -21,6 +21,7 @@ import sys
 import time
 
 import numpy as np
+import report  # benchmarks/report.py: the section run_all gathers
 
 import fishlib as fl
 from fishlib import rl
@@ -63,7 +64,13 @@ def spread(values):
 
 
 def main(repeats: int = REPEATS) -> int:
+    load0 = report.load()
     ok = True
+    lines = [f"Q-learning agents trained together (`train_together`) against one after another "
+             f"(`QLearning.train` each), {repeats} interleaved repeats; ratio one after another / together "
+             f"(above 1: together is faster), median [min-max]; load average {load0:.1f} at start.", "",
+             "| jobs | one after another s | together s | ratio, wall | ratio, thread CPU |",
+             "| --- | --- | --- | --- | --- |"]
     for name, make in (("Table 2 (4 agents)", table2_jobs), ("Q-learning chapter (18 agents)", chapter_jobs)):
         walls, cpus, seconds = [], [], []
         for _ in range(repeats):
@@ -77,8 +84,10 @@ def main(repeats: int = REPEATS) -> int:
         s = np.median(np.array(seconds), axis=0)
         print(f"{name}: one after another {s[0]:.1f} s, together {s[1]:.1f} s (medians); "
               f"ratio wall {spread(walls)}, CPU {spread(cpus)}; same tables: {ok}")
-    return 0 if ok else 1
-
+        lines.append(f"| {name} | {s[0]:.1f} | {s[1]:.1f} | {spread(walls)} | {spread(cpus)} |")
+    checks = {"the agents trained together learn the same tables, bit for bit, on every repeat": ok}
+    return report.write("lockstep", "Q-learning agents trained together (bench_lockstep.py)", "\n".join(lines),
+                        checks, load0)
 
 if __name__ == "__main__":
     sys.exit(main(int(sys.argv[1]) if len(sys.argv) > 1 else REPEATS))

@@ -46,7 +46,8 @@ Floors (issue 21), as ratios of this run: per solve, ours no slower than acados 
 mornings) amortised per solve >= 10x faster than acados SQP one by one (its solver call);
 ours >= 2x faster than L-BFGS-B and >= 3x than do-mpc (make_step CPU).
 
-Run: ``.venv/bin/python benchmarks/bench_mpc.py [repeats] [--markdown FILE]``.
+Run: ``.venv/bin/python benchmarks/bench_mpc.py [repeats]``; the section for the summary goes to
+``_build/bench/mpc.json`` (``benchmarks/report.py``).
 """
 from __future__ import annotations
 
@@ -59,7 +60,6 @@ for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
 
 import ctypes  # noqa: E402
 import pathlib  # noqa: E402
-import platform  # noqa: E402
 import sys  # noqa: E402
 import time  # noqa: E402
 import warnings  # noqa: E402
@@ -71,6 +71,7 @@ warnings.filterwarnings("ignore", message=".*feature.*", category=UserWarning)
 warnings.filterwarnings("ignore", message="\ncasadi: a numpy function", category=FutureWarning)
 import casadi as ca  # noqa: E402
 import do_mpc  # noqa: E402  (imported here, outside every timed region)
+import report  # noqa: E402  (benchmarks/report.py: the section run_all gathers)
 
 import fishlib as fl  # noqa: E402
 from fishlib import metrics, model  # noqa: E402
@@ -540,7 +541,7 @@ def batched(problems, newton, repeats):
     return out
 
 
-def main(repeats: int = REPEATS, markdown: str | None = None) -> int:
+def main(repeats: int = REPEATS) -> int:
     scenario = fl.case(1, n_fish=10)
     acados_cls, why_acados = load_acados(scenario.params)
     osqp_module, why_osqp = load_osqp()
@@ -561,11 +562,10 @@ def main(repeats: int = REPEATS, markdown: str | None = None) -> int:
     load1 = os.getloadavg()[0]
     ours = runs["ours (Newton)"]
     lines = []
-    machine = (f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}; "
-               f"load average {load0:.1f} at start, {load1:.1f} at end (shared machine: times move with the "
-               f"load, the ratios are of this run)")
-    lines.append(f"MPC1 daily solve, Case 1, 10 fish, N={HORIZON}, lam={LAM}, {scenario.n_days} solves per season, "
-                 f"{repeats} interleaved repeats; {machine}")
+    lines.append(f"MPC1's daily solve, Case 1, 10 fish, N = {HORIZON}, lam = {LAM}, {scenario.n_days} solves a "
+                 f"season, {repeats} interleaved repeats; thread CPU time per solve, median over a season; "
+                 f"ratios peer / ours within a repeat, median [min-max] (above 1: ours faster); "
+                 f"load average {load0:.1f} at start, {load1:.1f} at end.")
     lines.append("")
     lines.append("| peer | make_step CPU us | solver call CPU us | make_step / ours | solver call / ours "
                  "| closed-loop cost | cost vs ours % | worst per-solve excess % | failed |")
@@ -599,40 +599,33 @@ def main(repeats: int = REPEATS, markdown: str | None = None) -> int:
     lines.append(f"at equal cost agreement (closed-loop cost within {100 * COST_RTOL:.2f} % of ours): "
                  f"{', '.join(equal)}; not: {', '.join(k for k in runs if k not in equal) or 'none'}")
     lines.append("")
+    floors = {}
     rti = ratio("acados SQP-RTI", "step_cpu")
     if rti is not None:
         rti_s = ratio("acados SQP-RTI", "solve_cpu")
-        checks[f"per solve, ours no slower than acados SQP-RTI (make_step CPU, RTI / ours {spread(rti)})"] = \
+        floors[f"per solve, ours no slower than acados SQP-RTI (make_step CPU, RTI / ours {spread(rti)})"] = \
             np.median(rti) >= 1
-        checks[f"per solve, ours no slower than acados SQP-RTI (solver call CPU, RTI / ours {spread(rti_s)})"] = \
+        floors[f"per solve, ours no slower than acados SQP-RTI (solver call CPU, RTI / ours {spread(rti_s)})"] = \
             np.median(rti_s) >= 1
         sqp_b = ratio("acados SQP", "solve_cpu", [np.median(b) for b in batch])
         rti_b = ratio("acados SQP-RTI", "solve_cpu", [np.median(b) for b in batch])
-        checks[f"batched over {BATCH}, >= 10x faster per solve than acados SQP one by one (solver call CPU, "
+        floors[f"batched over {BATCH}, >= 10x faster per solve than acados SQP one by one (solver call CPU, "
                f"{spread(sqp_b, '{:.1f}')}x; against SQP-RTI {spread(rti_b, '{:.1f}')}x)"] = np.median(sqp_b) >= 10
     lb = ratio("L-BFGS-B exact grad", "step_cpu")
-    checks[f"ours >= 2x faster than L-BFGS-B with the exact gradient (make_step CPU, {spread(lb)}x)"] = \
+    floors[f"ours >= 2x faster than L-BFGS-B with the exact gradient (make_step CPU, {spread(lb)}x)"] = \
         np.median(lb) >= 2
     dm = ratio("do-mpc", "step_cpu")
-    checks[f"ours >= 3x faster than do-mpc (make_step CPU, {spread(dm)}x)"] = np.median(dm) >= 3
+    floors[f"ours >= 3x faster than do-mpc (make_step CPU, {spread(dm)}x)"] = np.median(dm) >= 3
     exact = [k for k in ("ours (Newton)", "ours (SQP)", "ours (IPOPT)", "L-BFGS-B exact grad", "SLSQP exact grad",
                          "do-mpc", "acados SQP") if k in runs]
     worst = max(dev_all[k] for k in exact)
     checks[f"the converged peers' closed-loop costs agree within {100 * COST_RTOL:.2f} % "
            f"(largest deviation {100 * worst:.5f} %)"] = worst <= COST_RTOL
     checks["no failed solves in any season"] = all(r["failed"] == 0 for rs in runs.values() for r in rs)
-    for text, ok in checks.items():
-        lines.append(("PASS " if ok else "FAIL ") + text)
     text = "\n".join(lines)
     print("\n" + text)
-    if markdown:
-        pathlib.Path(markdown).write_text(text + "\n")
-    return 0 if all(checks.values()) else 1
-
+    return report.write("mpc", "MPC¹'s daily solve against its peers (bench_mpc.py)", text, checks, load0, floors,
+                        {"batched_us": b_us})
 
 if __name__ == "__main__":
-    args = [a for a in sys.argv[1:] if not a.startswith("--")]
-    md = sys.argv[sys.argv.index("--markdown") + 1] if "--markdown" in sys.argv else None
-    if md in args:
-        args.remove(md)
-    sys.exit(main(int(args[0]) if args else REPEATS, md))
+    sys.exit(main(int(sys.argv[1]) if len(sys.argv) > 1 else REPEATS))

@@ -48,6 +48,7 @@ import sys
 import time
 
 import numpy as np
+import report  # benchmarks/report.py: the section run_all gathers
 
 import fishlib as fl
 from fishlib import rl
@@ -129,6 +130,7 @@ def spread(values, fmt="{:.2f}"):
 
 
 def main(repeats: int = REPEATS) -> int:
+    load0 = report.load()
     sc = fl.case(1)
     # 1. The ladder: quality against budget for both trainers.
     quality = {"batched": {}, "sequential": {}}
@@ -152,19 +154,27 @@ def main(repeats: int = REPEATS) -> int:
     target = best + TOL
     first = {k: first_stable(q, target) for k, q in quality.items()}
     bb = fl.simulate(sc, fl.controllers.BangBang()).summary["rmse_pct"]
-    print(f"\nQ-learning, Case 1, 10 fish, {len(LEVELS)} feeding levels: greedy-policy RMSE % (training s, contended) per budget in episodes; "
-          f"best {best:.3f} %, bang-bang {bb:.3f} %")
+    lines = [f"Q-learning, Case 1, 10 fish, {len(LEVELS)} feeding levels (`rl.DEFAULT_LEVELS`). Greedy-policy RMSE % "
+             f"per training budget (episodes), training wall s in brackets; best {best:.3f} %, bang-bang "
+             f"{bb:.3f} %; equal quality: RMSE <= {target:.3f} % (best + {TOL}), for good (at E, 2E and every "
+             f"larger rung); load average {load0:.1f} at start.", "",
+             "| trainer | " + " | ".join(str(E) for E in LADDER) + " |",
+             "| --- |" + " --- |" * len(LADDER)]
     for k, q in quality.items():
-        print(f"  {k:10s} " + "  ".join(f"{E}: {r:.3f} ({s:.1f} s)" for E, (r, s) in q.items()))
-    if None in first.values():
-        print(f"FAIL a trainer never reached equal quality (RMSE <= {target:.3f} %) for good on the ladder: {first}")
-        return 1
+        lines.append(f"| {k} | " + " | ".join(f"{q[E][0]:.3f} ({q[E][1]:.1f})" if E in q else "" for E in LADDER)
+                     + " |")
+    print("\n".join(lines))
+    checks = {}
+    reached = None not in first.values()
+    checks[f"both trainers reach equal quality for good on the ladder (from {first['sequential']} sequential, "
+           f"{first['batched']} batched episodes)"] = reached
+    if not reached:
+        return report.write("qlearning", "Q-learning training (bench_qlearning.py)", "\n".join(lines), checks, load0)
     trivial = [k for k, E in first.items() if E == min(quality[k])]
+    checks["the target takes learning: neither trainer reaches it at its first rung "
+           f"({', '.join(trivial) or 'none'} did)"] = not trivial
     if trivial:
-        print(f"FAIL the target takes no learning: {', '.join(trivial)} reached it at the first rung")
-        return 1
-    print(f"equal quality (RMSE <= {target:.3f} %) for good: sequential from {first['sequential']} episodes, "
-          f"batched from {first['batched']} episodes")
+        return report.write("qlearning", "Q-learning training (bench_qlearning.py)", "\n".join(lines), checks, load0)
 
     # 2. Interleaved repeats: the budgets that reach equal quality, and the default training.
     jobs = [("sequential", first["sequential"]), ("batched", first["batched"])]
@@ -192,25 +202,27 @@ def main(repeats: int = REPEATS) -> int:
     ttq_cpu = [a / b for a, b in zip(cpu[seq], cpu[bat])]
     thr = [a / b for a, b in zip(rates[dflt], rates[seq])]
     thr_cpu = [a / b for a, b in zip(cpu_rates[dflt], cpu_rates[seq])]
-    print(f"\ntraining times, median [min-max] over {repeats} interleaved repeats")
+    lines += ["", f"Training times, median [min-max] over {repeats} interleaved repeats:", "",
+              "| trainer | episodes | wall s | thread CPU s | env steps/s (wall) |", "| --- | --- | --- | --- | --- |"]
     for (kind, E), ts in times.items():
-        print(f"  {kind:10s} {E:5d} episodes: {spread(ts)} s (CPU {spread(cpu[kind, E])} s), "
-              f"{spread(rates[kind, E], '{:,.0f}')} env steps/s")
-    print(f"time to equal quality, sequential / batched:         {spread(ttq)}x wall, {spread(ttq_cpu)}x CPU "
-          f"(headline)")
-    print(f"throughput, batched default / sequential (steps/s):  {spread(thr)}x wall, {spread(thr_cpu)}x CPU")
+        what = " (time to equal quality)" if (kind, E) in (seq, bat) else " (the default)"
+        lines.append(f"| {kind}{what} | {E} | {spread(ts)} | {spread(cpu[kind, E])} | "
+                     f"{spread(rates[kind, E], '{:,.0f}')} |")
+    lines += ["", f"**Time to equal quality, sequential / batched: {spread(ttq)}x wall, {spread(ttq_cpu)}x CPU** "
+              f"(above 1: the batched trainer gets there sooner). Throughput, batched default / sequential "
+              f"(env steps/s): {spread(thr)}x wall, {spread(thr_cpu)}x CPU (not the same learning per step)."]
 
     # 3. For information: the 1024-season setting of the old headline, and what it learns.
     with tqdm(total=1, desc="Q-learning n_envs=1024 (information)", unit="training") as bar:
         big, secs, steps = train_batched(sc, 8192, n_envs=1024)
         bar.update()
-    print(f"n_envs=1024, 8192 episodes (not the default): {steps / secs:,.0f} env steps/s, {secs:.1f} s, "
-          f"greedy RMSE {rmse(sc, big):.3f} % (defaults: {default_rmse:.3f} %)")
-    ok = default_rmse <= target
-    print(("PASS" if ok else "FAIL") + f" the default training reaches equal quality (RMSE {default_rmse:.3f} % "
-          f"<= {target:.3f} %)")
-    return 0 if ok else 1
-
+    lines += ["", f"For information, `n_envs=1024`, 8192 episodes (not the default): {steps / secs:,.0f} env steps/s, "
+              f"{secs:.1f} s, greedy RMSE {rmse(sc, big):.3f} % (the defaults: {default_rmse:.3f} %)."]
+    print("\n" + "\n".join(lines[-8:]))
+    checks[f"the default training reaches equal quality (RMSE {default_rmse:.3f} % <= {target:.3f} %)"] = \
+        default_rmse <= target
+    return report.write("qlearning", "Q-learning training (bench_qlearning.py)", "\n".join(lines), checks, load0,
+                        extra={"first": first, "ttq_wall": ttq, "ttq_cpu": ttq_cpu})
 
 if __name__ == "__main__":
     sys.exit(main(int(sys.argv[1]) if len(sys.argv) > 1 else REPEATS))

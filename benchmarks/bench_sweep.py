@@ -16,13 +16,16 @@ Everything is measured in this run, on Case 1 with 10 fish and a +/- 10 % box of
    each time is the shorter of two runs.
 
 On a shared machine the absolute numbers move with the load; the ratios of one run are the
-result. Returns 1 (failure) only if a study's tables differ between executors.
+result. Returns 1 (failure) only if a study's tables differ between executors; the floor is reported
+MET or NOT MET (``benchmarks/report.py``).
 """
 import argparse
 import concurrent.futures as cf
 import os
 import sys
 import time
+
+import report  # benchmarks/report.py: the section run_all gathers
 
 import fishlib
 from fishlib.controllers import MPC1, PID, AdaptiveMPC1, BangBang, QLearning
@@ -129,26 +132,33 @@ def main(argv=None):
     ap.add_argument("--plants", type=int, default=64, help="plants per controller (default 64)")
     ap.add_argument("--scaling-plants", type=int, default=64, help="MPC1 cells of the scaling runs (default 64)")
     args = ap.parse_args([] if argv is None else argv)
-    print(f"CPU load average at start: {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores (shared machine: "
+    load0 = report.load()
+    print(f"CPU load average at start: {load0:.1f} on {os.cpu_count()} cores (shared machine: "
           "absolute rates move with the load, the ratios are measured in this run)")
     rates = per_controller(args.plants)
     base = rates["MPC1 before"]
-    print(f"{'controller':<16}{'seasons/s/core':>16}{'x MPC1 before':>16}")
-    for label, r in rates.items():
-        print(f"{label:<16}{r:>16.2f}{r / base:>16.2f}")
-    best = max(v for k, v in rates.items() if k.startswith("MPC1"))
-    print(f"MPC1 best: {best:.1f} seasons/s/core, target {TARGET:.0f} "
-          f"({'met' if best >= TARGET else 'NOT met'} at this load)")
+    lines = [f"Seasons per second in one process (one core), Case 1, 10 fish, {args.plants} plants of a "
+             f"+/- 10 % box per controller; wall time, one run each (load average {load0:.1f} at start, "
+             f"{report.load():.1f} after).", "",
+             "| controller | seasons/s/core | x MPC1 before |", "| --- | --- | --- |"]
+    lines += [f"| {label} | {r:.2f} | {r / base:.2f} |" for label, r in rates.items()]
+    best_label, best = max(((k, v) for k, v in rates.items() if k.startswith("MPC1")), key=lambda kv: kv[1])
     times, same = scaling(args.scaling_plants)
+    lines += ["", f"Scaling, {args.scaling_plants} MPC1 cells, the shorter of two runs:", "",
+              "| executor | 1 worker seasons/s | 2 workers seasons/s | efficiency T1 / (2 T2) |",
+              "| --- | --- | --- | --- |"]
     for kind in ("processes", "dask"):
         if (kind, 1) in times:
             t1, t2 = times[(kind, 1)], times[(kind, 2)]
             n = args.scaling_plants
-            print(f"{kind:<10} 1 worker {n / t1:7.2f} seasons/s, 2 workers {n / t2:7.2f} seasons/s, "
-                  f"efficiency T1/(2 T2) = {t1 / (2 * t2):.0%}")
-    print(f"tables identical across executors: {same}")
-    return 0 if same else 1
-
+            lines.append(f"| {kind} | {n / t1:.2f} | {n / t2:.2f} | {t1 / (2 * t2):.0%} |")
+    text = "\n".join(lines)
+    print("\n" + text)
+    floors = {f"MPC1 >= {TARGET:.0f} seasons/s/core in a study (issue 21; best: {best_label}, {best:.1f}, "
+              f"{best / TARGET:.2f} of the floor at this load)": best >= TARGET}
+    checks = {"the study's tables are identical across executors": same}
+    return report.write("sweep", "Study throughput (bench_sweep.py)", text, checks, load0, floors,
+                        {"rates": rates, "target": TARGET})
 
 if __name__ == "__main__":
     sys.exit(main(sys.argv[1:]))
