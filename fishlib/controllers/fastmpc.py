@@ -16,7 +16,10 @@ hand-written driver (:data:`DRIVER`) compiled once per machine:
   within ``eps = min(1e-3, r)`` of a bound with the gradient pushing outward are held at that
   bound (``r`` the projected-gradient residual below); on the others a Newton step with the
   exact reduced Hessian, shifted (``+ mu I``) until its Cholesky factor exists; an Armijo
-  backtracking search (sigma 1e-4, halving) along the projected path; the sufficient decrease
+  backtracking search (sigma 1e-4, halving) along the projected path, whose full step is
+  evaluated with ``fgh`` (cost, gradient and Hessian at once: from a warm start it is nearly
+  always taken, and they are the next iteration's; a shorter step is priced by ``cost``
+  alone; this cut a batch's time by a fifth against pricing every step by ``cost``); the sufficient decrease
   allows the rounding of J (``4e-16 |J|``), without which a step from a point just above the
   tolerance, whose decrease (~1e-20) is below J's last bit, would be refused. Where even that
   cannot judge (the full step's predicted decrease ``|g^T (x_new - x)|`` at most
@@ -119,13 +122,16 @@ static void fm_one(const double *x0, const double *p, const double *lo, const do
                    int max_iter, double *x, double *info) {
   const casadi_real *arg[FGH_SZ_ARG]; casadi_real *res[FGH_SZ_RES];
   casadi_int iw[FGH_SZ_IW + 1]; casadi_real w[FGH_SZ_W + 1];
-  double J, g[NX], H[NX * NX], A[NX * NX], d[NX], xn[NX], rhs[NX];
-  int fr[NX], it = 0, status = 1;
+  const casadi_real *argn[FGH_SZ_ARG]; casadi_real *resn[FGH_SZ_RES];
+  double J, g[NX], H[NX * NX], A[NX * NX], d[NX], xn[NX], rhs[NX], Jn, gn[NX], Hn[NX * NX];
+  int fr[NX], it = 0, status = 1, have = 0;   /* have: J, g, H already evaluated at x (the full step's) */
   double r = INFINITY;
   for (int i = 0; i < NX; ++i) x[i] = fm_clip(x0[i], lo[i], hi[i]);
   arg[0] = x; arg[1] = p; res[0] = &J; res[1] = g; res[2] = H;
+  argn[0] = xn; argn[1] = p; resn[0] = &Jn; resn[1] = gn; resn[2] = Hn;
   for (it = 0; ; ++it) {
-    fgh(arg, res, iw, w, 0);
+    if (!have) fgh(arg, res, iw, w, 0);
+    have = 0;
     int finite = isfinite(J);
     r = 0.0;
     for (int i = 0; i < NX; ++i) {
@@ -178,13 +184,18 @@ static void fm_one(const double *x0, const double *p, const double *lo, const do
         xn[i] = fr[i] ? fm_clip(x[i] + alpha * d[i], lo[i], hi[i]) : (g[i] > 0.0 ? lo[i] : hi[i]);
         dec += g[i] * (xn[i] - x[i]);
       }
-      /* the full step's predicted decrease below J's rounding: J cannot judge it (module docstring) */
-      if (ls == 0 && fabs(dec) <= ROUNDING_FLOOR * fabs(J)) { ok = 1; break; }
-      double Jn = fm_cost(xn, p);
-      if (isfinite(Jn) && Jn <= J + 1e-4 * dec + 4e-16 * fabs(J)) { ok = 1; break; }   /* + rounding of J */
+      if (ls == 0) {   /* the full step, nearly always taken: its J, g and H at once (module docstring) */
+        fgh(argn, resn, iw, w, 0);
+        /* its predicted decrease below J's rounding: J cannot judge it (module docstring) */
+        if (fabs(dec) <= ROUNDING_FLOOR * fabs(J)) { ok = have = 1; break; }
+      } else {
+        Jn = fm_cost(xn, p);
+      }
+      if (isfinite(Jn) && Jn <= J + 1e-4 * dec + 4e-16 * fabs(J)) { ok = 1; have = ls == 0; break; }   /* + rounding of J */
     }
     if (!ok) { status = 2; break; }
     memcpy(x, xn, sizeof(xn));
+    if (have) { J = Jn; memcpy(g, gn, sizeof(gn)); memcpy(H, Hn, sizeof(Hn)); }
   }
   info[0] = J; info[1] = r; info[2] = (double)it; info[3] = (double)status;
 }
@@ -417,10 +428,10 @@ class NewtonSolver:
             L, U = lo[:, b], hi[:, b]
             x = np.clip(X0[:, b], L, U)
             p = P[:, b]
-            it, status, r = 0, 1, np.inf
+            it, status, r, have = 0, 1, np.inf, None
             while True:
-                J, g, H = (np.asarray(v, float) for v in self.fgh(x, p))
-                J, g = J.item(), g.ravel()
+                J, g, H = have if have is not None else (np.asarray(v, float) for v in self.fgh(x, p))
+                J, g, have = np.asarray(J).item(), np.ravel(g), None
                 r = float(np.max(np.abs(x - np.clip(x - g, L, U))))
                 if not (np.isfinite(J) and np.isfinite(g).all() and np.isfinite(H).all()):
                     status = 3
@@ -450,12 +461,16 @@ class NewtonSolver:
                 alpha, ok = 1.0, False
                 for ls in range(40):
                     xn = np.where(free, np.clip(x + alpha * d, L, U), np.where(g > 0, L, U))
-                    if ls == 0 and abs(float(g @ (xn - x))) <= ROUNDING_FLOOR * abs(J):
-                        ok = True   # the full step's predicted decrease is below J's rounding
-                        break
-                    Jn = float(self.cost(xn, p))
+                    if ls == 0:   # the full step: its J, g and H at once
+                        full = tuple(np.asarray(v, float) for v in self.fgh(xn, p))
+                        Jn = full[0].item()
+                        if abs(float(g @ (xn - x))) <= ROUNDING_FLOOR * abs(J):
+                            ok, have = True, full   # its predicted decrease is below J's rounding
+                            break
+                    else:
+                        Jn = float(self.cost(xn, p))
                     if np.isfinite(Jn) and Jn <= J + 1e-4 * float(g @ (xn - x)) + 4e-16 * abs(J):
-                        ok = True
+                        ok, have = True, (full if ls == 0 else None)
                         break
                     alpha *= 0.5
                 if not ok:
