@@ -89,6 +89,7 @@ DRIVER = r"""
 #include <string.h>
 #define NX %(N)d
 #define NPAR %(NP)d
+#define NQ %(NQ)d
 #define ROUNDING_FLOOR %(FLOOR).17g
 
 static int fm_chol(double *A, int n) {            /* in place, lower, row-major n x n */
@@ -107,11 +108,11 @@ static int fm_chol(double *A, int n) {            /* in place, lower, row-major 
   return 0;
 }
 
-static double fm_cost(const double *x, const double *p) {
-  const casadi_real *arg[COST_SZ_ARG]; casadi_real *res[COST_SZ_RES];
-  casadi_int iw[COST_SZ_IW + 1]; casadi_real w[COST_SZ_W + 1]; double J;
-  arg[0] = x; arg[1] = p; res[0] = &J;
-  cost(arg, res, iw, w, 0);
+static double fm_cost(const double *x, const double *q) {
+  const casadi_real *arg[COSTQ_SZ_ARG]; casadi_real *res[COSTQ_SZ_RES];
+  casadi_int iw[COSTQ_SZ_IW + 1]; casadi_real w[COSTQ_SZ_W + 1]; double J;
+  arg[0] = x; arg[1] = q; res[0] = &J;
+  costq(arg, res, iw, w, 0);
   return J;
 }
 
@@ -120,17 +121,24 @@ static double fm_clip(double v, double lo, double hi) { return v < lo ? lo : (v 
 /* one problem: x0, p, lo, hi in; x, info = (J, r, iterations, status) out */
 static void fm_one(const double *x0, const double *p, const double *lo, const double *hi, double tol,
                    int max_iter, double *x, double *info) {
-  const casadi_real *arg[FGH_SZ_ARG]; casadi_real *res[FGH_SZ_RES];
-  casadi_int iw[FGH_SZ_IW + 1]; casadi_real w[FGH_SZ_W + 1];
-  const casadi_real *argn[FGH_SZ_ARG]; casadi_real *resn[FGH_SZ_RES];
+  const casadi_real *arg[FGHQ_SZ_ARG]; casadi_real *res[FGHQ_SZ_RES];
+  casadi_int iw[FGHQ_SZ_IW + 1]; casadi_real w[FGHQ_SZ_W + 1];
+  const casadi_real *argn[FGHQ_SZ_ARG]; casadi_real *resn[FGHQ_SZ_RES];
+  double q[NQ];   /* the water's factors of the horizon, once a problem (newton_functions) */
+  {
+    const casadi_real *a[PRE_SZ_ARG]; casadi_real *o[PRE_SZ_RES];
+    casadi_int iwp[PRE_SZ_IW + 1]; casadi_real wp[PRE_SZ_W + 1];
+    a[0] = p; o[0] = q;
+    pre(a, o, iwp, wp, 0);
+  }
   double J, g[NX], H[NX * NX], A[NX * NX], d[NX], xn[NX], rhs[NX], Jn, gn[NX], Hn[NX * NX];
   int fr[NX], it = 0, status = 1, have = 0;   /* have: J, g, H already evaluated at x (the full step's) */
   double r = INFINITY;
   for (int i = 0; i < NX; ++i) x[i] = fm_clip(x0[i], lo[i], hi[i]);
-  arg[0] = x; arg[1] = p; res[0] = &J; res[1] = g; res[2] = H;
-  argn[0] = xn; argn[1] = p; resn[0] = &Jn; resn[1] = gn; resn[2] = Hn;
+  arg[0] = x; arg[1] = q; res[0] = &J; res[1] = g; res[2] = H;
+  argn[0] = xn; argn[1] = q; resn[0] = &Jn; resn[1] = gn; resn[2] = Hn;
   for (it = 0; ; ++it) {
-    if (!have) fgh(arg, res, iw, w, 0);
+    if (!have) fghq(arg, res, iw, w, 0);
     have = 0;
     int finite = isfinite(J);
     r = 0.0;
@@ -185,11 +193,11 @@ static void fm_one(const double *x0, const double *p, const double *lo, const do
         dec += g[i] * (xn[i] - x[i]);
       }
       if (ls == 0) {   /* the full step, nearly always taken: its J, g and H at once (module docstring) */
-        fgh(argn, resn, iw, w, 0);
+        fghq(argn, resn, iw, w, 0);
         /* its predicted decrease below J's rounding: J cannot judge it (module docstring) */
         if (fabs(dec) <= ROUNDING_FLOOR * fabs(J)) { ok = have = 1; break; }
       } else {
-        Jn = fm_cost(xn, p);
+        Jn = fm_cost(xn, q);
       }
       if (isfinite(Jn) && Jn <= J + 1e-4 * dec + 4e-16 * fabs(J)) { ok = 1; have = ls == 0; break; }   /* + rounding of J */
     }
@@ -240,23 +248,67 @@ def newton_functions(horizon: int, lam: float, params):
     >>> fgh.size_out(2), cost.size_out(0)
     ((6, 6), (1, 1))
     """
+
+    return _composed(newton_parts(horizon, lam, params))
+
+
+def _composed(parts):
+    """``fgh(f, p)`` and ``cost(f, p)`` from :func:`newton_parts` (``q = pre(p)`` inlined)."""
+    import casadi as ca
+
+    pre, fghq, costq = parts
+    N = fghq.size1_in(0)
+    F, P = ca.SX.sym("f", N), ca.SX.sym("p", 2 + 4 * N)
+    Q = pre(P)
+    fgh = ca.Function("fgh", [F, P], list(fghq(F, Q)), {"cse": True})
+    cost = ca.Function("cost", [F, P], [costq(F, Q)], {"cse": True})
+    return fgh, cost
+
+
+def newton_parts(horizon: int, lam: float, params):
+    """``pre(p) -> q``, ``fghq(f, q)`` and ``costq(f, q)``: :func:`newton_functions` in two parts.
+
+    The water of a morning's horizon is fixed while the Newton iterations move the feeding,
+    so its factors (``model.water_factors``: tau, sigma, v, k, k1 of each day) are computed
+    once a problem by ``pre``, not at every evaluation: ``q = [xi0, n, tau(N), sigma(N),
+    v(N), k(N), k1(N), ref(N)]``. They are 3 of a stage's 27 exponentials and logarithms,
+    which are most of an evaluation's time. The day step from the factors is the model's own
+    (``model._coefficients``, ``model._step_numeric``: what ``step_biomass`` does with them).
+
+    Examples
+    --------
+    >>> from fishlib import Params
+    >>> pre, fghq, costq = newton_parts(6, 0.002, Params.for_cases())
+    >>> pre.size_out(0), fghq.size_in(1)
+    ((38, 1), (38, 1))
+    """
     import casadi as ca
 
     N = check_int("horizon", horizon, 1, 60)
     lam = check_real("lam", lam, 0.0)
-    x, f, n, T, DO, UIA = (ca.SX.sym(k) for k in ("x", "f", "n", "T", "DO", "UIA"))
-    phi = model.step_biomass(x, n, f, T, DO, UIA, params, ops=_ops())
+    ops = _ops()
+    x, f, n = (ca.SX.sym(k) for k in ("x", "f", "n"))
+    wf = model.WaterFactors(*(ca.SX.sym(k) for k in model.WaterFactors._fields))
+    phi = model._step_numeric(x, n, model._coefficients(f, wf, params), params, model.SUBSTEPS, ops)
     z = ca.vertcat(x, f)
-    stage = ca.Function("stage", [x, f, n, T, DO, UIA], [phi, ca.jacobian(phi, z), ca.hessian(phi, z)[0]],
+    stage = ca.Function("stage", [x, f, n, *wf], [phi, ca.jacobian(phi, z), ca.hessian(phi, z)[0]],
                         {"cse": True})
-    F, P = ca.SX.sym("f", N), ca.SX.sym("p", 2 + 4 * N)
-    xi, nn = P[0], P[1]
-    Tv, DOv, UIAv, ref = (P[2 + k * N: 2 + (k + 1) * N] for k in range(4))
+    P = ca.SX.sym("p", 2 + 4 * N)
+    Tv, DOv, UIAv, refp = (P[2 + k * N: 2 + (k + 1) * N] for k in range(4))
+    water = [model._water_factors(Tv[k], DOv[k], UIAv[k], params, ops) for k in range(N)]
+    pre = ca.Function("pre", [P], [ca.vertcat(P[0], P[1], *(ca.vertcat(*(w[j] for w in water))
+                                                              for j in range(len(model.WaterFactors._fields))),
+                                              refp)], {"cse": True})
+    nw = len(model.WaterFactors._fields)
+    F, Q = ca.SX.sym("f", N), ca.SX.sym("q", 2 + (nw + 1) * N)
+    xi, nn = Q[0], Q[1]
+    fac = [Q[2 + j * N: 2 + (j + 1) * N] for j in range(nw)]
+    ref = Q[2 + nw * N: 2 + (nw + 1) * N]
     S = ca.SX.zeros(1, N)                  # d x_k / d F
     J, g, H = lam * ca.sumsqr(F), 2 * lam * F, 2 * lam * ca.SX.eye(N)
     kept = []
     for k in range(N):
-        ph, jz, hz = stage(xi, F[k], nn, Tv[k], DOv[k], UIAv[k])
+        ph, jz, hz = stage(xi, F[k], nn, *(c[k] for c in fac))
         ek = ca.SX.zeros(1, N)
         ek[k] = 1
         Z = ca.vertcat(S, ek)
@@ -275,26 +327,27 @@ def newton_functions(horizon: int, lam: float, params):
         mu = dc + mu
         H += mu * (Z.T @ hz @ Z)
         mu = mu * jz[0]
-    fgh = ca.Function("fgh", [F, P], [J, ca.densify(g), ca.densify(H)], {"cse": True})
-    cost = ca.Function("cost", [F, P], [J], {"cse": True})
-    return fgh, cost
+    fghq = ca.Function("fghq", [F, Q], [J, ca.densify(g), ca.densify(H)], {"cse": True})
+    costq = ca.Function("costq", [F, Q], [J], {"cse": True})
+    return pre, fghq, costq
 
 
 def _compiler():
     return shutil.which("cc") or shutil.which("gcc")
 
 
-def _build_library(fgh, cost, N, NP, key) -> Path:
-    """Generate, compile (``-O2``) and cache the driver with ``fgh`` and ``cost``; return the .so."""
+def _build_library(parts, N, NP, key) -> Path:
+    """Generate, compile (``-O2``) and cache the driver with :func:`newton_parts`; return the .so."""
     import casadi as ca
 
     cc = _compiler()
     gen = ca.CodeGenerator("gen.c", {"with_header": False})
-    gen.add(fgh)
-    gen.add(cost)
+    for fn in parts:
+        gen.add(fn)
     sizes = "".join(f"#define {fn.name().upper()}_SZ_{k.upper()} {getattr(fn, 'sz_' + k)()}\n"
-                    for fn in (fgh, cost) for k in ("arg", "res", "iw", "w"))
-    source = gen.dump() + "\n" + sizes + DRIVER % {"N": N, "NP": NP, "FLOOR": ROUNDING_FLOOR}
+                    for fn in parts for k in ("arg", "res", "iw", "w"))
+    NQ = parts[0].size1_out(0)
+    source = gen.dump() + "\n" + sizes + DRIVER % {"N": N, "NP": NP, "NQ": NQ, "FLOOR": ROUNDING_FLOOR}
     tag = hashlib.sha256(f"{ca.__version__}|{key!r}|{source}".encode()).hexdigest()[:20]
     cache = Path(os.environ.get("FISHLIB_CACHE", Path.home() / ".cache" / "fishlib"))
     cache.mkdir(parents=True, exist_ok=True)
@@ -361,7 +414,8 @@ class NewtonSolver:
         key = (self.N, self.lam, params)
         with _LOCK:
             if key not in _CACHE:
-                _CACHE[key] = {"fns": newton_functions(self.N, self.lam, params)}
+                parts = newton_parts(self.N, self.lam, params)
+                _CACHE[key] = {"fns": _composed(parts), "parts": parts}
             entry = _CACHE[key]
             self.fgh, self.cost = entry["fns"]
             if compiled is None:
@@ -369,7 +423,7 @@ class NewtonSolver:
             if compiled and "lib" not in entry:
                 if _compiler() is None:
                     raise ValueError("NewtonSolver(compiled=True) needs a C compiler (cc or gcc) on the PATH")
-                lib = ctypes.CDLL(str(_build_library(self.fgh, self.cost, self.N, self.NP, key)))
+                lib = ctypes.CDLL(str(_build_library(entry["parts"], self.N, self.NP, key)))
                 fn = lib.fm_solve
                 fn.restype = None
                 fn.argtypes = [ctypes.c_int] + [ctypes.c_void_p] * 4 + [ctypes.c_double, ctypes.c_int] + \
