@@ -151,6 +151,12 @@ bench-peers: $(BENCH_PEERS)/.installed
 bench: $(STAMP) bench-peers
 	FISHLIB_PROGRESS=off FISHLIB_BENCH_PEERS=$(abspath $(BENCH_PEERS)) $(BIN)/python benchmarks/run_all.py
 
+# The README's benchmark section from the last `make bench` (_build/bench/summary.md: the
+# benchmark's own numbers, machine and load; tools/bench_readme.py replaces the marked section).
+.PHONY: bench-readme
+bench-readme: $(STAMP)
+	$(BIN)/python tools/bench_readme.py
+
 # Debian's TeX for `make pdf`: xelatex (the markdown has Unicode: ξ, ρ, ¹, ²), latexmk, the
 # LaTeX packages Sphinx and sphinx-jupyterbook-latex load, xindy for Sphinx's xelatex index and
 # the GNU FreeFont faces Sphinx uses with xelatex. Installed once, as root, like `chromium`.

@@ -9,7 +9,7 @@ target at its first rung.
 
 The sequential peer is the textbook single-environment loop with the *same learning* as
 the batched trainer: the fishlib Gymnasium environment (unwrapped, the fastest single-season
-plant fishlib has) with the trainer's actions (its two feeding levels), grid, reward,
+plant fishlib has) with the trainer's actions (the same ten feeding levels), grid, reward,
 epsilon and alpha schedules (the trainer's own functions, per episode instead of per round
 of ``n_envs`` seasons; every ``n_envs``-th episode greedy, as season 0 of a round is) and
 Watkins' update after every step. The batched trainer is ``QLearning()`` with its defaults
