@@ -13,7 +13,7 @@ interleaved (one after another, together, ...), and printed as median [min-max] 
 wall-time ratio and of the thread's CPU-time ratio (``time.thread_time``, which waiting on a
 loaded machine does not inflate). Above 1: together is faster.
 
-Run: ``.venv/bin/python benchmarks/bench_lockstep.py [repeats]`` (about two minutes).
+Run: ``.venv/bin/python benchmarks/bench_lockstep.py [repeats]`` (three to four minutes on a quiet 2-core machine).
 """
 from __future__ import annotations
 
@@ -28,7 +28,7 @@ from fishlib import rl
 from fishlib.controllers import QLearning
 from fishlib.controllers.qlearning import Job, train_together
 
-REPEATS = 3
+REPEATS = 5   # interleaved repeats, the benchmarks' minimum
 
 
 def table2_jobs():

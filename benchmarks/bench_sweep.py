@@ -143,6 +143,15 @@ def main(argv=None):
              "| controller | seasons/s/core | x MPC1 before |", "| --- | --- | --- |"]
     lines += [f"| {label} | {r:.2f} | {r / base:.2f} |" for label, r in rates.items()]
     best_label, best = max(((k, v) for k, v in rates.items() if k.startswith("MPC1")), key=lambda kv: kv[1])
+    # where a season's time goes: bang-bang's controller costs next to nothing, so its rate is the
+    # plant's and the loop's; the rest of MPC1's time a day is its controller's
+    day_us = {k: 1e6 / v / SC.n_days for k, v in rates.items()}
+    room = 1e6 * (1 / TARGET - 1 / rates["bang-bang"]) / SC.n_days
+    lines += ["", f"Where a day goes: the plant and the loop alone (bang-bang) {day_us['bang-bang']:.0f} us; "
+              f"{best_label}'s controller {day_us[best_label] - day_us['bang-bang']:.0f} us more. "
+              + (f"The floor of {TARGET:.0f} seasons/s/core leaves the controller {room:.0f} us a day."
+                 if room > 0 else f"The plant and the loop alone are slower than the floor of {TARGET:.0f} "
+                 "seasons/s/core.")]
     times, same = scaling(args.scaling_plants)
     lines += ["", f"Scaling, {args.scaling_plants} MPC1 cells, the shorter of two runs:", "",
               "| executor | 1 worker seasons/s | 2 workers seasons/s | efficiency T1 / (2 T2) |",
