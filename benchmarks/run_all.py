@@ -60,6 +60,9 @@ md = [f"Measured {started:%Y-%m-%d %H:%M} UTC on {report.machine()}. Load averag
          else ".")
       + f" `make bench`: {wall:.0f} s wall, {cpu_total:.0f} s CPU"
       + (f"; FAILED: {', '.join(failed)}." if failed else "; every check passed."), ""]
+floors = [f"- {'MET' if f['met'] else 'NOT MET'} {f['text']}" for rec in sections.values() for f in rec.get("floors", [])]
+if floors:
+    md += ["**The speed floors of issue 21** (each ratio of this run):", "", *floors, ""]
 for r in runs:
     rec = sections.get(r["script"].removeprefix("bench_").removesuffix(".py"))
     if rec is None:
