@@ -14,7 +14,9 @@ The exit code is 1 if any benchmark failed (a crash, or a check that makes its n
 meaningless, such as unequal costs); a speed floor that is not met is reported as NOT MET in
 the summary, not as a failure. ``python benchmarks/run_all.py bench_mpc.py ...`` runs only
 the named benchmarks; ``--resummarise`` runs none and writes ``summary.md`` again from the
-last run's ``summary.json`` (the same numbers, in this script's current layout).
+last run's ``summary.json`` (the same numbers, in this script's current layout); ``--merge DIR ...``
+gathers the ``summary.json`` of several runs, each of some benchmarks (``FISHLIB_BENCH_OUT=DIR``),
+into one summary that says so.
 """
 import datetime
 import json
@@ -39,7 +41,9 @@ def summarise(meta: dict) -> str:
           f"{load0:.1f} at start, {load1:.1f} at end, on {cores} cores"
           + (" shared with other work: the absolute times move with the load; the ratios, measured with the "
              "peers interleaved in one run, are the result." if max(load0, load1) > 0.5 * (cores or 1) else ".")
-          + f" `make bench`: {meta['wall_s']:.0f} s wall, {cpu_total:.0f} s CPU"
+          + (f" The scripts ran in {meta['merged_from']} `run_all.py` processes, partly at the same time (merged with "
+             f"`--merge`), {meta['wall_s']:.0f} s wall from the first start to the last end, {cpu_total:.0f} s CPU"
+             if meta.get("merged_from") else f" `make bench`: {meta['wall_s']:.0f} s wall, {cpu_total:.0f} s CPU")
           + (f"; FAILED: {', '.join(failed)}." if failed else "; every check passed."), ""]
     floors = [f"- {'MET' if f['met'] else 'NOT MET'} {f['text']}" for rec in sections.values()
               for f in rec.get("floors", [])]
@@ -56,6 +60,20 @@ def summarise(meta: dict) -> str:
         md += ["", f"({r['wall_s']:.0f} s wall; load average {rec['load_start']:.1f} at start, "
                    f"{rec['load_end']:.1f} at end.)", ""]
     return "\n".join(md).rstrip() + "\n"
+
+
+def merge(metas: list) -> dict:
+    """One record from several runs of some benchmarks each (run partly at the same time, say)."""
+    starts = [datetime.datetime.fromisoformat(m["started_utc"]) for m in metas]
+    end = max(t + datetime.timedelta(seconds=m["wall_s"]) for t, m in zip(starts, metas))
+    order = sorted(range(len(metas)), key=lambda k: starts[k])
+    return {"started_utc": min(starts).isoformat(), "machine": metas[0]["machine"], "cores": metas[0]["cores"],
+            "load_start": metas[order[0]]["load_start"], "load_end": max(metas, key=lambda m: m["wall_s"])["load_end"],
+            "wall_s": (end - min(starts)).total_seconds(),
+            "runs": sorted((r for m in metas for r in m["runs"]), key=lambda r: r["script"]),
+            "failed": [f for m in metas for f in m["failed"]],
+            "sections": {k: v for m in metas for k, v in m["sections"].items()},
+            "merged_from": len(metas)}
 
 
 def run(names, out) -> dict:
@@ -89,6 +107,9 @@ def main(argv) -> int:
     out = report.out_dir()
     if argv == ["--resummarise"]:
         meta = json.loads((out / "summary.json").read_text())
+    elif argv[:1] == ["--merge"]:
+        meta = merge([json.loads((pathlib.Path(d) / "summary.json").read_text()) for d in argv[1:]])
+        (out / "summary.json").write_text(json.dumps(meta, indent=1) + "\n")
     else:
         meta = run(argv or sorted(p.name for p in here.glob("bench_*.py")), out)
         (out / "summary.json").write_text(json.dumps(meta, indent=1) + "\n")
