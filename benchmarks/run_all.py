@@ -63,16 +63,28 @@ def summarise(meta: dict) -> str:
 
 
 def merge(metas: list) -> dict:
-    """One record from several runs of some benchmarks each (run partly at the same time, say)."""
+    """One record from several runs of some benchmarks each (run partly at the same time, say).
+
+    A script in several runs: the last run given that has it wins (its run and its section).
+    """
+    runs, sections = {}, {}
+    for m in metas:
+        for r in m["runs"]:
+            runs[r["script"]] = r
+            key = r["script"].removeprefix("bench_").removesuffix(".py")
+            sections.pop(key, None)
+            if key in m["sections"]:
+                sections[key] = m["sections"][key]
     starts = [datetime.datetime.fromisoformat(m["started_utc"]) for m in metas]
     end = max(t + datetime.timedelta(seconds=m["wall_s"]) for t, m in zip(starts, metas))
     order = sorted(range(len(metas)), key=lambda k: starts[k])
     return {"started_utc": min(starts).isoformat(), "machine": metas[0]["machine"], "cores": metas[0]["cores"],
             "load_start": metas[order[0]]["load_start"], "load_end": max(metas, key=lambda m: m["wall_s"])["load_end"],
             "wall_s": (end - min(starts)).total_seconds(),
-            "runs": sorted((r for m in metas for r in m["runs"]), key=lambda r: r["script"]),
-            "failed": [f for m in metas for f in m["failed"]],
-            "sections": {k: v for m in metas for k, v in m["sections"].items()},
+            "runs": sorted(runs.values(), key=lambda r: r["script"]),
+            "failed": [f"{r['script']} (exit {r['exit']})" for r in sorted(runs.values(), key=lambda r: r["script"])
+                       if r["exit"]],
+            "sections": {k: v for k, v in sections.items() if f"bench_{k}.py" in runs},
             "merged_from": len(metas)}
 
 
