@@ -2,7 +2,7 @@
 
 Everything is measured in this run, on Case 1 with 10 fish and a +/- 10 % box of plants:
 
-1. Seasons/s in this process (one core) for bang-bang, PID, a trained Q-learning policy, MPC1 with
+1. Seasons per CPU second in this process (one core's worth, ``time.process_time``) for bang-bang, PID, a trained Q-learning policy, MPC1 with
    online estimation (``AdaptiveMPC1``, lockstep) and MPC1, MPC1 three ways:
    *before* (the loop as it was: the NLP built every season, one solver call a day),
    *cached* (solver built once per process, one call a day) and *lockstep* (the sweep's
@@ -38,9 +38,11 @@ SC = fishlib.case(1, n_fish=10)
 
 
 def _rate(fn, n):
-    t0 = time.perf_counter()
+    """Seasons per CPU second of this process (``time.process_time``: all its threads): one core's
+    worth, which waiting for the CPU on a shared machine does not dilute as wall time would."""
+    t0 = time.process_time()
     fn()
-    return n / (time.perf_counter() - t0)
+    return n / (time.process_time() - t0)
 
 
 def per_controller(n_plants: int):
@@ -138,7 +140,8 @@ def main(argv=None):
     rates = per_controller(args.plants)
     base = rates["MPC1 before"]
     lines = [f"Seasons per second in one process (one core), Case 1, 10 fish, {args.plants} plants of a "
-             f"+/- 10 % box per controller; wall time, one run each (load average {load0:.1f} at start, "
+             f"+/- 10 % box per controller; CPU time of the process (seasons per CPU second), one run each "
+             f"(load average {load0:.1f} at start, "
              f"{report.load():.1f} after).", "",
              "| controller | seasons/s/core | x MPC1 before |", "| --- | --- | --- |"]
     lines += [f"| {label} | {r:.2f} | {r / base:.2f} |" for label, r in rates.items()]
@@ -153,7 +156,8 @@ def main(argv=None):
                  if room > 0 else f"The plant and the loop alone are slower than the floor of {TARGET:.0f} "
                  "seasons/s/core.")]
     times, same = scaling(args.scaling_plants)
-    lines += ["", f"Scaling, {args.scaling_plants} MPC1 cells, the shorter of two runs:", "",
+    lines += ["", f"Scaling, {args.scaling_plants} MPC1 cells, the shorter of two runs (wall time: on a shared "
+              "machine the second worker competes with the other work for the second core):", "",
               "| executor | 1 worker seasons/s | 2 workers seasons/s | efficiency T1 / (2 T2) |",
               "| --- | --- | --- | --- |"]
     for kind in ("processes", "dask"):
