@@ -211,9 +211,6 @@ class Scenario:
         """
         return dataclasses.replace(self, **changes)
 
-    #: The old name of :meth:`replace`, kept as an alias for the chapters that call it.
-    with_ = replace
-
     def first_days(self, days: int) -> "Scenario":
         """The season's first ``days`` days: water, reference and all else unchanged.
 

@@ -392,10 +392,10 @@ def table(data, uuid: str | None = None, flags=None, index: bool = False, column
         Column -> the header shown (e.g. ``{"food_g": "food [g]"}``); formats and flags still
         name the columns of ``data``.
     caption : str, optional
-        The table's caption.
+        The table's caption: any text.
     na_note : str or None
-        Appended to the caption when the table shows a missing value as :data:`MISSING`
-        (``None``: no note; a ``na_rep`` of its own in ``format_kw`` shows no note either).
+        Appended to the caption when the table shows a missing value as :data:`MISSING`: any
+        text (``None``: no note; a ``na_rep`` of its own in ``format_kw`` shows no note either).
     **format_kw
         Passed to :meth:`pandas.io.formats.style.Styler.format` (e.g. ``precision``), for the
         columns ``columns`` does not name.
@@ -430,6 +430,7 @@ def table(data, uuid: str | None = None, flags=None, index: bool = False, column
     import numpy as np
     import pandas as pd
 
+    styled = not isinstance(data, pd.DataFrame)   # a Styler keeps the formats already set on it
     if isinstance(data, pd.DataFrame):
         data = data.style
     elif not hasattr(data, "set_table_styles"):
@@ -450,10 +451,11 @@ def table(data, uuid: str | None = None, flags=None, index: bool = False, column
     for name, text in (("caption", caption), ("na_note", na_note)):
         if text is not None and not isinstance(text, str):
             raise ValueError(f"{name} must be a string or None, got {text!r}")
-    format_kw.setdefault("na_rep", MISSING)
+    if not styled:
+        format_kw.setdefault("na_rep", MISSING)
     if format_kw:
         data = data.format(**format_kw)
-    specs = {c: _default_spec(frame[c]) for c in frame.columns}
+    specs = {} if styled else {c: _default_spec(frame[c]) for c in frame.columns}
     specs.update(columns or {})
     for c, spec in specs.items():
         if spec is not None:
@@ -467,7 +469,7 @@ def table(data, uuid: str | None = None, flags=None, index: bool = False, column
         data = data.relabel_index([headers.get(c, c) for c in frame.columns], axis="columns")
     if not index:
         data = data.hide(axis="index")
-    shows_dash = format_kw["na_rep"] == MISSING and bool(frame.isna().to_numpy().any())
+    shows_dash = format_kw.get("na_rep") == MISSING and bool(frame.isna().to_numpy().any())
     if na_note and shows_dash:
         caption = f"{caption} {na_note}" if caption else na_note
     if caption:

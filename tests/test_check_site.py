@@ -293,7 +293,7 @@ def test_clean_site_passes_every_readability_rule(clean_run):
     measured = report["book/figures.html"]["figures"]
     assert [f["px"] for f in measured] == [12.5, 12.5]
     assert report["book/explorer.html"]["figures"] == []
-    assert any(m.startswith("explorer: assets HTTP 200, ready, 3 panels") for m in report["book/explorer.html"]["info"])
+    assert any(m.startswith("explorer: assets HTTP 200, ready, 4 panels") for m in report["book/explorer.html"]["info"])
 
 
 @needs_chromium

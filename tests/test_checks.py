@@ -78,7 +78,7 @@ def test_scenario_replace_is_dataclasses_replace_and_with_its_alias():
     sc = fl.case(1)
     new = sc.replace(n_fish=3)
     assert new.n_fish == 3 and new.T is not sc.T and np.array_equal(new.T, sc.T) and sc.n_fish == 10
-    assert fl.Scenario.with_ is fl.Scenario.replace
+    assert not hasattr(fl.Scenario, "with_")   # one name (issue 19): replace
     with pytest.raises(ValueError, match="n_fish"):
         sc.replace(n_fish=0)
 

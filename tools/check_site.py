@@ -76,6 +76,8 @@ from pathlib import Path
 from urllib.parse import unquote, urlsplit
 
 # Pages Sphinx writes itself; they are not chapters, so they need no toc entry.
+#: svg panels the explorer draws (weight, feeding, deaths, water)
+EXPLORER_PANELS = 4
 GENERATED_PAGES = {"index.html", "genindex.html", "search.html", "py-modindex.html"}
 # Pages that are empty by design until the reader acts (search results).
 NO_CONTENT_PAGES = {"search.html"}
@@ -705,8 +707,9 @@ async def check_explorer(page, events: PageEvents, site: str, report: PageReport
     drawn = await page.evaluate("""() => [...document.querySelectorAll("svg.fx-svg")].map(svg =>
         [...svg.querySelectorAll("polyline")].filter(p => /(^|\\s)fx-w\\d/.test(p.className.baseVal)
          && (p.getAttribute("points") || "").trim().split(/\\s+/).length >= 2).length)""")
-    if len(drawn) != 3:
-        report.errors.append(f"explorer: {len(drawn)} svg.fx-svg panels, expected 3")
+    # weight, feeding, deaths and the water (book/_static/explorer.js)
+    if len(drawn) != EXPLORER_PANELS:
+        report.errors.append(f"explorer: {len(drawn)} svg.fx-svg panels, expected {EXPLORER_PANELS}")
     if not sum(drawn):
         report.errors.append("explorer: no weight curve (polyline.fx-w*) drawn")
     try:

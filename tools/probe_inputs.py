@@ -520,6 +520,8 @@ CHECKERS.update({f"fishlib.checks.{fn}": ("name", (arg,)) for fn, arg in (
     ("check_keys", "given"), ("check_increasing", "values"), ("check_profile", "values"), ("check_each", "values"))})
 DOCUMENTED.update({
     ("fishlib.robustness.headline_texts", "h", "unknown key"): "one text per number",
+    ("fishlib.style.table", "caption", "string for optional object"): "The table's caption: any text",
+    ("fishlib.style.table", "na_note", "unknown string"): "as :data:`MISSING`: any",
     **{(f"fishlib.checks.{fn}", "hi", "inf"): "A bound may be infinite"
        for fn in ("check_real", "check_int", "check_pair", "check_reals", "check_increasing")},
     ("fishlib.checks.check_instance", "what", "string for optional object"): "``what`` is any text",
