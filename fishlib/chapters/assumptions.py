@@ -23,6 +23,15 @@ INTEGERS = ("first f = 1 stretch ends", "first day f < 1", "n_fish", "floor", "r
 def display(frame: pd.DataFrame, uuid: str, decimals: int = 2):
     """A chapter table: human headers (:data:`HEADERS`), whole numbers as integers, the rest with ``decimals``.
 
+    Parameters
+    ----------
+    frame : DataFrame
+        The table to show; numeric columns are formatted, the others shown as they are.
+    uuid : str
+        The table's HTML id (unique on the page), passed to :func:`fishlib.style.table`.
+    decimals : int, optional
+        Decimals of the non-integer numeric columns, 0 to 10 (default 2).
+
     Examples
     --------
     >>> df = pd.DataFrame({"T_amp_degC": [4.321], "first day f < 1": [135.0]})
@@ -41,6 +50,11 @@ def display(frame: pd.DataFrame, uuid: str, decimals: int = 2):
 
 def effect_numbers(effects: pd.DataFrame) -> dict:
     """What the text reads off :func:`fishlib.assumptions.season_effects` (one season per reading).
+
+    Parameters
+    ----------
+    effects : DataFrame
+        :func:`fishlib.assumptions.season_effects`: one row a reading (index column ``reading``).
 
     Examples
     --------
@@ -75,6 +89,11 @@ def rules_numbers(rules: pd.DataFrame) -> dict:
     """The deaths rules: the spike windows, the toxic season, and what accumulate changes in Tables 1-3.
 
     ``rules`` is :func:`fishlib.assumptions.deaths_rule_tables`.
+
+    Parameters
+    ----------
+    rules : DataFrame
+        :func:`fishlib.assumptions.deaths_rule_tables`: Tables 1-3's runs under the floor and accumulate deaths rules.
 
     Examples
     --------
@@ -114,6 +133,11 @@ def rules_numbers(rules: pd.DataFrame) -> dict:
 def rules_display(rules: pd.DataFrame):
     """Tables 2-3's closed-loop runs under both deaths rules, for the page.
 
+    Parameters
+    ----------
+    rules : DataFrame
+        :func:`fishlib.assumptions.deaths_rule_tables`; only its rows with ``table`` > 1 are shown.
+
     Examples
     --------
     >>> rules = pd.DataFrame({"table": [1, 2], "case": ["Maximum case", "Case 1"], "controller": ["open loop", "PID"],
@@ -140,6 +164,11 @@ def deviation_numbers(rules: pd.DataFrame) -> dict:
 
     Runs the PID chapter's seasons and MPC²'s (cheap, or cached) and reads ``rules``
     (:func:`fishlib.assumptions.deaths_rule_tables`) for Q-learning's and bang-bang's seasons.
+
+    Parameters
+    ----------
+    rules : DataFrame
+        :func:`fishlib.assumptions.deaths_rule_tables`, read for Q-learning's seasons.
 
     Examples
     --------

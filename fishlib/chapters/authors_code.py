@@ -25,6 +25,17 @@ _RUN = ("Case 1", "Bang-bang", 10)
 def show(frame: pd.DataFrame, uuid: str, caption: str, decimals: int = 2):
     """A table of the page: human headers, whole numbers as integers, small values to two significant digits, NaN as a dash.
 
+    Parameters
+    ----------
+    frame : DataFrame
+        The table to show; numeric columns are formatted, NaN cells shown as a dash.
+    uuid : str
+        The table's HTML id (unique on the page), passed to :func:`fishlib.style.table`.
+    caption : str
+        The caption above the table.
+    decimals : int, optional
+        Decimals of the non-integer numeric columns, 0 to 10 (default 2; small values keep two significant digits).
+
     Examples
     --------
     >>> df = pd.DataFrame({"case": ["Case 3"], "n_fish": [10], "book": [7.106], "paper": [0.066],
@@ -79,6 +90,19 @@ def readings() -> dict:
 def cell(runs: pd.DataFrame, reading: str, case: str, controller: str, n_fish: int, metric: str) -> float:
     """One value of :func:`readings`' long table.
 
+    Parameters
+    ----------
+    runs : DataFrame
+        :func:`readings`' ``"runs"``: one row per (reading, case, controller, n_fish).
+    reading : str
+        The reading's label (``"book"``, ``"their growth"``, ...).
+    case, controller : str
+        The row's case (``"Case 1"``) and controller (``"Bang-bang"``).
+    n_fish : int
+        The row's number of fish (10 or 25).
+    metric : str
+        The column to read (``"rmse_pct"``, ``"food_g"``, ...).
+
     Examples
     --------
     >>> runs = pd.DataFrame(dict(reading=["book"], case=["Case 1"], controller=["PID"], n_fish=[10], rmse_pct=[26.0]))
@@ -93,6 +117,15 @@ def cell(runs: pd.DataFrame, reading: str, case: str, controller: str, n_fish: i
 
 def by_reading(runs: pd.DataFrame, labels, metric: str) -> pd.DataFrame:
     """``metric`` with one column per reading of ``labels`` and the paper's (:func:`fishlib.evidence.side_by_side`).
+
+    Parameters
+    ----------
+    runs : DataFrame
+        :func:`readings`' ``"runs"``: one row per (reading, table, case, controller, n_fish).
+    labels : iterable of str
+        The readings to show, one column each, in this order.
+    metric : str
+        The column of ``runs`` shown (``"rmse_pct"``, ``"food_g"``, ...).
 
     Examples
     --------
@@ -143,6 +176,11 @@ def limits_table1() -> pd.DataFrame:
 def rho_table1(rho: float) -> pd.DataFrame:
     """Table 1 at ρ = 1 and at ``rho``, with the deviation of the latter from the paper (%).
 
+    Parameters
+    ----------
+    rho : float
+        The reading of ρ compared with the book's ρ = 1 (a positive number; :func:`readings` gives Table 1's maximum's).
+
     Examples
     --------
     >>> t = rho_table1(0.5).set_index("case")
@@ -181,6 +219,25 @@ def spike_grid() -> tuple[pd.DataFrame, pd.DataFrame]:
 def numbers(data: dict, t1_code: pd.DataFrame, t1_rho: pd.DataFrame, ration: pd.DataFrame, penalty: pd.DataFrame,
             ql: pd.DataFrame, spikes: pd.DataFrame, prof: pd.DataFrame) -> dict:
     """Every number the page's prose cites, from the tables the page shows.
+
+    Parameters
+    ----------
+    data : dict
+        :func:`readings` (its ``"runs"``, ``"rho"``, ``"water_code"`` and ``"water_tlim"``).
+    t1_code : DataFrame
+        :func:`growth_table1`: Table 1 with their growth function and each departure alone.
+    t1_rho : DataFrame
+        :func:`rho_table1` at ``data["rho"]``.
+    ration : DataFrame
+        :func:`fishlib.evidence.ration_effect` of the book's seasons (food at R = 0.03).
+    penalty : DataFrame
+        :func:`fishlib.evidence.qlearning_penalty`: the feed penalty's break-even error, book's then their λ.
+    ql : DataFrame
+        :func:`fishlib.evidence.qlearning_with_code_settings`: Q-learning trained with each λ, book's row first.
+    spikes : DataFrame
+        :func:`spike_grid`'s long table: bang-bang in Case 3 per spike width, height and number of fish.
+    prof : DataFrame
+        :func:`fishlib.evidence.profile_range`: bang-bang over temperature profiles of other periods.
 
     Examples
     --------

@@ -22,6 +22,11 @@ def spike(res: dict) -> dict:
     changes by ``dw_pct`` overnight, against ``before_pct`` on the morning before; ``share_pct``
     of the fish die while the mortality term removes ``k1`` % of the biomass.
 
+    Parameters
+    ----------
+    res : dict
+        :func:`fishlib.results.run_table`'s results; its ``("Case 3", "Bang-bang", 10)`` season is read.
+
     Examples
     --------
     >>> from fishlib.controllers import BangBang
@@ -44,6 +49,13 @@ def numbers(table, res: dict) -> dict:
     """Every number the bang-bang chapter's prose quotes, by its glue name.
 
     ``table, res`` are :func:`fishlib.results.run_table`'s output for ``{"Bang-bang": BangBang}``.
+
+    Parameters
+    ----------
+    table : DataFrame
+        :func:`fishlib.results.run_table`'s table for ``{"Bang-bang": BangBang}``: one row per (case, n_fish).
+    res : dict
+        Its results: (case, controller, n_fish) -> the season's result (with ``trajectory`` and ``scenario``).
 
     Examples
     --------
@@ -72,6 +84,13 @@ def numbers(table, res: dict) -> dict:
 
 def claims(table, res: dict) -> dict:
     """What the chapter's prose says of its seasons, each as a bool (the page's removed cell asserts them all).
+
+    Parameters
+    ----------
+    table : DataFrame
+        :func:`fishlib.results.run_table`'s table for ``{"Bang-bang": BangBang}``: one row per (case, n_fish).
+    res : dict
+        Its results: (case, controller, n_fish) -> the season's result (with ``trajectory`` and ``scenario``).
 
     Examples
     --------

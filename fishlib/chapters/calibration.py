@@ -39,6 +39,19 @@ def pond_season(params: Params, T: float | None = None, n_fish: int = 1, days: i
     :func:`fishlib.estimation.unionized_ammonia`). Returns the daily mean weight (g), from
     stocking (day 0) to day ``days``.
 
+    Parameters
+    ----------
+    params : Params
+        The model's parameters.
+    T : float, optional
+        Constant water temperature, °C; None: the pond's measured mean (:func:`fishlib.estimation.pond_water`).
+    n_fish : int, optional
+        Fish stocked (>= 1; default 1).
+    days : int, optional
+        Season length, days (>= 1; default :data:`N_DAYS`, 336).
+    individual : bool, optional
+        Run one fish's Eq. 1 (default) instead of the population's Eq. 2.
+
     Examples
     --------
     >>> round(float(pond_season(Params.single_fit())[-1]), 1)
@@ -58,6 +71,13 @@ def identifiability(fit: E.GrowthFit, theta) -> pd.DataFrame:
     Singular values under 1e-10 of the largest are the rounding floor, whose digits differ
     by CPU: they print as 0 (:func:`fishlib.regression.numbers`).
 
+    Parameters
+    ----------
+    fit : fishlib.estimation.GrowthFit
+        The growth-data fit whose sensitivities are taken.
+    theta : array of float
+        The parameter values of ``fit`` at which the sensitivities are taken (its fitted ``theta``).
+
     Examples
     --------
     >>> fit = E.GrowthFit()
@@ -76,6 +96,11 @@ def identifiability(fit: E.GrowthFit, theta) -> pd.DataFrame:
 def ident_shown(ident: pd.DataFrame) -> pd.DataFrame:
     """The identifiability table for the page: largest and smallest singular value, condition, correlation.
 
+    Parameters
+    ----------
+    ident : DataFrame
+        :func:`identifiability`: columns parameters, singular values (text), condition number, max |correlation|.
+
     Examples
     --------
     >>> t = pd.DataFrame({"parameters": ["h, m"], "singular values": ["328, 12.5"], "condition number": [26.2],
@@ -90,6 +115,11 @@ def ident_shown(ident: pd.DataFrame) -> pd.DataFrame:
 
 def intervals(stored: pd.DataFrame) -> pd.DataFrame:
     """The 95 % intervals of the stored calibration, one column per parameter, one row per value (narrow).
+
+    Parameters
+    ----------
+    stored : DataFrame
+        The stored calibration (:func:`fishlib.estimation.read_calibration`): one row per parameter.
 
     Examples
     --------
@@ -117,6 +147,11 @@ def ten_fish(printed: Params | None = None) -> pd.DataFrame:
     The single fit and the printed parameters, each under the per-capita and the printed
     population reading (``mortality_term="deaths"``: no continuous mortality term).
 
+    Parameters
+    ----------
+    printed : Params, optional
+        The paper's parameter set; None: ``Params.for_cases()``.
+
     Examples
     --------
     >>> t = ten_fish()
@@ -136,6 +171,11 @@ def ten_fish(printed: Params | None = None) -> pd.DataFrame:
 def ten_fish_wide(ten: pd.DataFrame) -> pd.DataFrame:
     """:func:`ten_fish` with one column per head count, for the page.
 
+    Parameters
+    ----------
+    ten : DataFrame
+        :func:`ten_fish`: one row per (parameters, reading, fish).
+
     Examples
     --------
     >>> ten_fish_wide(ten_fish()).columns.tolist()
@@ -151,6 +191,11 @@ def physiology_pair(seeds: int = 200) -> dict:
 
     ``seeds``: the variable-water seasons of the last check (the page's 200).
 
+    Parameters
+    ----------
+    seeds : int, optional
+        Variable-water seasons of the last check (>= 1; default 200, the page's).
+
     Examples
     --------
     >>> phys = physiology_pair(seeds=2)
@@ -164,6 +209,11 @@ def physiology_pair(seeds: int = 200) -> dict:
 
 def physiology_table(phys: dict) -> pd.DataFrame:
     """The two fits' physiology checks side by side: value and pass (True, False, None: no floor) each.
+
+    Parameters
+    ----------
+    phys : dict
+        :func:`physiology_pair`: ``"single"`` and ``"joint"`` -> their :func:`fishlib.physiology.physiology_checks`.
 
     Examples
     --------
@@ -179,6 +229,11 @@ def physiology_table(phys: dict) -> pd.DataFrame:
 def check_value(v) -> str:
     """A physiology value for the page: three digits; a practically zero intake as such, not as 7e-06.
 
+    Parameters
+    ----------
+    v : float
+        The value of one check, in that check's units.
+
     Examples
     --------
     >>> check_value(70.71), check_value(7.36e-06), check_value(0.0)
@@ -189,6 +244,11 @@ def check_value(v) -> str:
 
 def physiology_shown(both: pd.DataFrame) -> pd.DataFrame:
     """:func:`physiology_table` with the passes as marks (✓, ✗, – where there is no floor).
+
+    Parameters
+    ----------
+    both : DataFrame
+        :func:`physiology_table` (its ``passes`` columns hold True, False or None).
 
     Examples
     --------
@@ -203,6 +263,13 @@ def extrapolation(models: dict, far: int = 500) -> pd.DataFrame:
     """Fits' RSS and the weight each predicts in the pond on day 336 and, beyond the data, on day ``far``.
 
     ``models`` maps a label to ``(params, rss)``.
+
+    Parameters
+    ----------
+    models : dict
+        Label -> ``(params, rss)``: a fit's :class:`~fishlib.params.Params` and its residual sum of squares.
+    far : int, optional
+        The day beyond the data whose weight is predicted (> 336; default 500).
 
     Examples
     --------
@@ -228,6 +295,37 @@ def numbers(*, fit, theta, ident, alt, cal, theta_scipy, stored, boot_on_page, t
     (:func:`ten_fish`); ``phys`` (:func:`physiology_pair`); ``loo`` and ``pred``
     (:func:`fishlib.joint_fit.leave_one_out`, :func:`fishlib.joint_fit.dataset_predictions`);
     ``short``, the week-24 hold-out (:func:`fishlib.estimation.holdout`).
+
+    Parameters
+    ----------
+    fit : fishlib.estimation.GrowthFit
+        The (h, k_min) fit.
+    theta : array of float
+        Its fitted (h, k_min).
+    ident : DataFrame
+        :func:`identifiability` of ``fit`` at ``theta``.
+    alt : dict
+        The (h, n) and (h, m) fits' results: ``("h", "n")`` -> dict with ``"theta"`` and ``"rss"``.
+    cal : object
+        :func:`fishlib.estimation.calibrate`'s result (theta, fit, gn, holdout).
+    theta_scipy : array of float
+        :func:`fishlib.estimation.fit_scipy`'s (h, k_min), to compare with ``cal.theta``.
+    stored : DataFrame
+        The stored calibration (:func:`fishlib.estimation.read_calibration`).
+    boot_on_page : int
+        Bootstrap refits the page ran (>= 0).
+    ten : DataFrame
+        :func:`ten_fish`.
+    phys : dict
+        :func:`physiology_pair`.
+    loo : DataFrame
+        :func:`fishlib.joint_fit.leave_one_out`.
+    pred : DataFrame
+        :func:`fishlib.joint_fit.dataset_predictions`.
+    short : dict
+        The week-24 hold-out (:func:`fishlib.estimation.holdout`; its ``"out_rmse_pct"`` is read).
+    printed : Params, optional
+        The paper's parameter set; None: ``Params.for_cases()``.
 
     Examples
     --------
