@@ -16,6 +16,15 @@ HEADERS = {"controller": "controller", "n_fish": "fish", "deaths": "deaths", "rm
 def summary_table(summary: pd.DataFrame, uuid: str, caption: str):
     """A :func:`fishlib.explorer.grid_summary` table for the page: human headers with units, counts as integers.
 
+    Parameters
+    ----------
+    summary : DataFrame
+        :func:`fishlib.explorer.grid_summary`: one row per (controller, n_fish) with its metrics.
+    uuid : str
+        The table's HTML id (unique on the page), passed to :func:`fishlib.style.table`.
+    caption : str
+        The caption above the table.
+
     Examples
     --------
     >>> df = pd.DataFrame({"controller": ["Bang-bang"], "n_fish": [10], "deaths": [1], "rmse_pct": [17.304],
@@ -32,6 +41,13 @@ def summary_table(summary: pd.DataFrame, uuid: str, caption: str):
 
 def numbers(grid: dict, runs) -> dict:
     """The numbers the page's prose cites: the grid's axes and what chosen seasons of it show.
+
+    Parameters
+    ----------
+    grid : dict
+        :func:`fishlib.explorer.precompute_grid` of ``runs``: the grid's axes and stored seasons.
+    runs : fishlib.explorer.grid.GridRuns
+        :func:`fishlib.explorer.run_grid`: the grid's seasons, counted for the settings and seasons numbers.
 
     Examples
     --------

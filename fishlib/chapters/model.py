@@ -42,6 +42,11 @@ def parameter_table(params: Params | None = None) -> str:
     Built from the metadata of the fields of :class:`fishlib.Params` (``Params().table()``):
     the values the code uses, not a copy of them.
 
+    Parameters
+    ----------
+    params : Params, optional
+        The parameter set whose values are shown; None: ``Params()``, the paper's printed values.
+
     Examples
     --------
     >>> md = parameter_table()
@@ -66,6 +71,11 @@ def parameter_table(params: Params | None = None) -> str:
 
 def switches(params: Params | None = None) -> list[str]:
     """The fields of :class:`fishlib.Params` that are not numbers: the readings of the printed model one can switch.
+
+    Parameters
+    ----------
+    params : Params, optional
+        The parameter set read; None: ``Params()``.
 
     Examples
     --------
@@ -113,6 +123,11 @@ def season(level: float = 1.0, scenario=None) -> dict:
 
 def rations(levels=RATIONS) -> pd.DataFrame:
     """:func:`season` at each ration of ``levels``: one row per ration (the FCR exercise).
+
+    Parameters
+    ----------
+    levels : sequence of float, optional
+        The rations, each a fraction of satiation in [0, 1] (default :data:`RATIONS`: 1, 0.75, 0.5, 0.25).
 
     Examples
     --------

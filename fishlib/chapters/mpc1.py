@@ -22,6 +22,15 @@ _KEYS = ["case", "controller", "n_fish"]
 def horizon_numbers(plans: pd.DataFrame, result, day: int = RH_DAY) -> dict:
     """What the text reads off two consecutive plans (``fishlib.intuition.receding_horizon``).
 
+    Parameters
+    ----------
+    plans : DataFrame
+        :func:`fishlib.intuition.receding_horizon`'s plans: one row per (morning, planned day) with ``f`` and ``weight_pred_g``.
+    result : fishlib.simulate.Result
+        The season those plans come from (its ``trajectory`` is read).
+    day : int
+        The first of the two mornings, a day of the season with a plan on it and the next (default :data:`RH_DAY`).
+
     Examples
     --------
     >>> import fishlib as fl
@@ -46,6 +55,11 @@ def horizon_numbers(plans: pd.DataFrame, result, day: int = RH_DAY) -> dict:
 def food_savings(table: pd.DataFrame) -> pd.DataFrame:
     """Food per fish of bang-bang and MPC¹ per run, MPC¹'s saving, and the paper's saving (%).
 
+    Parameters
+    ----------
+    table : DataFrame
+        :func:`fishlib.results.run_table`'s table with bang-bang's and MPC¹'s runs (one row per case, controller, n_fish).
+
     Examples
     --------
     >>> from fishlib.controllers import MPC1, BangBang
@@ -66,6 +80,11 @@ def food_savings(table: pd.DataFrame) -> pd.DataFrame:
 
 def saving_numbers(table: pd.DataFrame) -> dict:
     """The food, tracking and deaths the section "Results beside the paper" cites.
+
+    Parameters
+    ----------
+    table : DataFrame
+        :func:`fishlib.results.run_table`'s table with bang-bang's and MPC¹'s runs (one row per case, controller, n_fish).
 
     Examples
     --------
@@ -103,6 +122,13 @@ def saving_numbers(table: pd.DataFrame) -> dict:
 def lambda_sweep(table: pd.DataFrame, lams=LAMS) -> pd.DataFrame:
     """MPC¹ over a λ grid in Case 1 (ten fish), with its food saving against bang-bang of ``table`` (%).
 
+    Parameters
+    ----------
+    table : DataFrame
+        :func:`fishlib.results.run_table`'s table holding bang-bang's Case 1, ten-fish run (the saving's baseline).
+    lams : sequence of float, optional
+        The λ values run, each > 0 (default :data:`LAMS`, 1e-4 to 0.1).
+
     Examples
     --------
     >>> from fishlib.controllers import BangBang
@@ -125,6 +151,13 @@ def lambda_sweep(table: pd.DataFrame, lams=LAMS) -> pd.DataFrame:
 def lambda_for_saving(sweep: pd.DataFrame, saving_pct: float) -> float:
     """The λ at which MPC¹ saves ``saving_pct`` % of bang-bang's food (log-linear in the sweep).
 
+    Parameters
+    ----------
+    sweep : DataFrame
+        :func:`lambda_sweep` (columns ``lam`` and ``saving_pct``, saving increasing with λ).
+    saving_pct : float
+        The food saving sought, %, within the sweep's range of ``saving_pct``.
+
     Examples
     --------
     >>> sweep = pd.DataFrame({"lam": [1e-3, 1e-2], "saving_pct": [5.0, 25.0]})
@@ -139,6 +172,15 @@ def lambda_for_saving(sweep: pd.DataFrame, saving_pct: float) -> float:
 
 def lambda_numbers(sweep: pd.DataFrame, lam_paper: float, lam_default: float = 0.002) -> dict:
     """The trade-off curve's numbers the text cites: the flat part, the largest λ, the paper's λ.
+
+    Parameters
+    ----------
+    sweep : DataFrame
+        :func:`lambda_sweep` (columns ``lam``, ``rmse_pct``, ``saving_pct``), λ ascending.
+    lam_paper : float
+        The paper's λ (> 0).
+    lam_default : float, optional
+        The book's default λ of :class:`~fishlib.controllers.MPC1` (> 0; default 0.002).
 
     Examples
     --------
@@ -159,6 +201,11 @@ def lambda_numbers(sweep: pd.DataFrame, lam_paper: float, lam_default: float = 0
 
 def solver_study(runs=((1, 10), (3, 10), (3, 25))) -> pd.DataFrame:
     """Both solvers on each run: failed solves, iterations per daily solve, food and RMSE.
+
+    Parameters
+    ----------
+    runs : sequence of (int, int), optional
+        The (case, n_fish) runs: case 1 to 3, n_fish >= 1 (default Case 1 with 10 fish, Case 3 with 10 and 25).
 
     Examples
     --------
@@ -182,6 +229,11 @@ def solver_study(runs=((1, 10), (3, 10), (3, 25))) -> pd.DataFrame:
 
 def solver_numbers(solvers: pd.DataFrame) -> dict:
     """Iterations of each solver and how far apart their seasons end (food in g, RMSE in points).
+
+    Parameters
+    ----------
+    solvers : DataFrame
+        :func:`solver_study`: one row per (solver, run), sqpmethod's rows and ipopt's in the same run order.
 
     Examples
     --------

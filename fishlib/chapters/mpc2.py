@@ -100,6 +100,13 @@ def numbers(table: pd.DataFrame, results: dict) -> dict:
     ``table`` and ``results`` are ``run_table({"MPC2": MPC2}, runs=((3, 10), (3, 25)))``;
     MPC¹'s Case 3 season is run here for the comparison in the text.
 
+    Parameters
+    ----------
+    table : DataFrame
+        :func:`fishlib.results.run_table`'s table of MPC²'s Case 3 runs with 10 and 25 fish.
+    results : dict
+        Its results: (case, controller, n_fish) -> :class:`fishlib.simulate.Result`.
+
     Examples
     --------
     >>> from fishlib.controllers import MPC2
@@ -136,6 +143,13 @@ def numbers(table: pd.DataFrame, results: dict) -> dict:
 def figure(results: dict, n: int):
     """Fig. 7 of the paper: MPC²'s Case 3 season with ``n`` fish, the uncontrolled water in grey.
 
+    Parameters
+    ----------
+    results : dict
+        :func:`fishlib.results.run_table`'s results holding ``("Case 3", "MPC2", n)``.
+    n : int
+        The number of fish of the season shown (10 or 25, a run of ``results``).
+
     Examples
     --------
     >>> fig = figure(results, 10)  # doctest: +SKIP
@@ -169,6 +183,11 @@ def target_sweep() -> pd.DataFrame:
 def smoothing_error(eps: float = SMOOTH_EPS) -> float:
     """Largest gap between the smoothed and the exact σ(DO) on DO in [0, 3] mg/L.
 
+    Parameters
+    ----------
+    eps : float, optional
+        The smoothing width of the fmin/fmax kinks, mg/L (> 0; default :data:`SMOOTH_EPS`, 1e-3).
+
     Examples
     --------
     >>> round(smoothing_error(1e-3), 6)
@@ -191,6 +210,13 @@ def smoothing_error(eps: float = SMOOTH_EPS) -> float:
 
 def smoothing_study(eps: float = SMOOTH_EPS, n_days: int = 120) -> pd.DataFrame:
     """Both solvers, exact and smoothed kinks, default bounds and DO targeted at its kink (Case 3, 10 fish).
+
+    Parameters
+    ----------
+    eps : float, optional
+        The smoothing width of the smoothed runs (> 0; default :data:`SMOOTH_EPS`).
+    n_days : int, optional
+        The first days of Case 3 run (1 to the season's length; default 120).
 
     Examples
     --------
@@ -218,6 +244,13 @@ def smoothing_study(eps: float = SMOOTH_EPS, n_days: int = 120) -> pd.DataFrame:
 def retry_study(n_days: int = 60, horizon: int = 10) -> pd.DataFrame:
     """The SQP alone, with its IPOPT retry, and IPOPT alone: Case 1, one fish, a long horizon.
 
+    Parameters
+    ----------
+    n_days : int, optional
+        The first days of Case 1 run (1 to the season's length; default 60).
+    horizon : int, optional
+        MPC²'s prediction horizon, days (>= 1; default 10, longer than the chapter's default).
+
     Examples
     --------
     >>> retry_study(n_days=3, horizon=3)["failed"].tolist()
@@ -242,6 +275,15 @@ def retry_study(n_days: int = 60, horizon: int = 10) -> pd.DataFrame:
 
 def solver_numbers(eps: float, err: float, retry: pd.DataFrame) -> dict:
     """The glue values of the solver sections, from :func:`smoothing_error` and :func:`retry_study`.
+
+    Parameters
+    ----------
+    eps : float
+        The smoothing width measured (:data:`SMOOTH_EPS`).
+    err : float
+        :func:`smoothing_error` at ``eps`` (the largest σ(DO) gap, dimensionless).
+    retry : DataFrame
+        :func:`retry_study`: rows ``"SQP alone"``, ``"SQP + IPOPT retry"``, ``"IPOPT alone"``.
 
     Examples
     --------

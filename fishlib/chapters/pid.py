@@ -24,6 +24,13 @@ def full_ration_runs(res: dict, labels=tuple(CONTROLLERS)) -> pd.DataFrame:
     ``res`` is :func:`fishlib.results.run_table`'s results
     (:func:`fishlib.metrics.longest_full_ration_run` of each season).
 
+    Parameters
+    ----------
+    res : dict
+        :func:`fishlib.results.run_table`'s results holding ``("Case 1", label, 10)`` for each label.
+    labels : sequence of str, optional
+        The controllers' labels (default those of :data:`CONTROLLERS`).
+
     Examples
     --------
     >>> _, res = results.run_table({"Bang-bang": BangBang}, runs=((1, 10),), progress=False)
@@ -40,6 +47,11 @@ def full_ration_runs(res: dict, labels=tuple(CONTROLLERS)) -> pd.DataFrame:
 
 def closer_reading(table: pd.DataFrame) -> dict:
     """Which of our two PIDs is closer to the paper's PID, per (case, fish, metric): ``"aw"`` or ``"printed"``.
+
+    Parameters
+    ----------
+    table : DataFrame
+        :func:`fishlib.results.run_table`'s table with both PIDs (``"PID"`` and ``"PID (anti-windup)"``).
 
     Examples
     --------
@@ -64,6 +76,19 @@ def numbers(table: pd.DataFrame, res: dict, variants: dict, terms: pd.DataFrame)
     ``table, res`` from :func:`fishlib.results.run_table` with :data:`CONTROLLERS`;
     ``variants`` from :func:`fishlib.intuition.p_only_pi_pid` on Case 1 and ``terms``, its
     PID season's :func:`fishlib.intuition.pid_terms`.
+
+    Parameters
+    ----------
+    table : DataFrame
+        :func:`fishlib.results.run_table`'s table with :data:`CONTROLLERS` (one row per case, controller, n_fish).
+
+    res : dict
+        Its results: (case, controller, n_fish) -> :class:`fishlib.simulate.Result`.
+
+    variants : dict
+        :func:`fishlib.intuition.p_only_pi_pid` on Case 1: ``"P only"``, ``"PI"``, ``"PID"`` -> Result.
+    terms : DataFrame
+        :func:`fishlib.intuition.pid_terms` of the ``"PID"`` variant: the daily P, I and D terms.
 
     Examples
     --------
@@ -99,6 +124,16 @@ def numbers(table: pd.DataFrame, res: dict, variants: dict, terms: pd.DataFrame)
 
 def claims(table: pd.DataFrame, variants: dict, terms: pd.DataFrame) -> dict:
     """What the chapter's prose says of its seasons, each as a bool (the page's removed cell asserts them all).
+
+    Parameters
+    ----------
+    table : DataFrame
+        :func:`fishlib.results.run_table`'s table with :data:`CONTROLLERS` (one row per case, controller, n_fish).
+
+    variants : dict
+        :func:`fishlib.intuition.p_only_pi_pid` on Case 1: ``"P only"``, ``"PI"``, ``"PID"`` -> Result.
+    terms : DataFrame
+        :func:`fishlib.intuition.pid_terms` of the ``"PID"`` variant: the daily P, I and D terms.
 
     Examples
     --------
