@@ -19,6 +19,11 @@ _RUN_KEY = ("Case 1", "Q-learning", 10)
 def setup_numbers(episodes: int) -> dict:
     """The training defaults, the grids and the value of one day's feeding the chapter cites before training.
 
+    Parameters
+    ----------
+    episodes : int
+        The training episodes per agent the chapter uses (>= 1), printed and doubled in the text.
+
     Examples
     --------
     >>> x = setup_numbers(4096)
@@ -57,6 +62,11 @@ def setup_numbers(episodes: int) -> dict:
 def table_numbers(agent) -> dict:
     """The shape of a trained table: states, actions, population cells.
 
+    Parameters
+    ----------
+    agent : fishlib.controllers.QLearning
+        A trained agent (its table ``Q`` and training ``history``).
+
     Examples
     --------
     >>> from fishlib.results import train_tables
@@ -74,6 +84,16 @@ def worked_update(agent, result, days=range(150, 336)) -> dict:
 
     :func:`fishlib.controllers.qlearning.td_example` of that day, checked against the
     training code's own :func:`~fishlib.controllers.qlearning.td_update` on a copy of the table.
+
+    Parameters
+    ----------
+    agent : fishlib.controllers.QLearning
+        A trained agent (its table ``Q`` and training ``history``).
+
+    result : fishlib.simulate.Result
+        The agent's greedy season.
+    days : iterable of int, optional
+        The days searched, in order, for the first move to another cell (days of the season; default 150-335).
 
     Examples
     --------
@@ -99,6 +119,14 @@ def worked_update(agent, result, days=range(150, 336)) -> dict:
 def update_numbers(ex: dict, agent) -> dict:
     """The worked update's numbers as the prose prints them, and the learning rate of the last round.
 
+    Parameters
+    ----------
+    ex : dict
+        :func:`worked_update`'s update (day, f, alpha, e, e_next, reward, q, q_next_max, td_error, q_new).
+
+    agent : fishlib.controllers.QLearning
+        A trained agent (its table ``Q`` and training ``history``).
+
     Examples
     --------
     >>> from fishlib.results import train_tables
@@ -118,6 +146,11 @@ def update_numbers(ex: dict, agent) -> dict:
 
 def training_numbers(histories: dict) -> dict:
     """How closely the learning curves of Cases 1-3 agree (greedy RMSE per round).
+
+    Parameters
+    ----------
+    histories : dict
+        Case label -> an agent's training history (a DataFrame with ``greedy_rmse_pct`` per round).
 
     Examples
     --------
@@ -141,6 +174,15 @@ def visited_range(bounds, levels, pad: float = 0.05) -> tuple[float, float]:
 
     The grid's end cells reach to infinity; the range stops at the inner bound of an end cell.
 
+    Parameters
+    ----------
+    bounds : array of float
+        The error grid's cell bounds, ascending (the end cells' outer bounds may be infinite).
+    levels : array of float
+        One ration level per cell (``len(bounds) - 1``), NaN where the table never visited.
+    pad : float, optional
+        The widening on each side, in relative error (>= 0; default 0.05).
+
     Examples
     --------
     >>> visited_range([-np.inf, -0.5, 0.0, 0.3, np.inf], [np.nan, 1.0, 0.1, np.nan])
@@ -158,6 +200,11 @@ def visited_range(bounds, levels, pad: float = 0.05) -> tuple[float, float]:
 
 def policy_panels(agents: dict) -> tuple[dict, tuple[float, float]]:
     """The two policies of the policy figure and one error range covering every cell either table visited.
+
+    Parameters
+    ----------
+    agents : dict
+        Trained agents of :func:`fishlib.results.train_tables` holding Case 1's and Case 3's ten-fish runs.
 
     Examples
     --------
@@ -199,6 +246,13 @@ def policy_numbers(agents: dict, results: dict) -> dict:
     The Case 1 table feeds fully again in cells above the reference that only exploring
     seasons reach; the greedy seasons never go there (their error range is printed beside).
 
+    Parameters
+    ----------
+    agents : dict
+        Trained agents of :func:`fishlib.results.train_tables` holding Case 1's and Case 3's ten-fish runs.
+    results : dict
+        Their greedy seasons: (case, controller, n_fish) -> :class:`fishlib.simulate.Result`.
+
     Examples
     --------
     >>> from fishlib.results import train_tables
@@ -234,6 +288,13 @@ def policy_numbers(agents: dict, results: dict) -> dict:
 def food_at_ration(results: dict, R: float = R_CODE) -> list[float]:
     """Each season's food per fish had the ration been ``R`` (R enters only the food metric, not the growth).
 
+    Parameters
+    ----------
+    results : dict
+        Seasons: (case, controller, n_fish) -> :class:`fishlib.simulate.Result`.
+    R : float, optional
+        The maximal ration, a fraction of the biomass per day (> 0; default :data:`R_CODE`, 0.03).
+
     Examples
     --------
     >>> from fishlib.results import train_tables
@@ -250,6 +311,16 @@ def food_at_ration(results: dict, R: float = R_CODE) -> list[float]:
 
 def ration_numbers(table: pd.DataFrame, results: dict, R: float = R_CODE) -> dict:
     """Our food at the authors' ration against the paper's, and the ration that would match the paper's food.
+
+    Parameters
+    ----------
+    table : DataFrame
+        The Q-learning table of :func:`fishlib.results.train_tables`: one row per (case, n_fish), in ``results``' order.
+    results : dict
+        Its greedy seasons: (case, controller, n_fish) -> :class:`fishlib.simulate.Result`.
+
+    R : float, optional
+        The maximal ration, a fraction of the biomass per day (> 0; default :data:`R_CODE`, 0.03).
 
     Examples
     --------
@@ -275,6 +346,13 @@ def ration_numbers(table: pd.DataFrame, results: dict, R: float = R_CODE) -> dic
 def versus_bangbang(table: pd.DataFrame, results: dict) -> pd.DataFrame:
     """RMSE, food and mean reward of each Q-learning season beside bang-bang's on the same scenario.
 
+    Parameters
+    ----------
+    table : DataFrame
+        The Q-learning table of :func:`fishlib.results.train_tables`: one row per (case, n_fish), in ``results``' order.
+    results : dict
+        Its greedy seasons: (case, controller, n_fish) -> :class:`fishlib.simulate.Result`.
+
     Examples
     --------
     >>> from fishlib.results import train_tables
@@ -299,6 +377,11 @@ def versus_bangbang(table: pd.DataFrame, results: dict) -> pd.DataFrame:
 def versus_display(vs: pd.DataFrame):
     """:func:`versus_bangbang` for the page: two-level headers with units (QL: Q-learning, BB: bang-bang).
 
+    Parameters
+    ----------
+    vs : DataFrame
+        :func:`versus_bangbang`.
+
     Examples
     --------
     >>> vs = pd.DataFrame({"case": ["Case 1"], "n_fish": [10], "rmse_pct": [16.3], "food_g": [3500.0],
@@ -322,6 +405,11 @@ def versus_display(vs: pd.DataFrame):
 def versus_numbers(vs: pd.DataFrame) -> dict:
     """How far the Case 3 table falls short of bang-bang's reward (%) and RMSE (points).
 
+    Parameters
+    ----------
+    vs : DataFrame
+        :func:`versus_bangbang` (its Case 3 rows with 10 and 25 fish are read).
+
     Examples
     --------
     >>> vs = pd.DataFrame({"case": ["Case 3", "Case 3"], "n_fish": [10, 25], "rmse_pct": [17.33, 34.37],
@@ -340,6 +428,13 @@ def versus_numbers(vs: pd.DataFrame) -> dict:
 def ablation(trained: dict, variants) -> pd.DataFrame:
     """RMSE and mean reward of each variant (rows) per Case (columns), from :func:`fishlib.results.train_tables`.
 
+    Parameters
+    ----------
+    trained : dict
+        :func:`fishlib.results.train_tables`: variant label -> (table, seasons, agents).
+    variants : iterable of str
+        The labels of ``trained`` shown, one row each, in this order.
+
     Examples
     --------
     >>> from fishlib.results import train_tables
@@ -356,6 +451,11 @@ def ablation(trained: dict, variants) -> pd.DataFrame:
 
 def ablation_display(abl: pd.DataFrame):
     """:func:`ablation` for the page: RMSE [%] and reward per day over the Cases.
+
+    Parameters
+    ----------
+    abl : DataFrame
+        :func:`ablation`: columns (``rmse_pct`` or ``reward``, case).
 
     Examples
     --------
@@ -379,6 +479,15 @@ def ablation_numbers(abl: pd.DataFrame, longer: pd.DataFrame, all_three: str) ->
 
     Both are :func:`ablation` tables; ``all_three`` is the label of the variant with all three choices.
 
+    Parameters
+    ----------
+    abl : DataFrame
+        :func:`ablation` of the Cases, holding the ``all_three`` row.
+    longer : DataFrame
+        :func:`ablation` in Case 1 with rows ``"gamma = 0.95"``, ``"gamma = 0.99"`` and ``"twice the episodes"``.
+    all_three : str
+        The label (a row of ``abl``) of the variant with all three choices together.
+
     Examples
     --------
     >>> cols = pd.MultiIndex.from_tuples([("rmse_pct", "Case 1"), ("rmse_pct", "Case 3")])
@@ -398,6 +507,13 @@ def ablation_numbers(abl: pd.DataFrame, longer: pd.DataFrame, all_three: str) ->
 def grid_comparison(table: pd.DataFrame, uniform: pd.DataFrame) -> pd.DataFrame:
     """RMSE and food at ten fish on the variable grid (``table``) and on the uniform grid.
 
+    Parameters
+    ----------
+    table : DataFrame
+        The Q-learning table on the variable grid (columns case, n_fish, rmse_pct, food_g).
+    uniform : DataFrame
+        The same on the uniform grid, one row per case at ten fish.
+
     Examples
     --------
     >>> t = pd.DataFrame({"case": ["Case 1", "Case 3"], "n_fish": [10, 25], "rmse_pct": [16.3, 34.4],
@@ -411,6 +527,11 @@ def grid_comparison(table: pd.DataFrame, uniform: pd.DataFrame) -> pd.DataFrame:
 
 def grid_display(both: pd.DataFrame):
     """:func:`grid_comparison` for the page, two-level headers with units.
+
+    Parameters
+    ----------
+    both : DataFrame
+        :func:`grid_comparison`.
 
     Examples
     --------
