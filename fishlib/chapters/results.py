@@ -17,6 +17,17 @@ SOURCES = ("paper", "repro", "calib")
 def at(df: pd.DataFrame, case: str, controller: str, n_fish: int, metric: str) -> float:
     """One cell of a Table 2/3-shaped frame: ``metric`` of ``controller`` in ``case`` with ``n_fish`` fish.
 
+    Parameters
+    ----------
+    df : DataFrame
+        A Table 2/3-shaped frame (columns case, controller, n_fish and the metrics), ours or the paper's.
+    case, controller : str
+        The row's case (``"Case 1"``) and controller (``"MPC1"``).
+    n_fish : int
+        The row's number of fish (10 or 25).
+    metric : str
+        The column (``"rmse_pct"``, ``"food_g"``, ``"deaths"``, ...).
+
     Examples
     --------
     >>> from fishlib.results import paper_table
@@ -31,6 +42,11 @@ def at(df: pd.DataFrame, case: str, controller: str, n_fish: int, metric: str) -
 
 def table1_display(table1: pd.DataFrame):
     """Table 1 beside the paper for the page: one decimal, the paper's small weights to two significant digits.
+
+    Parameters
+    ----------
+    table1 : DataFrame
+        :func:`fishlib.results.beside_paper` of Table 1 (two-level columns: weight [g] with ours, the paper's, dev).
 
     Examples
     --------
@@ -52,6 +68,13 @@ def numbers(tables: dict, table2: pd.DataFrame, table3: pd.DataFrame) -> dict:
 
     ``tables`` is :func:`fishlib.results.book_tables`; ``table2`` and ``table3`` are its
     ``table2``/``table3``.
+
+    Parameters
+    ----------
+    tables : dict
+        :func:`fishlib.results.book_tables` (its ``"mpc2_first_cut"``: n_fish -> MPC²'s first day with f < 1).
+    table2, table3 : DataFrame
+        The reproduction's Tables 2 and 3 (``tables["table2"]``, ``tables["table3"]``).
 
     Examples
     --------
@@ -121,6 +144,11 @@ def numbers(tables: dict, table2: pd.DataFrame, table3: pd.DataFrame) -> dict:
 def calibrated_feed(tables: dict) -> pd.DataFrame:
     """Food as the paper counts it, feed in grams and the FCR, per run, on the calibrated model.
 
+    Parameters
+    ----------
+    tables : dict
+        :func:`fishlib.results.book_tables` (its ``"cal2"`` and ``"cal3"``: Tables 2-3 on the calibrated model).
+
     Examples
     --------
     >>> t = pd.DataFrame({"case": ["Case 1"], "controller": ["Bang-bang"], "n_fish": [10], "food_g": [6793.9],
@@ -133,6 +161,11 @@ def calibrated_feed(tables: dict) -> pd.DataFrame:
 
 def feed_display(feed: pd.DataFrame):
     """:func:`calibrated_feed` for the page: human headers with units, integers as integers.
+
+    Parameters
+    ----------
+    feed : DataFrame
+        :func:`calibrated_feed`.
 
     Examples
     --------
@@ -172,6 +205,11 @@ def calibrated_numbers() -> dict:
 def verdicts(tables: dict) -> dict[str, pd.DataFrame]:
     """:func:`fishlib.results.conclusions` on the paper's tables, the reproduction's and the calibrated model's.
 
+    Parameters
+    ----------
+    tables : dict
+        :func:`fishlib.results.book_tables` (its ``"table2"``, ``"table3"``, ``"cal2"`` and ``"cal3"``).
+
     Examples
     --------
     >>> from fishlib.results import paper_table
@@ -190,6 +228,11 @@ def verdicts(tables: dict) -> dict[str, pd.DataFrame]:
 def verdict_frame(verdicts: dict[str, pd.DataFrame]) -> pd.DataFrame:
     """One row per conclusion: its value and whether it holds, on each table set (the regression check).
 
+    Parameters
+    ----------
+    verdicts : dict
+        Table set (:data:`SOURCES`) -> :func:`fishlib.results.conclusions` on it, as :func:`verdicts` gives.
+
     Examples
     --------
     >>> from fishlib.results import conclusions, paper_table
@@ -206,6 +249,13 @@ def verdict_frame(verdicts: dict[str, pd.DataFrame]) -> pd.DataFrame:
 
 def conclusion_numbers(verdicts: dict[str, pd.DataFrame], tables: dict) -> dict:
     """The numbers of the verdict list: each conclusion's value per table set, whether it survives, the calibrated food.
+
+    Parameters
+    ----------
+    verdicts : dict
+        :func:`verdicts`: ``"paper"``, ``"repro"`` and ``"calib"`` -> their conclusions.
+    tables : dict
+        :func:`fishlib.results.book_tables` (its ``"cal2"`` and ``"cal3"`` are read).
 
     Examples
     --------

@@ -27,6 +27,11 @@ def _params(params):
 def table1(params: Params | None = None):
     """Ours and the paper's Table 1: ``(ours, beside)``, :func:`fishlib.results.beside_paper`'s numeric table.
 
+    Parameters
+    ----------
+    params : Params, optional
+        The model's parameters; None: ``Params()``, the paper's printed values.
+
     Examples
     --------
     >>> ours, beside = table1()
@@ -40,6 +45,11 @@ def table1(params: Params | None = None):
 def paper_value(v) -> str:
     """A value of the paper's tables as the paper prints it, with the book's thousands separator.
 
+    Parameters
+    ----------
+    v : float
+        A value of the paper's tables (its units; NaN where the paper prints none).
+
     Examples
     --------
     >>> paper_value(7922.9), paper_value(1220.15), paper_value(0.066), paper_value(float("nan"))
@@ -52,6 +62,11 @@ def paper_value(v) -> str:
 
 def deviation(d) -> str:
     """A relative deviation from the paper as the page shows it: percent, signed, ``*`` beyond the flag.
+
+    Parameters
+    ----------
+    d : float
+        A relative deviation from the paper, as a fraction (0.1 is +10 %; NaN where there is none).
 
     Examples
     --------
@@ -77,6 +92,11 @@ def show_table1(beside: pd.DataFrame):
     its smallest value, 0.066 g, no longer shows as 0.1; deviations with the book's thousands
     separator (:func:`deviation`).
 
+    Parameters
+    ----------
+    beside : DataFrame
+        :func:`table1`'s second table (:func:`fishlib.results.beside_paper` of Table 1).
+
     Examples
     --------
     >>> html = show_table1(table1()[1]).to_html()
@@ -99,6 +119,14 @@ def rho_table(params: Params | None = None, rho: float | None = None):
     total weight (g) at rho = 1, at ``rho``, the paper's, the change from rho = 1 and the
     deviation from the paper (both in %).
 
+    Parameters
+    ----------
+    params : Params, optional
+        The model's parameters; None: ``Params()``, the paper's printed values.
+
+    rho : float, optional
+        The ρ compared with ρ = 1 (> 0); None: :func:`fishlib.assumptions.rho_for_maximum_case`.
+
     Examples
     --------
     >>> rho, t = rho_table(rho=0.6276)
@@ -117,6 +145,14 @@ def rho_table(params: Params | None = None, rho: float | None = None):
 
 def uia_peak_season(peak: float, params: Params | None = None) -> tuple[float, int]:
     """Ten fish in the maximum case's water but a UIA cosine from UIA_crit to ``peak`` (12 weeks): (total g, deaths).
+
+    Parameters
+    ----------
+    peak : float
+        The UIA cosine's peak, mg/L (>= 0).
+
+    params : Params, optional
+        The model's parameters; None: ``Params()``, the paper's printed values.
 
     Examples
     --------
@@ -138,6 +174,14 @@ def highest_safe_uia_peak(params: Params | None = None, tol: float = 0.005) -> f
 
     No fish dies at UIA_crit; Table 1's UIA row (peak UIA_max) kills nine.
 
+    Parameters
+    ----------
+    params : Params, optional
+        The model's parameters; None: ``Params()``, the paper's printed values.
+
+    tol : float, optional
+        The bisection's tolerance on the peak, mg/L (> 0; default 0.005).
+
     Examples
     --------
     >>> round(highest_safe_uia_peak(), 2)
@@ -154,6 +198,11 @@ def highest_safe_uia_peak(params: Params | None = None, tol: float = 0.005) -> f
 
 def numbers(params: Params | None = None) -> dict:
     """Every number the sensitivity chapter's prose quotes, by its glue name (floats).
+
+    Parameters
+    ----------
+    params : Params, optional
+        The model's parameters; None: ``Params()``, the paper's printed values.
 
     Examples
     --------

@@ -31,6 +31,11 @@ def agreement(params: Params | None = None) -> pd.DataFrame:
     ``"continuous"`` k1 = 0 switches the term off; under ``"deaths"`` only dying fish take
     biomass, so no row has a continuous term.
 
+    Parameters
+    ----------
+    params : Params, optional
+        The model's parameters; None: ``Params.for_cases()``.
+
     Examples
     --------
     >>> agreement()[["mortality_term", "k1", "max_rel_gap"]].round(4).values.tolist()
@@ -44,6 +49,13 @@ def agreement(params: Params | None = None) -> pd.DataFrame:
 
 def finals(runs: pd.DataFrame, alive: bool = True) -> pd.DataFrame:
     """The day-336 rows of :func:`fishlib.studies.validation_runs`: model, fish, total and mean weight.
+
+    Parameters
+    ----------
+    runs : DataFrame
+        :func:`fishlib.studies.validation_runs`: one row per (model, population, day).
+    alive : bool, optional
+        Keep the ``alive`` column (default True).
 
     Examples
     --------
@@ -65,6 +77,11 @@ HEADERS = {"model": "model", "population": "fish", "total_g": "total [g]", "mean
 def shown(df: pd.DataFrame) -> dict:
     """Keyword arguments of :func:`fishlib.style.table` for one of the chapter's tables (gaps in percent).
 
+    Parameters
+    ----------
+    df : DataFrame
+        One of the chapter's tables (``max_rel_gap`` as a fraction, shown in %).
+
     Examples
     --------
     >>> kw = shown(pd.DataFrame({"max_rel_gap": [0.0588], "mean_g": [1.0]}))
@@ -81,6 +98,14 @@ def shown(df: pd.DataFrame) -> dict:
 def final_mean(n_fish: int, params: Params | None = None) -> float:
     """The printed model's mean weight on day 336 with ``n_fish`` fish, validation inputs (g).
 
+    Parameters
+    ----------
+    n_fish : int
+        Fish stocked (>= 1).
+
+    params : Params, optional
+        The model's parameters; None: ``Params.for_cases()``.
+
     Examples
     --------
     >>> round(final_mean(1), 1), round(final_mean(100), 1)
@@ -95,6 +120,14 @@ def crowding(target: float = MEASURED_FINAL_G, params: Params | None = None) -> 
 
     The mean weight falls with the head count, so a doubling bracket and a bisection over
     integers find it.
+
+    Parameters
+    ----------
+    target : float, optional
+        The mean weight on day 336, g (> 0; default :data:`MEASURED_FINAL_G`, the measured 433.33 g).
+
+    params : Params, optional
+        The model's parameters; None: ``Params.for_cases()``.
 
     Examples
     --------
@@ -113,6 +146,11 @@ def crowding(target: float = MEASURED_FINAL_G, params: Params | None = None) -> 
 
 def numbers(params: Params | None = None) -> dict:
     """Every number the validation chapter's prose quotes, by its glue name (floats; the page formats them).
+
+    Parameters
+    ----------
+    params : Params, optional
+        The model's parameters; None: ``Params.for_cases()``.
 
     Examples
     --------
