@@ -63,6 +63,11 @@ CHECK_RTOL = 1e-9
 def farmer_scenario(days: int | None = None):
     """The farmer's nominal season: the redesigned robustness study's (module docstring).
 
+    Parameters
+    ----------
+    days : int, optional
+        Keep only the first ``days`` days (1 to 336); None: the whole season.
+
     Examples
     --------
     >>> sc = farmer_scenario()
@@ -79,6 +84,11 @@ def farmer_scenario(days: int | None = None):
 
 def farmer_controllers(agent=None) -> dict:
     """Label -> controller (the Q-learning agent only when ``agent``, a trained QLearning, is given).
+
+    Parameters
+    ----------
+    agent : fishlib.controllers.QLearning, optional
+        A trained Q-learning agent added as ``"Q-learning"``; None: no Q-learning.
 
     Examples
     --------
@@ -99,6 +109,11 @@ def farmer_controllers(agent=None) -> dict:
 
 def cells(n: int) -> list[tuple[str, int, str]]:
     """The study's (distribution, plant, setting) cells with ``n`` plants or seeds per group.
+
+    Parameters
+    ----------
+    n : int
+        Plants (or measurement seeds) per group, >= 1 (the nominal, exact group has one).
 
     Examples
     --------
@@ -126,6 +141,18 @@ def _plant(distribution: str, k: int, n: int, seed: int):
 def cell_seed(distribution: str, k: int, setting: str, seed: int = 0) -> np.random.SeedSequence:
     """The SeedSequence of a cell, shared by every controller (common random numbers).
 
+    Parameters
+    ----------
+    distribution : str
+        The plants' distribution, one of :data:`DISTRIBUTIONS` (``"nominal"``, ``"box"``, ``"DEB"``).
+    k : int
+        The plant's (or seed's) index in its group, >= 0 (below the group's ``n``).
+    setting : str
+        The measurement setting, one of :data:`SETTINGS` (``"exact"``, ``"noisy weighing"``).
+
+    seed : int, optional
+        The study's base seed, >= 0 (default 0); the same seed gives the same seasons.
+
     Examples
     --------
     >>> cell_seed("box", 3, "exact").entropy
@@ -139,6 +166,26 @@ def cell_seed(distribution: str, k: int, setting: str, seed: int = 0) -> np.rand
 
 def run_cell(scenario, distribution: str, k: int, setting: str, controller, n: int, seed: int = 0) -> dict:
     """One season of one cell: its summary and its economics as one dict.
+
+    Parameters
+    ----------
+    scenario : fishlib.scenarios.Scenario
+        The season (:func:`farmer_scenario`).
+
+    distribution : str
+        The plants' distribution, one of :data:`DISTRIBUTIONS` (``"nominal"``, ``"box"``, ``"DEB"``).
+    k : int
+        The plant's (or seed's) index in its group, >= 0 (below the group's ``n``).
+    setting : str
+        The measurement setting, one of :data:`SETTINGS` (``"exact"``, ``"noisy weighing"``).
+
+    controller : object
+        The controller run (a fishlib controller instance, as :func:`farmer_controllers` gives).
+    n : int
+        Plants per group of the draw the plant comes from, >= 1 (the draw is redone, so ``n`` fixes plant ``k``).
+
+    seed : int, optional
+        The study's base seed, >= 0 (default 0); the same seed gives the same seasons.
 
     Examples
     --------
@@ -189,6 +236,25 @@ def run_farmer(n: int = 30, seed: int = 0, agent=None, days: int | None = None, 
     same row for row whatever ``workers`` (only the solve times differ). ``info`` holds the
     configuration and the CPU seconds per controller.
 
+    Parameters
+    ----------
+    n : int, optional
+        Plants (or measurement seeds) per group, >= 1 (default 30).
+
+    seed : int, optional
+        The study's base seed, >= 0 (default 0); the same seed gives the same seasons.
+
+    agent : fishlib.controllers.QLearning, optional
+        A trained Q-learning agent to include among the default controllers; None: none.
+    days : int, optional
+        Shorten the season to its first ``days`` days (1 to 336); None: the whole season.
+    progress : bool, optional
+        Show a tqdm bar (default True).
+    controllers : dict, optional
+        Label -> controller to run instead of :func:`farmer_controllers` of ``agent``.
+    workers : int, optional
+        Local processes the seasons are dealt out to, 1 to 64 (default 1: in this process).
+
     Examples
     --------
     >>> from fishlib.controllers import BangBang
@@ -231,6 +297,11 @@ def run_farmer(n: int = 30, seed: int = 0, agent=None, days: int | None = None, 
 def load_agent(path=None):
     """The study's Q-learning agent (``data/farmer_qlearning.npz``), or None if it is not there.
 
+    Parameters
+    ----------
+    path : str or Path, optional
+        The agent's ``.npz`` file; None: :data:`AGENT_PATH`.
+
     Examples
     --------
     >>> load_agent().Q.shape[1], load_agent("no/such/agent.npz") is None
@@ -248,6 +319,17 @@ def check_rows(df: pd.DataFrame, rows, info: dict, agent=None) -> pd.DataFrame:
     Returns one row per recomputed season: its labels, the largest relative difference over
     the real columns (not the solve times, :data:`fishlib.sweep.TIMING_COLUMNS`), whether the
     counts match, and ``ok``. Exact to :data:`CHECK_RTOL`.
+
+    Parameters
+    ----------
+    df : DataFrame
+        The study's table (:func:`run_farmer`).
+    rows : iterable
+        Index labels of ``df`` to recompute.
+    info : dict
+        :func:`run_farmer`'s info for ``df`` (its ``days``, ``n`` and ``seed`` are read).
+    agent : fishlib.controllers.QLearning, optional
+        The agent the study ran, needed to recompute its Q-learning rows; None: no Q-learning.
 
     Examples
     --------
@@ -291,6 +373,19 @@ def feed_per_gain(w, T: float = 29.7, params: Params | None = None, DO: float = 
     does not grow. The model's economics in one curve: with catabolism ``k w**n`` rising faster
     than anabolism ``w**m`` (n > m), a bigger fish pays more feed for each gram.
 
+    Parameters
+    ----------
+    w : float or array of float
+        The fish's weight, g (> 0).
+    T : float, optional
+        Water temperature, °C (default 29.7).
+    params : Params, optional
+        The model's parameters; None: ``Params.calibrated()``.
+    DO : float, optional
+        Dissolved oxygen, mg/L (default 8.0).
+    UIA : float, optional
+        Un-ionised ammonia, mg/L (default 0.0).
+
     Examples
     --------
     >>> [round(float(x), 2) for x in feed_per_gain([5.0, 50.0, 300.0])]
@@ -311,6 +406,13 @@ def ranking(df: pd.DataFrame, metrics=("profit", "rmse_pct")) -> pd.DataFrame:
 
     Profit ranks high first; every other metric (RMSE, feed) low first. Columns: distribution,
     setting, controller, n, then ``<metric>`` and ``<metric>_rank`` per metric.
+
+    Parameters
+    ----------
+    df : DataFrame
+        The study's table: columns distribution, setting, controller and ``metrics``.
+    metrics : sequence of str, optional
+        The columns averaged and ranked; the first sorts the result (default profit, then RMSE).
 
     Examples
     --------
@@ -345,6 +447,13 @@ GROUP_LABELS = {("nominal", "exact"): "nominal plant", ("nominal", "noisy weighi
 def rank_table(df: pd.DataFrame, metric: str = "profit") -> tuple[pd.DataFrame, pd.DataFrame]:
     """(means, ranks) of ``metric``: one row per controller, one column per group (:data:`GROUP_LABELS`).
 
+    Parameters
+    ----------
+    df : DataFrame
+        The study's table (:func:`run_farmer`).
+    metric : str, optional
+        The column averaged and ranked (default ``"profit"``, ranked high first).
+
     Examples
     --------
     >>> df = pd.DataFrame({"distribution": "box", "plant": [0, 0], "setting": "exact",
@@ -368,6 +477,19 @@ def paired(df: pd.DataFrame, baseline: str = "MPC1", metrics=("profit", "rmse_pc
            seed: int = 0) -> pd.DataFrame:
     """:func:`fishlib.robustness.paired_differences` against ``baseline``, with a ``group`` label column.
 
+    Parameters
+    ----------
+    df : DataFrame
+        The study's table (:func:`run_farmer`).
+    baseline : str, optional
+        The controller the others are compared with (default ``"MPC1"``).
+    metrics : sequence of str, optional
+        The columns differenced (default profit and RMSE).
+    n_boot : int, optional
+        Bootstrap resamples of each interval, >= 1 (default 2000).
+    seed : int, optional
+        The bootstrap's seed, >= 0 (default 0).
+
     Examples
     --------
     >>> df = pd.DataFrame({"distribution": "box", "plant": [0, 1, 0, 1], "setting": "exact",
@@ -387,6 +509,15 @@ def feed_per_gain_figure(prices=None, params: Params | None = None, w_max: float
 
     Break-even: fish price / feed price (kg feed a kg of fish may cost and still pay for its
     feed). Sized for the book's column; call ``fishlib.style.use()`` first.
+
+    Parameters
+    ----------
+    prices : fishlib.economics.Prices, optional
+        The prices of the break-even line; None: ``Prices.thailand()``.
+    params : Params, optional
+        The model's parameters; None: ``Params.calibrated()``.
+    w_max : float, optional
+        The largest weight shown, g (10 to 5000; default 450).
 
     Examples
     --------
@@ -417,6 +548,11 @@ def main(argv=None) -> int:
     """``python -m fishlib.farmer [--n 30] [--episodes 4096] [--workers 1] [--out data/farmer_study.parquet]``.
 
     Every value is checked before the training starts.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The command-line arguments; None: ``sys.argv[1:]``.
 
     Examples
     --------
