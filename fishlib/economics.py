@@ -109,6 +109,18 @@ def energy_kwh(result, harvest_day: int | None = None, ambient: dict | None = No
     give the drawn water of a forecast-error season), a ValueError otherwise (the water was
     set without an energy model).
 
+    Parameters
+    ----------
+    result : fishlib.simulate.Result
+        A simulated season (:func:`fishlib.simulate`).
+
+    harvest_day : int, optional
+        The day the stock is harvested at the end of, 1 to the season's length; None: the last day.
+
+    ambient : dict, optional
+        The site's daily ``"T"``, ``"DO"``, ``"UIA"`` arrays (season length) for a season without a pond;
+        None: the scenario's profiles.
+
     Examples
     --------
     >>> from fishlib import case, simulate
@@ -204,6 +216,24 @@ def economic_summary(result, prices: Prices | None = None, *, harvest_day: int |
     exists, and a table shows the gap). Harvest: the end of ``harvest_day`` (default the last day).
     ``params``: the model the season ran (see :func:`feed_fed_g`); ``ambient``: see :func:`energy_kwh`.
 
+    Parameters
+    ----------
+    result : fishlib.simulate.Result
+        A simulated season (:func:`fishlib.simulate`).
+
+    prices : Prices, optional
+        Fish, feed and electricity prices; None: ``Prices.thailand()``.
+
+    harvest_day : int, optional
+        The day the stock is harvested at the end of, 1 to the season's length; None: the last day.
+
+    params : Params, optional
+        The model the season ran, for the feed (:func:`feed_fed_g`); None: the scenario's.
+
+    ambient : dict, optional
+        The site's daily ``"T"``, ``"DO"``, ``"UIA"`` arrays (season length) for a season without a pond;
+        None: the scenario's profiles.
+
     Examples
     --------
     >>> from fishlib import case, simulate
@@ -231,6 +261,17 @@ def economic_summary(result, prices: Prices | None = None, *, harvest_day: int |
 
 def profit(result, prices: Prices | None = None, **options) -> float:
     """The season's profit (``economic_summary(result, prices, **options)["profit"]``).
+
+    Parameters
+    ----------
+    result : fishlib.simulate.Result
+        A simulated season (:func:`fishlib.simulate`).
+
+    prices : Prices, optional
+        Fish, feed and electricity prices; None: ``Prices.thailand()``.
+
+    **options
+        Passed on to :func:`economic_summary` (``harvest_day``, ``params``, ``ambient``).
 
     Examples
     --------

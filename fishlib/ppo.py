@@ -50,6 +50,27 @@ def farmer_observation(weight_g: float, age_days: int, days_left: int, n_days: i
                        UIA: float, alive: int, n_fish: int) -> np.ndarray:
     """The scaled observation of a morning (module docstring), float32.
 
+    Parameters
+    ----------
+    weight_g : float
+        The last weighed mean weight, g (> 0).
+    age_days : int
+        Days since that weighing (>= 0).
+    days_left : int
+        Days left to the harvest (0 to ``n_days``).
+    n_days : int
+        The season's length, days (>= 1).
+    T : float
+        This morning's water temperature, °C.
+    DO : float
+        This morning's dissolved oxygen, mg/L (>= 0).
+    UIA : float
+        This morning's un-ionised ammonia, mg/L (>= 0).
+    alive : int
+        Fish alive this morning (0 to ``n_fish``).
+    n_fish : int
+        Fish stocked (>= 1).
+
     Examples
     --------
     >>> [round(float(x), 3) for x in farmer_observation(50.0, 3, 100, 336, 29.7, 5.0, 0.05, 10, 10)]
@@ -99,6 +120,15 @@ class FarmerEnv(gym.Env):
         self.observation_space = spaces.Box(-10.0, 10.0, shape=(7,), dtype=np.float32)
 
     def reset(self, *, seed=None, options=None):
+        """Start a season: draw the episode's fish and weighing, stock the pond; returns (observation, {}).
+
+        Parameters
+        ----------
+        seed : int, optional
+            Seeds the environment's generator (Gymnasium's rule: None keeps the current one).
+        options : dict, optional
+            Unused; Gymnasium's signature.
+        """
         from .measurement import Sampling
         from .physiology import Feed
         from .plants import PopulationPlant, box_plants
@@ -132,6 +162,13 @@ class FarmerEnv(gym.Env):
                                   sc.n_fish)
 
     def step(self, action):
+        """One day: feed level ``LEVELS[action]``; returns (observation, reward, terminated, truncated, {}).
+
+        Parameters
+        ----------
+        action : int
+            Index of the feeding level in :data:`LEVELS`, 0 to 10 (f = 0, 0.1, ..., 1).
+        """
         from .model import water_factors
 
         sc, plant, i = self.scenario, self.plant, self.i
@@ -157,6 +194,14 @@ class FarmerEnv(gym.Env):
 
 class PPOFarmer(Controller):
     """A policy of :class:`FarmerEnv` (a Stable-Baselines3 model or ``obs -> action index``) as a controller.
+
+    Parameters
+    ----------
+    policy : object
+        A Stable-Baselines3 model (with ``predict(obs, deterministic=True)``) or a callable ``obs -> action index``
+        (0 to 10, an index of :data:`LEVELS`).
+    name : str, optional
+        The controller's label in tables (default ``"PPO"``).
 
     Examples
     --------
@@ -196,6 +241,17 @@ def train(total_timesteps: int = 400_000, seed: int = 0, n_envs: int = 4, progre
     ``info``: the seed, the settings, environment steps, CPU seconds and the training curve
     (episode returns, in the order the episodes ended). Needs Stable-Baselines3 (an extra).
 
+    Parameters
+    ----------
+    total_timesteps : int, optional
+        Environment steps (days) of training, >= 1 (default 400 000).
+    seed : int, optional
+        Seed of the environments and of PPO, >= 0 (default 0).
+    n_envs : int, optional
+        Parallel environments (vectorised in this process), >= 1 (default 4).
+    progress : bool, optional
+        Not used yet: training always runs without a bar (``progress_bar=False``); default True.
+
     Examples
     --------
     >>> train(0)
@@ -223,6 +279,11 @@ def train(total_timesteps: int = 400_000, seed: int = 0, n_envs: int = 4, progre
 
 def main(argv=None) -> int:
     """``python -m fishlib.ppo [--steps N] [--seed S]``: train and write data/ppo_farmer.{zip,json}.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The command-line arguments; None: ``sys.argv[1:]``.
 
     Examples
     --------
@@ -253,6 +314,13 @@ def main(argv=None) -> int:
 def replay_profits(model, cells=(("nominal", 0, "exact"), ("box", 3, "exact"), ("nominal", 2, "noisy weighing"))):
     """The profit (THB) of ``model`` as :class:`PPOFarmer` in a few cells of the farmer's study (for the replay test).
 
+    Parameters
+    ----------
+    model : object
+        A policy as :class:`PPOFarmer` takes it (a Stable-Baselines3 model or ``obs -> action index``).
+    cells : sequence of (str, int, str), optional
+        The (distribution, plant, setting) cells of :func:`fishlib.farmer.cells` replayed (default three).
+
     Examples
     --------
     >>> [round(c["profit"], 2) for c in replay_profits(lambda obs: 10, cells=[("nominal", 0, "exact")])]  # full ration
@@ -267,6 +335,11 @@ def replay_profits(model, cells=(("nominal", 0, "exact"), ("box", 3, "exact"), (
 
 def load(path=None):
     """The committed policy (``data/ppo_farmer.zip``) as a Stable-Baselines3 PPO on the CPU.
+
+    Parameters
+    ----------
+    path : str or Path, optional
+        The policy's ``.zip``; None: :data:`POLICY_PATH` (``data/ppo_farmer.zip``).
 
     Examples
     --------
