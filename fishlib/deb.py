@@ -750,6 +750,19 @@ def deb_plants(n: int, rel: float = 0.10, params: Params | None = None, seed=0, 
     ``params`` gives the water limits and deaths rule (default ``Params.for_cases()``);
     ``seed`` an int, SeedSequence or Generator.
 
+    Parameters
+    ----------
+    n : int
+        Fish (plants) drawn, >= 1.
+    rel : float, optional
+        Half-width of each parameter's uniform box, relative to the AmP value, 0 to 0.5 (default 0.10).
+    params : Params, optional
+        The water limits and deaths rule of every plant; None: ``Params.for_cases()``.
+    seed : int, SeedSequence or Generator, optional
+        The draw's seed (default 0); the same seed gives the same fish.
+    cv0 : float, optional
+        Coefficient of variation of the stocking weights of each plant's fish, in [0, 1/3) (default 0: identical fish).
+
     Examples
     --------
     >>> fish = deb_plants(2, seed=0)

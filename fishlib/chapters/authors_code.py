@@ -179,7 +179,7 @@ def rho_table1(rho: float) -> pd.DataFrame:
     Parameters
     ----------
     rho : float
-        The reading of ρ compared with the book's ρ = 1 (a positive number; :func:`readings` gives Table 1's maximum's).
+        The reading of ρ compared with the book's ρ = 1 (> 0; :func:`readings` gives Table 1's maximum's).
 
     Examples
     --------

@@ -25,7 +25,7 @@ def horizon_numbers(plans: pd.DataFrame, result, day: int = RH_DAY) -> dict:
     Parameters
     ----------
     plans : DataFrame
-        :func:`fishlib.intuition.receding_horizon`'s plans: one row per (morning, planned day) with ``f`` and ``weight_pred_g``.
+        :func:`fishlib.intuition.receding_horizon`'s plans: a row per (morning, day planned), ``f``, ``weight_pred_g``.
     result : fishlib.simulate.Result
         The season those plans come from (its ``trajectory`` is read).
     day : int
@@ -58,7 +58,7 @@ def food_savings(table: pd.DataFrame) -> pd.DataFrame:
     Parameters
     ----------
     table : DataFrame
-        :func:`fishlib.results.run_table`'s table with bang-bang's and MPC¹'s runs (one row per case, controller, n_fish).
+        :func:`fishlib.results.run_table`'s table with bang-bang's and MPC¹'s runs (a row per case, controller, fish).
 
     Examples
     --------
@@ -84,7 +84,7 @@ def saving_numbers(table: pd.DataFrame) -> dict:
     Parameters
     ----------
     table : DataFrame
-        :func:`fishlib.results.run_table`'s table with bang-bang's and MPC¹'s runs (one row per case, controller, n_fish).
+        :func:`fishlib.results.run_table`'s table with bang-bang's and MPC¹'s runs (a row per case, controller, fish).
 
     Examples
     --------

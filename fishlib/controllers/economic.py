@@ -211,6 +211,11 @@ class EconomicMPC1(MPC1):
     def block_days(self, index: int) -> np.ndarray:
         """Lengths (days) of the blocks after today, planning on the morning of day ``index + 1``.
 
+        Parameters
+        ----------
+        index : int
+            The morning's 0-based day index (``obs.index``), 0 to the last day (past the harvest: blocks of 0).
+
         Examples
         --------
         >>> from fishlib import case
@@ -226,7 +231,15 @@ class EconomicMPC1(MPC1):
         return np.array([base + (j < extra) for j in range(self.horizon - 1)], dtype=np.int64)
 
     def parameters(self, obs: Observation, biomass_g: float | None = None) -> np.ndarray:
-        """The NLP parameter vector of a morning: state, today's water, the blocks' lengths and mean water factors."""
+        """The NLP parameter vector of a morning: state, today's water, the blocks' lengths and mean water factors.
+
+        Parameters
+        ----------
+        obs : fishlib.controllers.base.Observation
+            The morning's observation (its day index, biomass, fish alive and water).
+        biomass_g : float, optional
+            The stock's biomass the plan starts from, g (> 0); None: ``obs.biomass_g``.
+        """
         L = self.block_days(obs.index)
         starts = obs.index + 1 + np.concatenate([[0], np.cumsum(L)[:-1]])
         if self.forecast == "persistence":
@@ -254,7 +267,15 @@ class EconomicMPC1(MPC1):
         return super().make_step(obs)
 
     def lockstep_batcher(self, params, n):
-        """No lockstep batch: the seasons are solved one by one."""
+        """No lockstep batch: the seasons are solved one by one.
+
+        Parameters
+        ----------
+        params : Params
+            The controller's model of the plant (checked, then unused).
+        n : int
+            Seasons in the batch (>= 1).
+        """
         check_instance("params", params, Params, "a fishlib Params")
         check_int("n", n, 1)
         return None
