@@ -275,6 +275,15 @@ def newton_parts(horizon: int, lam: float, params):
     which are most of an evaluation's time. The day step from the factors is the model's own
     (``model._coefficients``, ``model._step_numeric``: what ``step_biomass`` does with them).
 
+    Parameters
+    ----------
+    horizon : int
+        Days planned, in [1, 60].
+    lam : float
+        The feed penalty lambda of MPC1's cost (>= 0).
+    params : Params
+        The model the plan predicts with.
+
     Examples
     --------
     >>> from fishlib import Params
