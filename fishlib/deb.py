@@ -246,6 +246,8 @@ def temp_factor(T, deb: DEBParams | None = None):
     >>> round(float(temp_factor(20.0)), 6), round(float(temp_factor(29.7)), 4)
     (1.0, 2.6224)
     """
+    if isinstance(T, (bool, str, bytes)) or not isinstance(T, (int, float, np.integer, np.floating, np.ndarray, list, tuple)):
+        raise ValueError(f"T must be a temperature in degC (a number or an array of numbers), got {T!r}")
     p = _deb(deb)
     T = np.asarray(T, float)
     if not np.isfinite(T).all() or (T <= -273.15).any():

@@ -262,6 +262,8 @@ def run_farmer(n: int = 30, seed: int = 0, agent=None, days: int | None = None, 
     >>> len(df), list(df.columns[:4]), info["n"]
     (7, ['distribution', 'plant', 'setting', 'controller'], 2)
     """
+    if controllers is not None and not isinstance(controllers, dict):
+        raise ValueError(f"controllers must be None or a dict of label -> controller, got {type(controllers).__name__}")
     from .progress import tqdm
 
     n = check_int("n", n, 1)
@@ -391,6 +393,8 @@ def feed_per_gain(w, T: float = 29.7, params: Params | None = None, DO: float = 
     >>> [round(float(x), 2) for x in feed_per_gain([5.0, 50.0, 300.0])]
     [1.25, 1.41, 2.81]
     """
+    if isinstance(w, (bool, str, bytes)):
+        raise ValueError(f"w must be a weight in g (a number or an array of numbers > 0), got {w!r}")
     from . import model
     from .physiology import Feed, satiation_intake
 
@@ -527,6 +531,9 @@ def feed_per_gain_figure(prices=None, params: Params | None = None, w_max: float
     2.602
     >>> plt.close(fig)
     """
+    from .economics import Prices
+    if prices is not None and not isinstance(prices, Prices):
+        raise ValueError(f"prices must be None or a fishlib.economics.Prices, got {type(prices).__name__}")
     import matplotlib.pyplot as plt
 
     from .checks import check_real

@@ -111,7 +111,12 @@ class FarmerEnv(gym.Env):
         from .checks import check_bool
         from .economics import Prices
         from .farmer import farmer_scenario
+        from .scenarios import Scenario
 
+        if scenario is not None and not isinstance(scenario, Scenario):
+            raise ValueError(f"scenario must be None or a fishlib Scenario, got {type(scenario).__name__}")
+        if prices is not None and not isinstance(prices, Prices):
+            raise ValueError(f"prices must be None or a fishlib.economics.Prices, got {type(prices).__name__}")
         self.scenario = farmer_scenario() if scenario is None else scenario
         self.prices = Prices.thailand() if prices is None else prices
         self.randomise = check_bool("randomise", randomise)

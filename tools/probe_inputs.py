@@ -521,6 +521,7 @@ CHECKERS.update({f"fishlib.checks.{fn}": ("name", (arg,)) for fn, arg in (
 DOCUMENTED.update({
     ("fishlib.robustness.headline_texts", "h", "unknown key"): "one text per number",
     ("fishlib.style.table", "caption", "string for optional object"): "The table's caption: any text",
+    ("fishlib.farmer.load_agent", "path", "missing file"): "or None if it is not there",
     ("fishlib.style.table", "na_note", "unknown string"): "as :data:`MISSING`: any",
     **{(f"fishlib.checks.{fn}", "hi", "inf"): "A bound may be infinite"
        for fn in ("check_real", "check_int", "check_pair", "check_reals", "check_increasing")},

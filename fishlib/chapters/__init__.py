@@ -38,6 +38,9 @@ def glue(numbers: dict) -> None:
     from myst_nb import glue as _glue
 
     for name, value in numbers.items():
+        # a numpy scalar glues as its repr ('np.float64(...)'), which a {glue:text}`x:.1f` cannot format
+        if hasattr(value, "item") and not hasattr(value, "__len__"):
+            value = value.item()
         _glue(name, value, display=False)
 
 

@@ -57,6 +57,11 @@ def pond_season(params: Params, T: float | None = None, n_fish: int = 1, days: i
     >>> round(float(pond_season(Params.single_fit())[-1]), 1)
     417.7
     """
+    from ..checks import check_instance, check_int, check_real
+    check_instance("params", params, Params, "a fishlib Params")
+    if T is not None:
+        T = check_real("T", T, 0.0, 50.0)
+    days = check_int("days", days, 1)
     water = E.pond_water()
     T = water.T if T is None else float(T)
     uia = float(E.unionized_ammonia(water.total_ammonia, T, water.pH))
@@ -158,6 +163,8 @@ def ten_fish(printed: Params | None = None) -> pd.DataFrame:
     >>> t.round(1)["final mean weight g"].tolist()[:4]
     [417.7, 417.7, 417.7, 45.0]
     """
+    if printed is not None and not isinstance(printed, Params):
+        raise ValueError(f"printed must be None or a fishlib Params, got {type(printed).__name__}")
     printed = Params.for_cases() if printed is None else printed
     rows = []
     for label, p in (("single fit", Params.single_fit()), ("paper's parameters", printed)):

@@ -55,6 +55,8 @@ def parameter_table(params: Params | None = None) -> str:
     >>> "(issue" in md or "; issue" in md
     False
     """
+    if params is not None and not isinstance(params, Params):
+        raise ValueError(f"params must be None or a fishlib Params, got {type(params).__name__}")
     params = Params() if params is None else params
     t = params.table()
     t["symbol"] = [f"${s}$" if s else f"`{n}`" for s, n in zip(t.symbol, t.name)]
@@ -82,6 +84,8 @@ def switches(params: Params | None = None) -> list[str]:
     >>> switches()
     ['growth', 'mortality_term', 'deaths_rule']
     """
+    if params is not None and not isinstance(params, Params):
+        raise ValueError(f"params must be None or a fishlib Params, got {type(params).__name__}")
     t = (Params() if params is None else params).table()
     return [n for n, v in zip(t.name, t.value) if not isinstance(v, (int, float))]
 
@@ -110,6 +114,9 @@ def season(level: float = 1.0, scenario=None) -> dict:
     >>> round(s["final_g"]), round(s["reference_g"]), round(s["rmse_pct"], 1), round(s["fcr"], 2)
     (1414, 433, 99.3, 10.53)
     """
+    from ..scenarios import Scenario
+    if scenario is not None and not isinstance(scenario, Scenario):
+        raise ValueError(f"scenario must be None or a fishlib Scenario, got {type(scenario).__name__}")
     level = check_real("level", level, 0.0, 1.0)
     sc = scenarios.case(1) if scenario is None else scenario
     f = np.full(sc.n_days, level)
@@ -135,6 +142,8 @@ def rations(levels=RATIONS) -> pd.DataFrame:
     >>> t.round(2)["fcr"].tolist()
     [10.53, 6.23]
     """
+    if isinstance(levels, (str, bytes)) or not hasattr(levels, "__len__") or len(levels) == 0:
+        raise ValueError(f"levels must be a non-empty sequence of ration levels, got {levels!r}")
     levels = [check_real("levels[]", x, 0.0, 1.0) for x in levels]
     return pd.DataFrame([season(x) for x in levels])
 

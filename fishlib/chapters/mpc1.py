@@ -212,6 +212,12 @@ def solver_study(runs=((1, 10), (3, 10), (3, 25))) -> pd.DataFrame:
     >>> solver_study(runs=((1, 1),))[["solver", "failed"]].values.tolist()  # doctest: +SKIP
     [['sqpmethod', 0], ['ipopt', 0]]
     """
+    from ..checks import check_int
+
+    if isinstance(runs, (str, bytes)) or not isinstance(runs, (list, tuple)) or not runs or not all(
+            isinstance(r, (list, tuple)) and len(r) == 2 for r in runs):
+        raise ValueError(f"runs must be a non-empty sequence of (case, n_fish) pairs, got {runs!r}")
+    runs = [(check_int("runs' case", c, 1, 3), check_int("runs' n_fish", n, 1)) for c, n in runs]
     from .. import case, simulate
     from ..controllers import MPC1
 

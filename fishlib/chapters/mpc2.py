@@ -223,6 +223,9 @@ def smoothing_study(eps: float = SMOOTH_EPS, n_days: int = 120) -> pd.DataFrame:
     >>> smoothing_study(n_days=3)[["setting", "solver", "failed"]].values.tolist()[:2]
     [['default bounds', 'sqpmethod', 0], ['default bounds', 'sqpmethod', 0]]
     """
+    from ..checks import check_int, check_real
+    eps = check_real("eps", eps, 0.0, 1.0, lo_open=True)
+    n_days = check_int("n_days", n_days, 1, 336)
     from .. import case, simulate
     from ..controllers import MPC2
 

@@ -187,6 +187,8 @@ def highest_safe_uia_peak(params: Params | None = None, tol: float = 0.005) -> f
     >>> round(highest_safe_uia_peak(), 2)
     0.59
     """
+    if params is not None and not isinstance(params, Params):
+        raise ValueError(f"params must be None or a fishlib Params, got {type(params).__name__}")
     p = _params(params)
     tol = check_real("tol", tol, 0.0, lo_open=True)
     lo, hi = p.UIA_crit, p.UIA_max

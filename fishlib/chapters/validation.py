@@ -158,6 +158,8 @@ def numbers(params: Params | None = None) -> dict:
     >>> round(n["val_printed_kg"], 1), round(n["val_slowdown"], 2), round(n["val_gap_pct"], 1), n["val_ex_p"]
     (22.2, 0.47, 5.9, 39)
     """
+    if params is not None and not isinstance(params, Params):
+        raise ValueError(f"params must be None or a fishlib Params, got {type(params).__name__}")
     p = _params(params)
     inputs = studies.validation_inputs()
     n = 336

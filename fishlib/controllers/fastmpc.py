@@ -248,6 +248,9 @@ def newton_functions(horizon: int, lam: float, params):
     >>> fgh.size_out(2), cost.size_out(0)
     ((6, 6), (1, 1))
     """
+    from ..params import Params
+    if not isinstance(params, Params):
+        raise ValueError(f"params must be a fishlib Params, got {type(params).__name__}")
 
     return _composed(newton_parts(horizon, lam, params))
 
@@ -291,6 +294,9 @@ def newton_parts(horizon: int, lam: float, params):
     >>> pre.size_out(0), fghq.size_in(1)
     ((38, 1), (38, 1))
     """
+    from ..params import Params
+    if not isinstance(params, Params):
+        raise ValueError(f"params must be a fishlib Params, got {type(params).__name__}")
     import casadi as ca
 
     N = check_int("horizon", horizon, 1, 60)
@@ -417,6 +423,8 @@ class NewtonSolver:
         self.N = check_int("horizon", horizon, 1, 60)
         self.lam = check_real("lam", lam, 0.0)
         check_instance("params", params, Params, "a fishlib Params")
+        if compiled is not None and not isinstance(compiled, (bool, np.bool_)):
+            raise ValueError(f"compiled must be None, True or False, got {compiled!r}")
         self.tol = check_real("tol", tol, 0.0, lo_open=True)
         self.max_iter = check_int("max_iter", max_iter, 1)
         self.NP = 2 + 4 * self.N
