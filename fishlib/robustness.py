@@ -1052,13 +1052,11 @@ def headlines(study: pd.DataFrame, n_boot: int = 2000, seed: int = 0, goal_final
         t = setting_differences(fc, other, "water, seasonal forecast", n_boot=n_boot, seed=seed)
         for _, r in t.iterrows():
             put(f"{tag}_{r.controller}", (float(r.mean_diff), float(r.ci_lo), float(r.ci_hi)))
-    box = study[(study.distribution == "box") & (study.setting == "model error")]
     put("adaptive_vs_mpc1_box", pair("box", "model error", "MPC1 adaptive", "MPC1"))
     bx = study[(study.distribution == "box") & (study.controller != "MPC2")]
     t = setting_differences(bx, "box + cohort weighing", "box + noisy weighing", n_boot=n_boot, seed=seed)
     for _, r in t.iterrows():
         out[f"cohort_minus_noisy_{r.controller}"] = float(r.mean_diff)
-    del box
     m2 = study[study.controller == "MPC2"]
     for k, (d, st) in cells.items():
         if ((m2.distribution == d) & (m2.setting == st)).any():
